@@ -1,0 +1,858 @@
+//! [`Field`]: a recipe compiled into everything the kernels need, and the evaluation driver.
+//!
+//! Evaluation of one point `x` (f64, input units), in this order:
+//!
+//! 1. **Warp** (if any), `iterations` times: `x <- x + amplitude * (w_0(x), ..., w_{D-1}(x))`,
+//!    each `w_a` an fBm field in [-1, 1] with its own seed.
+//! 2. **Octaves** i = 0..octaves: `u = x * frequency_i` (f64); for simplex the skew
+//!    `v = u + F * sum(u)`; each axis split into an integer cell and a float32 fraction, the
+//!    cell wrapped by `period_i` when tiling ([`split_axis`]); then the kind's kernel.
+//! 3. **Fractal** combination of the octave values (see [`crate::fractal`]).
+//! 4. **Range**: from the layer's native range to the recipe's `range`, then a clamp that only
+//!    ever removes the last rounding.
+//!
+//! Gradients follow the same path by the chain rule and are returned in input units
+//! (d value / d x). Non-finite coordinates, or coordinates whose lattice position reaches
+//! 2^52 in magnitude, give NaN (value and gradient).
+
+use crate::cellular::{self, CellularPlan};
+use crate::compat;
+use crate::error::Error;
+use crate::fractal::{self, FractalPlan};
+use crate::grid::Grid;
+use crate::hash::{Cell, Hasher, PrimeHash, SplitMix64, Stream, TableHash};
+use crate::lanes::Scalar;
+use crate::lattice::{Axis, Gradients};
+use crate::perlin;
+use crate::recipe::{
+    CellularOptions, Compat, FractalKind, HashMode, Interp, Kind, OutputRange, Recipe,
+    SinesOptions, TableOptions,
+};
+use crate::simplex::{self, SimplexPlan};
+use crate::sines::{self, SinesPlan};
+use crate::value;
+use crate::white;
+use std::sync::Arc;
+
+/// Lattice positions at or beyond this magnitude are refused (NaN): above it f64 has no
+/// fraction bits left.
+pub const MAX_LATTICE: f64 = 4_503_599_627_370_496.0; // 2^52
+
+/// How the driver turns cells into hash words.
+#[derive(Clone, Copy, Debug)]
+enum Words {
+    /// Low and high word of the 64-bit cell.
+    Prime,
+    /// `cell mod m`.
+    Table(u32),
+}
+
+/// Split one lattice coordinate into the fraction and the hash words of the cells at offsets
+/// -1, 0, +1. `period` 0 means no tiling.
+///
+/// `floor(v)` and `v - floor(v)` are exact in f64; the fraction is then rounded once to f32.
+/// If that rounding reaches 1.0 (v within 2^-25 below an integer) the point belongs to the next
+/// cell with fraction 0, which keeps the fraction in [0, 1).
+#[inline(always)]
+fn split_axis(v: f64, period: u64, words: Words) -> Option<Axis<Scalar>> {
+    if !(v.abs() < MAX_LATTICE) {
+        return None;
+    }
+    let fl = v.floor();
+    let mut c = fl as i64;
+    let mut f = (v - fl) as f32;
+    if f >= 1.0 {
+        f = 0.0;
+        c += 1;
+    }
+    let word = |c: i64| -> Cell<Scalar> {
+        let c = if period > 0 {
+            c.rem_euclid(period as i64)
+        } else {
+            c
+        };
+        match words {
+            Words::Prime => Cell {
+                lo: c as u32,
+                hi: (c >> 32) as u32,
+            },
+            Words::Table(m) => Cell {
+                lo: c.rem_euclid(m as i64) as u32,
+                hi: 0,
+            },
+        }
+    };
+    Some(Axis {
+        frac: f,
+        cells: [word(c - 1), word(c), word(c + 1)],
+    })
+}
+
+/// The compiled kernel of a layer (shared by its octaves).
+#[derive(Clone, Debug)]
+enum KernelPlan {
+    White,
+    Value(Interp),
+    Perlin {
+        interp: Interp,
+        grads: Arc<Gradients>,
+        scale: f32,
+    },
+    Simplex {
+        sp: SimplexPlan,
+        grads: Arc<Gradients>,
+        /// Skew factor F in f64 (0 on the tiling lattice).
+        skew: f64,
+    },
+    Cellular(CellularPlan),
+    Sines,
+    Perlin2002,
+    Gustavson2005,
+}
+
+/// One octave: its frequency, amplitude, hash and period.
+#[derive(Clone, Debug)]
+struct Octave {
+    /// Lattice cells per input unit.
+    freq: f64,
+    freq32: f32,
+    amp: f32,
+    hasher: Hasher,
+    /// Period in lattice cells per axis (0: none).
+    period: [u64; 4],
+    sines: Option<Arc<SinesPlan>>,
+}
+
+/// A kind summed over octaves: the main field, or one component of a warp.
+#[derive(Clone, Debug)]
+struct Layer {
+    kernel: KernelPlan,
+    octaves: Vec<Octave>,
+    fractal: FractalPlan,
+    /// Range of the kernel's output.
+    kind_native: OutputRange,
+}
+
+#[derive(Clone, Debug)]
+struct WarpPlan {
+    amplitude: f64,
+    amplitude32: f32,
+    iterations: u32,
+    components: Vec<Layer>,
+}
+
+/// A compiled recipe: evaluate points, fill grids and point arrays, with or without gradients.
+///
+/// A `Field` is immutable and `Send + Sync`: share it between threads and fill disjoint regions
+/// concurrently; the result never depends on how the work is split.
+#[derive(Clone, Debug)]
+pub struct Field {
+    recipe: Recipe,
+    dims: usize,
+    main: Layer,
+    warp: Option<WarpPlan>,
+}
+
+/// The settings a layer is compiled from (the main field and warp components share this path).
+struct LayerSpec<'a> {
+    kind: Kind,
+    dims: usize,
+    seed: u64,
+    hash: HashMode,
+    table: Option<&'a TableOptions>,
+    interp: Interp,
+    frequency: f64,
+    fractal: Option<crate::recipe::Fractal>,
+    period: Option<Vec<u64>>,
+    cellular: Option<&'a CellularOptions>,
+    sines: Option<&'a SinesOptions>,
+    compat: Option<Compat>,
+    /// Key prefix for error messages ("" or "warp.").
+    key: &'a str,
+}
+
+impl Field {
+    /// Compile a recipe. Every error names the key, the value and what is allowed.
+    pub fn new(recipe: Recipe) -> Result<Self, Error> {
+        recipe.validate()?;
+        let dims = recipe.dims as usize;
+        let base = recipe.base_frequency();
+        let main = compile_layer(&LayerSpec {
+            kind: recipe.kind,
+            dims,
+            seed: recipe.seed,
+            hash: recipe.hash,
+            table: recipe.table.as_ref(),
+            interp: recipe.interp,
+            frequency: base,
+            fractal: recipe.fractal.clone(),
+            period: recipe.period.clone(),
+            cellular: recipe.cellular.as_ref(),
+            sines: recipe.sines.as_ref(),
+            compat: recipe.compat,
+            key: "",
+        })?;
+        let warp = match &recipe.warp {
+            None => None,
+            Some(w) => {
+                let wf = match (w.frequency, w.wavelength) {
+                    (Some(f), _) => f,
+                    (None, Some(l)) => 1.0 / l,
+                    (None, None) => base,
+                };
+                // A tiling field needs warp fields with the same period in input units:
+                // P_warp = P * wf / f0 cells, which must be an integer.
+                let period = match &recipe.period {
+                    None => None,
+                    Some(p) => {
+                        let mut out = Vec::with_capacity(p.len());
+                        for (a, &pa) in p.iter().enumerate() {
+                            let q = pa as f64 * wf / base;
+                            let qr = q.round();
+                            if (q - qr).abs() > 1e-9 * q.max(1.0) || qr < 1.0 {
+                                return Err(Error::recipe(
+                                    "warp.frequency",
+                                    format!(
+                                        "is {wf}; with `period[{a}]` = {pa} at frequency {base} the warp \
+                                         field would repeat every {q} of its cells, which is not a whole \
+                                         number: choose a warp frequency that is a whole multiple of \
+                                         frequency / period"
+                                    ),
+                                ));
+                            }
+                            out.push(qr as u64);
+                        }
+                        Some(out)
+                    }
+                };
+                let kind = w.kind.unwrap_or(Kind::Simplex);
+                let mut rng = SplitMix64::stream(recipe.seed, Stream::Warp);
+                let mut components = Vec::with_capacity(dims);
+                for _ in 0..dims {
+                    let seed = rng.next_u64();
+                    components.push(compile_layer(&LayerSpec {
+                        kind,
+                        dims,
+                        seed,
+                        hash: HashMode::Prime,
+                        table: None,
+                        interp: Interp::Quintic,
+                        frequency: wf,
+                        fractal: (w.octaves > 1).then(|| crate::recipe::Fractal::fbm(w.octaves)),
+                        period: period.clone(),
+                        cellular: None,
+                        sines: None,
+                        compat: None,
+                        key: "warp.",
+                    })?);
+                }
+                Some(WarpPlan {
+                    amplitude: w.amplitude,
+                    amplitude32: w.amplitude as f32,
+                    iterations: w.iterations,
+                    components,
+                })
+            }
+        };
+        Ok(Field {
+            recipe,
+            dims,
+            main,
+            warp,
+        })
+    }
+
+    /// Parse and compile a JSON recipe.
+    pub fn from_json(text: &str) -> Result<Self, Error> {
+        Self::new(Recipe::from_json(text)?)
+    }
+
+    /// The recipe this field was compiled from.
+    pub fn recipe(&self) -> &Recipe {
+        &self.recipe
+    }
+
+    /// Number of input coordinates per point (1 to 4).
+    pub fn dims(&self) -> usize {
+        self.dims
+    }
+
+    /// The guaranteed output range `(lo, hi)`: (-1, 1) or (0, 1). The compat kinds reproduce
+    /// their references' unscaled output and can leave it slightly (about ±1.04).
+    pub fn range(&self) -> (f32, f32) {
+        match self.recipe.range {
+            OutputRange::Signed => (-1.0, 1.0),
+            OutputRange::Unit => (0.0, 1.0),
+        }
+    }
+
+    /// Whether analytic gradients are offered for this recipe (value, perlin, simplex, sines and
+    /// white kinds; no fractal, fbm, billow or turbulence; warp allowed; no compat).
+    pub fn has_gradient(&self) -> bool {
+        layer_has_gradient(&self.main)
+            && self
+                .warp
+                .as_ref()
+                .is_none_or(|w| w.components.iter().all(layer_has_gradient))
+    }
+
+    fn check_gradient(&self) -> Result<(), Error> {
+        if self.has_gradient() {
+            return Ok(());
+        }
+        let r = &self.recipe;
+        let why = if matches!(r.kind, Kind::Cellular) {
+            "the cellular kind has no analytic gradient".to_string()
+        } else if r.compat.is_some() {
+            "compat recipes reproduce reference values only, without gradients".to_string()
+        } else {
+            format!(
+                "the {} fractal has no analytic gradient (fbm, billow and turbulence have)",
+                r.fractal.as_ref().map_or("", |f| fractal::name(f.kind))
+            )
+        };
+        Err(Error::unsupported(format!("gradient: {why}")))
+    }
+
+    /// The value at one point (`p.len() == dims`).
+    pub fn sample(&self, p: &[f64]) -> Result<f32, Error> {
+        self.check_point(p)?;
+        Ok(dispatch!(self.dims, D => {
+            let x: [f64; D] = core::array::from_fn(|a| p[a]);
+            self.eval::<D, false>(&x).0
+        }))
+    }
+
+    /// The value and gradient (d value / d x, one entry per axis, rest 0) at one point.
+    pub fn sample_gradient(&self, p: &[f64]) -> Result<(f32, [f32; 4]), Error> {
+        self.check_gradient()?;
+        self.check_point(p)?;
+        Ok(dispatch!(self.dims, D => {
+            let x: [f64; D] = core::array::from_fn(|a| p[a]);
+            let (v, g) = self.eval::<D, true>(&x);
+            let mut out = [0.0f32; 4];
+            out[..D].copy_from_slice(&g);
+            (v, out)
+        }))
+    }
+
+    /// Fill `out[i]` with the value at point `i`, points given row-major as
+    /// `points[i * dims + a]`. Cost: one evaluation per point.
+    pub fn fill_points(&self, points: &[f64], out: &mut [f32]) -> Result<(), Error> {
+        let n = self.check_points(points, out.len())?;
+        dispatch!(self.dims, D => {
+            for i in 0..n {
+                let x: [f64; D] = core::array::from_fn(|a| points[i * D + a]);
+                out[i] = self.eval::<D, false>(&x).0;
+            }
+        });
+        Ok(())
+    }
+
+    /// Values and gradients at points: `grad[i * dims + a]` = d value / d x_a at point `i`.
+    pub fn fill_points_gradient(
+        &self,
+        points: &[f64],
+        out: &mut [f32],
+        grad: &mut [f32],
+    ) -> Result<(), Error> {
+        self.check_gradient()?;
+        let n = self.check_points(points, out.len())?;
+        check_len("grad", grad.len(), n * self.dims)?;
+        dispatch!(self.dims, D => {
+            for i in 0..n {
+                let x: [f64; D] = core::array::from_fn(|a| points[i * D + a]);
+                let (v, g) = self.eval::<D, true>(&x);
+                out[i] = v;
+                grad[i * D..i * D + D].copy_from_slice(&g);
+            }
+        });
+        Ok(())
+    }
+
+    /// Fill a grid (or a region of one) into `out`, row-major with x fastest:
+    /// `out[((i3 * n2 + i2) * n1 + i1) * n0 + i0]`. `out.len()` must equal `grid.len()`, and
+    /// the grid must have as many axes as the field (use a count of 1 to take a slice).
+    pub fn fill_grid(&self, grid: &Grid, out: &mut [f32]) -> Result<(), Error> {
+        self.check_grid(grid)?;
+        check_len("out", out.len(), grid.len())?;
+        dispatch!(self.dims, D => self.fill_grid_d::<D, false>(grid, out, &mut []));
+        Ok(())
+    }
+
+    /// Values and gradients of a grid; `grad[s * dims + a]` for sample `s` in fill order.
+    pub fn fill_grid_gradient(
+        &self,
+        grid: &Grid,
+        out: &mut [f32],
+        grad: &mut [f32],
+    ) -> Result<(), Error> {
+        self.check_gradient()?;
+        self.check_grid(grid)?;
+        check_len("out", out.len(), grid.len())?;
+        check_len("grad", grad.len(), grid.len() * self.dims)?;
+        dispatch!(self.dims, D => self.fill_grid_d::<D, true>(grid, out, grad));
+        Ok(())
+    }
+
+    fn fill_grid_d<const D: usize, const GRAD: bool>(
+        &self,
+        grid: &Grid,
+        out: &mut [f32],
+        grad: &mut [f32],
+    ) {
+        let shape = grid.shape();
+        let n0 = shape[0];
+        if n0 == 0 || out.is_empty() {
+            return;
+        }
+        let rows = out.len() / n0;
+        let xs: Vec<f64> = (0..n0).map(|i| grid.coord(0, i)).collect();
+        for r in 0..rows {
+            // Decompose the row index into the outer axes' sample indices.
+            let mut x = [0.0f64; D];
+            let mut rest = r;
+            for a in 1..D {
+                x[a] = grid.coord(a, rest % shape[a]);
+                rest /= shape[a];
+            }
+            let row = &mut out[r * n0..(r + 1) * n0];
+            for (i, o) in row.iter_mut().enumerate() {
+                x[0] = xs[i];
+                let (v, g) = self.eval::<D, GRAD>(&x);
+                *o = v;
+                if GRAD {
+                    let s = (r * n0 + i) * D;
+                    grad[s..s + D].copy_from_slice(&g);
+                }
+            }
+        }
+    }
+
+    fn check_point(&self, p: &[f64]) -> Result<(), Error> {
+        if p.len() != self.dims {
+            return Err(Error::argument(
+                "point",
+                format!(
+                    "has {} coordinates; this field is {}D and needs {}",
+                    p.len(),
+                    self.dims,
+                    self.dims
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn check_points(&self, points: &[f64], n_out: usize) -> Result<usize, Error> {
+        if points.len() % self.dims != 0 {
+            return Err(Error::argument(
+                "points",
+                format!(
+                    "has {} numbers, not a whole number of {}D points",
+                    points.len(),
+                    self.dims
+                ),
+            ));
+        }
+        let n = points.len() / self.dims;
+        check_len("out", n_out, n)?;
+        Ok(n)
+    }
+
+    fn check_grid(&self, grid: &Grid) -> Result<(), Error> {
+        if grid.dims() != self.dims {
+            return Err(Error::argument(
+                "grid",
+                format!(
+                    "has {} axes; this field is {}D (give a count of 1 on an axis to take a slice)",
+                    grid.dims(),
+                    self.dims
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Evaluate one point: warp, octaves, fractal, range. Gradient in input units when `GRAD`.
+    #[inline]
+    fn eval<const D: usize, const GRAD: bool>(&self, x: &[f64; D]) -> (f32, [f32; D]) {
+        let nan = (f32::NAN, [f32::NAN; D]);
+        let (xw, jac) = match &self.warp {
+            None => (*x, None),
+            Some(w) => match warp::<D, GRAD>(w, x) {
+                Some((xw, j)) => (xw, Some(j)),
+                None => return nan,
+            },
+        };
+        let Some((v, g)) = eval_layer::<D, GRAD>(&self.main, &xw) else {
+            return nan;
+        };
+        let (v, mut g) = to_range::<D, GRAD>(self.main.fractal.native, self.recipe.range, v, g);
+        if GRAD && let Some(j) = jac {
+            // d f / d x = J^T (d f / d x'), J = d x' / d x.
+            let gi = g;
+            for (b, gb) in g.iter_mut().enumerate() {
+                let mut s = 0.0f32;
+                for (a, &ga) in gi.iter().enumerate() {
+                    s = s + j[a][b] * ga;
+                }
+                *gb = s;
+            }
+        }
+        let (lo, hi) = self.range();
+        if self.main.fractal.unbounded {
+            return (v, g);
+        }
+        (v.clamp(lo, hi), g)
+    }
+}
+
+fn check_len(name: &str, got: usize, want: usize) -> Result<(), Error> {
+    if got != want {
+        return Err(Error::argument(
+            name,
+            format!("has length {got}; this call needs {want}"),
+        ));
+    }
+    Ok(())
+}
+
+fn layer_has_gradient(l: &Layer) -> bool {
+    matches!(
+        l.kernel,
+        KernelPlan::White
+            | KernelPlan::Value(_)
+            | KernelPlan::Perlin { .. }
+            | KernelPlan::Simplex { .. }
+            | KernelPlan::Sines
+    ) && l.fractal.has_gradient()
+}
+
+/// Run `body` with a const `D` equal to the runtime `dims` (1 to 4).
+macro_rules! dispatch {
+    ($dims:expr, $d:ident => $body:expr) => {
+        match $dims {
+            1 => {
+                const $d: usize = 1;
+                $body
+            }
+            2 => {
+                const $d: usize = 2;
+                $body
+            }
+            3 => {
+                const $d: usize = 3;
+                $body
+            }
+            _ => {
+                const $d: usize = 4;
+                $body
+            }
+        }
+    };
+}
+use dispatch;
+
+fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
+    let d = s.dims;
+    let tiling = s.period.is_some();
+    let kernel = match (s.compat, s.kind) {
+        (Some(Compat::Perlin2002), _) => KernelPlan::Perlin2002,
+        (Some(Compat::Gustavson2005), _) => KernelPlan::Gustavson2005,
+        (None, Kind::White) => KernelPlan::White,
+        (None, Kind::Value) => KernelPlan::Value(s.interp),
+        (None, Kind::Perlin) => KernelPlan::Perlin {
+            interp: s.interp,
+            grads: Arc::new(Gradients::new(d)),
+            scale: perlin::scale(d, s.interp),
+        },
+        (None, Kind::Simplex) => {
+            let (f, g) = if tiling { (0.0, 0.0) } else { simplex::skew(d) };
+            KernelPlan::Simplex {
+                sp: SimplexPlan {
+                    g: g as f32,
+                    scale: simplex::scale(d, tiling),
+                },
+                grads: Arc::new(Gradients::new(d)),
+                skew: f,
+            }
+        }
+        (None, Kind::Cellular) => {
+            let c = s.cellular.cloned().unwrap_or_default();
+            KernelPlan::Cellular(CellularPlan::new(d, c.metric, c.returns, c.jitter))
+        }
+        (None, Kind::Sines) => KernelPlan::Sines,
+    };
+    let kind_native = match kernel {
+        KernelPlan::White | KernelPlan::Value(_) | KernelPlan::Cellular(_) => OutputRange::Unit,
+        _ => OutputRange::Signed,
+    };
+    let fplan = FractalPlan::new(s.fractal.as_ref(), kind_native, s.key)?;
+    let lac = s.fractal.as_ref().map_or(2.0, |f| f.lacunarity);
+    let seed_offset = s.fractal.as_ref().map_or(1, |f| f.seed_offset);
+    let jitter = s.fractal.as_ref().map_or(0.0, |f| f.jitter);
+    let mut jgen = SplitMix64::stream(s.seed, Stream::Jitter);
+    // Explicit tables are the same for every octave; seeded tables follow the octave's seed.
+    let explicit_tables = match s.table {
+        Some(t) if t.hash_table.is_some() || t.noise_table.is_some() => {
+            let m = t.hash_table.as_ref().map_or(t.size as usize, |h| h.len());
+            let hash_table = t
+                .hash_table
+                .clone()
+                .unwrap_or_else(|| crate::hash::shuffled_permutation(s.seed, m));
+            let n = t.noise_size.map_or(m, |n| n as usize);
+            let noise_table = t
+                .noise_table
+                .clone()
+                .unwrap_or_else(|| crate::hash::evenly_spaced(n));
+            Some(Arc::new(TableHash::from_tables(hash_table, noise_table)?))
+        }
+        _ => None,
+    };
+    let mut octaves = Vec::with_capacity(fplan.amps.len());
+    let mut freq = s.frequency;
+    let mut lacpow = 1.0f64;
+    for (i, &amp) in fplan.amps.iter().enumerate() {
+        let seed = s.seed.wrapping_add((i as u64).wrapping_mul(seed_offset));
+        let mut f = freq;
+        if i > 0 && jitter > 0.0 {
+            f *= 1.0 + jitter * (2.0 * jgen.unit_f64() - 1.0);
+        }
+        let hasher = match (s.hash, s.compat) {
+            (_, Some(_)) | (HashMode::Prime, None) => Hasher::Prime(PrimeHash::new(seed)),
+            (HashMode::Table, None) => match &explicit_tables {
+                Some(t) => Hasher::Table(t.clone()),
+                None => {
+                    let t = s.table.cloned().unwrap_or_default();
+                    let m = t.size as usize;
+                    let n = t.noise_size.map_or(m, |n| n as usize);
+                    Hasher::Table(Arc::new(TableHash::from_seed(seed, m, n)?))
+                }
+            },
+        };
+        let mut period = [0u64; 4];
+        if let Some(p) = &s.period {
+            for (a, &pa) in p.iter().enumerate() {
+                let q = pa as f64 * lacpow;
+                if q != q.floor() || q > MAX_LATTICE {
+                    return Err(Error::recipe(
+                        format!("{}fractal.lacunarity", s.key),
+                        format!(
+                            "is {lac}; with `period[{a}]` = {pa} octave {i} would repeat every {q} of \
+                             its cells, which is not a whole number: a tiling fractal needs \
+                             period * lacunarity^i to be whole for every octave (use a whole \
+                             lacunarity such as 2 or 3)"
+                        ),
+                    ));
+                }
+                period[a] = q as u64;
+            }
+        }
+        let sines = if matches!(kernel, KernelPlan::Sines) {
+            let opt = s.sines.cloned().unwrap_or_default();
+            if let Some(a) = period[..d].iter().position(|&p| p > sines::Q_DEFAULT as u64) {
+                return Err(Error::recipe(
+                    format!("{}period[{a}]", s.key),
+                    format!(
+                        "gives octave {i} a period of {} cells; the sines kind tiles with periods \
+                         up to 65536 cells",
+                        period[a]
+                    ),
+                ));
+            }
+            let per = s.period.as_ref().map(|_| &period[..d]);
+            Some(Arc::new(SinesPlan::new(d, seed, &opt, per)))
+        } else {
+            None
+        };
+        octaves.push(Octave {
+            freq: f,
+            freq32: f as f32,
+            amp,
+            hasher,
+            period,
+            sines,
+        });
+        freq *= lac;
+        lacpow *= lac;
+    }
+    Ok(Layer {
+        kernel,
+        octaves,
+        fractal: fplan,
+        kind_native,
+    })
+}
+
+/// One octave of a layer: (value in the kind's native range, gradient in input units).
+#[inline(always)]
+fn eval_octave<const D: usize, const GRAD: bool>(
+    kernel: &KernelPlan,
+    o: &Octave,
+    x: &[f64; D],
+) -> Option<(f32, [f32; D])> {
+    let mut u: [f64; D] = core::array::from_fn(|a| x[a] * o.freq);
+    match kernel {
+        KernelPlan::Perlin2002 => return compat::perlin2002::<D, GRAD>(&u),
+        KernelPlan::Gustavson2005 => return compat::gustavson2005::<D>(&u),
+        _ => {}
+    }
+    if let KernelPlan::Simplex { skew, .. } = kernel
+        && *skew != 0.0
+    {
+        let mut sum = 0.0f64;
+        for &ua in u.iter() {
+            sum += ua;
+        }
+        let s = sum * *skew;
+        for ua in u.iter_mut() {
+            *ua += s;
+        }
+    }
+    let words = match (&o.hasher, kernel) {
+        (_, KernelPlan::Sines) => Words::Prime,
+        (Hasher::Table(t), _) => Words::Table(t.size()),
+        (Hasher::Prime(_), _) => Words::Prime,
+    };
+    let mut p = [split_axis(0.0, 0, Words::Prime)?; D];
+    for a in 0..D {
+        p[a] = split_axis(u[a], o.period[a], words)?;
+    }
+    let (v, mut g) = match &o.hasher {
+        Hasher::Prime(h) => run_kernel::<_, D, GRAD>(kernel, o, h, &p),
+        Hasher::Table(h) => run_kernel::<_, D, GRAD>(kernel, o, h.as_ref(), &p),
+    };
+    if GRAD {
+        for ga in g.iter_mut() {
+            *ga = *ga * o.freq32;
+        }
+    }
+    Some((v, g))
+}
+
+#[inline(always)]
+fn run_kernel<H: crate::hash::LatticeHash, const D: usize, const GRAD: bool>(
+    kernel: &KernelPlan,
+    o: &Octave,
+    h: &H,
+    p: &[Axis<Scalar>; D],
+) -> (f32, [f32; D]) {
+    match kernel {
+        KernelPlan::White => (white::eval::<Scalar, H, D>(h, p), [0.0; D]),
+        KernelPlan::Value(i) => value::eval::<Scalar, H, D, GRAD>(*i, h, p),
+        KernelPlan::Perlin {
+            interp,
+            grads,
+            scale,
+        } => perlin::eval::<Scalar, H, D, GRAD>(*interp, grads, *scale, h, p),
+        KernelPlan::Simplex { sp, grads, .. } => {
+            simplex::eval::<Scalar, H, D, GRAD>(sp, grads, h, p)
+        }
+        KernelPlan::Cellular(cp) => (cellular::eval::<Scalar, H, D>(cp, h, p), [0.0; D]),
+        KernelPlan::Sines => {
+            sines::eval::<Scalar, D, GRAD>(o.sines.as_ref().expect("sines plan"), p)
+        }
+        KernelPlan::Perlin2002 | KernelPlan::Gustavson2005 => unreachable!("handled before split"),
+    }
+}
+
+/// All octaves of a layer, combined by its fractal, in the fractal's native range.
+#[inline]
+fn eval_layer<const D: usize, const GRAD: bool>(
+    l: &Layer,
+    x: &[f64; D],
+) -> Option<(f32, [f32; D])> {
+    let mut acc = fractal::Acc::<D>::new(&l.fractal);
+    for o in &l.octaves {
+        let (v, g) = eval_octave::<D, GRAD>(&l.kernel, o, x)?;
+        acc.add::<GRAD>(&l.fractal, l.kind_native, o.amp, v, g);
+    }
+    Some(acc.finish::<GRAD>(&l.fractal))
+}
+
+/// Apply the warp; returns the warped point and, when `GRAD`, the Jacobian d x' / d x.
+fn warp<const D: usize, const GRAD: bool>(
+    w: &WarpPlan,
+    x: &[f64; D],
+) -> Option<([f64; D], [[f32; D]; D])> {
+    let mut p = *x;
+    let mut jac = [[0.0f32; D]; D];
+    if GRAD {
+        for (a, row) in jac.iter_mut().enumerate() {
+            row[a] = 1.0;
+        }
+    }
+    for _ in 0..w.iterations {
+        let mut disp = [0.0f64; D];
+        let mut step_j = [[0.0f32; D]; D];
+        for a in 0..D {
+            let l = &w.components[a];
+            let (v, g) = eval_layer::<D, GRAD>(l, &p)?;
+            let (v, g) = to_range::<D, GRAD>(l.fractal.native, OutputRange::Signed, v, g);
+            disp[a] = w.amplitude * v.clamp(-1.0, 1.0) as f64;
+            if GRAD {
+                for b in 0..D {
+                    step_j[a][b] = w.amplitude32 * g[b];
+                }
+            }
+        }
+        if GRAD {
+            // J <- (I + A dW) J
+            let prev = jac;
+            for a in 0..D {
+                for b in 0..D {
+                    let mut s = prev[a][b];
+                    for (c, prow) in prev.iter().enumerate() {
+                        s = s + step_j[a][c] * prow[b];
+                    }
+                    jac[a][b] = s;
+                }
+            }
+        }
+        for a in 0..D {
+            p[a] += disp[a];
+        }
+    }
+    Some((p, jac))
+}
+
+/// Map a value (and gradient) from one range to another: unit -> signed is `2v - 1`,
+/// signed -> unit is `0.5v + 0.5`.
+#[inline(always)]
+fn to_range<const D: usize, const GRAD: bool>(
+    from: OutputRange,
+    to: OutputRange,
+    v: f32,
+    mut g: [f32; D],
+) -> (f32, [f32; D]) {
+    match (from, to) {
+        (OutputRange::Unit, OutputRange::Signed) => {
+            if GRAD {
+                for x in g.iter_mut() {
+                    *x = *x * 2.0;
+                }
+            }
+            (v * 2.0 - 1.0, g)
+        }
+        (OutputRange::Signed, OutputRange::Unit) => {
+            if GRAD {
+                for x in g.iter_mut() {
+                    *x = *x * 0.5;
+                }
+            }
+            (v * 0.5 + 0.5, g)
+        }
+        _ => (v, g),
+    }
+}
+
+impl FractalKind {
+    /// Whether this fractal is a plain weighted sum (so its gradient is the weighted sum).
+    pub fn is_sum(self) -> bool {
+        matches!(
+            self,
+            FractalKind::Fbm | FractalKind::Billow | FractalKind::Turbulence
+        )
+    }
+}

@@ -1,0 +1,166 @@
+//! The lane abstraction every kernel is written over.
+//!
+//! A kernel is written once, generic over [`Lane`], and evaluates one sample per lane. The scalar
+//! backend [`Scalar`] (one `f32`/`u32` per lane) is the reference: it is always built, always
+//! tested, and every SIMD backend added later must give bit-identical results to it. That is
+//! possible because the trait only offers operations that IEEE 754 defines exactly (add, sub,
+//! mul, div, sqrt, min/max, compare, convert) and wrapping integer arithmetic — no fused
+//! multiply-add, no approximate reciprocal, no transcendental. Rust never contracts `a * b + c`
+//! into an FMA on its own, so the scalar code is exactly the sequence of roundings written.
+//!
+//! Operator overloading on the associated types keeps kernels readable: `a * b + c` is written
+//! as it reads and rounds after each operation, in the order written.
+
+use core::ops::{Add, BitAnd, BitOr, BitXor, Mul, Neg, Sub};
+
+/// One SIMD width of float32 and uint32 lanes with the exact operations kernels may use.
+pub trait Lane: Copy + 'static {
+    /// `f32` lanes.
+    type F: Copy
+        + Add<Output = Self::F>
+        + Sub<Output = Self::F>
+        + Mul<Output = Self::F>
+        + Neg<Output = Self::F>;
+    /// `u32` lanes (wrapping arithmetic only through the methods below).
+    type U: Copy
+        + BitXor<Output = Self::U>
+        + BitAnd<Output = Self::U>
+        + BitOr<Output = Self::U>;
+    /// Lane mask produced by comparisons.
+    type M: Copy;
+
+    fn splat(x: f32) -> Self::F;
+    fn splat_u(x: u32) -> Self::U;
+
+    /// Correctly rounded division (never an approximate reciprocal).
+    fn div(a: Self::F, b: Self::F) -> Self::F;
+    /// Correctly rounded square root (never an approximation).
+    fn sqrt(a: Self::F) -> Self::F;
+    /// `min`/`max` with the SSE semantics `if a < b { a } else { b }` so NaN handling is fixed.
+    fn min(a: Self::F, b: Self::F) -> Self::F;
+    fn max(a: Self::F, b: Self::F) -> Self::F;
+    fn abs(a: Self::F) -> Self::F;
+    /// `a < b` per lane.
+    fn lt(a: Self::F, b: Self::F) -> Self::M;
+    /// Per lane `if m { a } else { b }`.
+    fn select(m: Self::M, a: Self::F, b: Self::F) -> Self::F;
+    fn select_u(m: Self::M, a: Self::U, b: Self::U) -> Self::U;
+    /// Round toward negative infinity to an integral float (exact).
+    fn floor(a: Self::F) -> Self::F;
+
+    fn add_u(a: Self::U, b: Self::U) -> Self::U;
+    fn sub_u(a: Self::U, b: Self::U) -> Self::U;
+    fn mul_u(a: Self::U, b: Self::U) -> Self::U;
+    fn shl_u(a: Self::U, n: u32) -> Self::U;
+    fn shr_u(a: Self::U, n: u32) -> Self::U;
+    /// `a >= b` (unsigned) per lane.
+    fn ge_u(a: Self::U, b: Self::U) -> Self::M;
+    /// Exact conversion of an integer below 2^24 to float.
+    fn u_to_f(a: Self::U) -> Self::F;
+    /// Unsigned remainder `a % b` (`b` is the same for every lane; never 0).
+    fn rem_u(a: Self::U, b: u32) -> Self::U;
+    /// Per-lane table lookup `table[idx]`; every index is in range by construction.
+    fn gather_u(table: &[u32], idx: Self::U) -> Self::U;
+    fn gather_f(table: &[f32], idx: Self::U) -> Self::F;
+
+    /// Rotate left by a constant.
+    #[inline(always)]
+    fn rotl_u(a: Self::U, n: u32) -> Self::U {
+        Self::shl_u(a, n) | Self::shr_u(a, 32 - n)
+    }
+}
+
+/// The scalar reference backend: one sample per lane.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Scalar;
+
+impl Lane for Scalar {
+    type F = f32;
+    type U = u32;
+    type M = bool;
+
+    #[inline(always)]
+    fn splat(x: f32) -> f32 {
+        x
+    }
+    #[inline(always)]
+    fn splat_u(x: u32) -> u32 {
+        x
+    }
+    #[inline(always)]
+    fn div(a: f32, b: f32) -> f32 {
+        a / b
+    }
+    #[inline(always)]
+    fn sqrt(a: f32) -> f32 {
+        a.sqrt()
+    }
+    #[inline(always)]
+    fn min(a: f32, b: f32) -> f32 {
+        if a < b { a } else { b }
+    }
+    #[inline(always)]
+    fn max(a: f32, b: f32) -> f32 {
+        if a > b { a } else { b }
+    }
+    #[inline(always)]
+    fn abs(a: f32) -> f32 {
+        a.abs()
+    }
+    #[inline(always)]
+    fn lt(a: f32, b: f32) -> bool {
+        a < b
+    }
+    #[inline(always)]
+    fn select(m: bool, a: f32, b: f32) -> f32 {
+        if m { a } else { b }
+    }
+    #[inline(always)]
+    fn select_u(m: bool, a: u32, b: u32) -> u32 {
+        if m { a } else { b }
+    }
+    #[inline(always)]
+    fn floor(a: f32) -> f32 {
+        a.floor()
+    }
+    #[inline(always)]
+    fn add_u(a: u32, b: u32) -> u32 {
+        a.wrapping_add(b)
+    }
+    #[inline(always)]
+    fn sub_u(a: u32, b: u32) -> u32 {
+        a.wrapping_sub(b)
+    }
+    #[inline(always)]
+    fn mul_u(a: u32, b: u32) -> u32 {
+        a.wrapping_mul(b)
+    }
+    #[inline(always)]
+    fn shl_u(a: u32, n: u32) -> u32 {
+        a << n
+    }
+    #[inline(always)]
+    fn shr_u(a: u32, n: u32) -> u32 {
+        a >> n
+    }
+    #[inline(always)]
+    fn ge_u(a: u32, b: u32) -> bool {
+        a >= b
+    }
+    #[inline(always)]
+    fn u_to_f(a: u32) -> f32 {
+        a as f32
+    }
+    #[inline(always)]
+    fn rem_u(a: u32, b: u32) -> u32 {
+        a % b
+    }
+    #[inline(always)]
+    fn gather_u(table: &[u32], idx: u32) -> u32 {
+        table[idx as usize]
+    }
+    #[inline(always)]
+    fn gather_f(table: &[f32], idx: u32) -> f32 {
+        table[idx as usize]
+    }
+}

@@ -1,0 +1,132 @@
+//! A sum of sine waves with random directions and phases: the lecture's first figures.
+//!
+//! Wave j (j = 0..waves) has frequency `f_j = 2^(j / per_octave)` cycles per lattice cell, a
+//! random unit direction, a random phase `phi_j` in [0, 1) turns, and amplitude
+//! `a_j ∝ (1 / f_j)^k` = wavelength^k, normalised so the amplitudes sum to 1: k = 0 gives equal
+//! amplitudes (the lecture's "white" sum), k = 1 amplitude proportional to wavelength ("pink").
+//!
+//! **Exact phase.** Each wave's frequency vector is rounded to `n_a / Q_a` with integers `n_a`
+//! (Q_a = 2^16 normally, the period when tiling), so the phase of a point with cell `c` and
+//! fraction `f` is, in turns,
+//! `phi + sum_a ((n_a * c_a) mod Q_a) / Q_a + (n_a / Q_a) * f_a`:
+//! the integer part of the cell enters as an exact integer product modulo Q_a, so the waves are
+//! as sharp at x = 1e12 as at 0, and with tiling each wave has an integer number of cycles per
+//! period. The sine is [`crate::detmath::sin_turns`], not libm.
+//!
+//! * Native range: signed [-1, 1] (a convex combination of sines).
+//! * Domain: any finite point. Period: 2^16 cells (the phase grid); `period` if set (<= 65536).
+//! * Cost: per wave D integer products and remainders, 2D float operations and one sine.
+//! * Gradient: analytic, `a_j 2 pi cos(2 pi phase) n_a / Q_a`.
+
+use crate::detmath::{self, sin_turns};
+use crate::hash::{SplitMix64, Stream};
+use crate::lanes::Lane;
+use crate::lattice::Axis;
+use crate::recipe::SinesOptions;
+
+/// The phase grid of a non-tiling sines field: frequencies are multiples of 2^-16 cycles/cell.
+pub const Q_DEFAULT: u32 = 1 << 16;
+
+#[derive(Clone, Debug)]
+pub struct Wave {
+    /// `n_a mod Q_a`, for the exact integer part of the phase.
+    pub n_mod: [u32; 4],
+    /// `n_a / Q_a` (signed), cycles per cell along axis a.
+    pub k: [f32; 4],
+    pub phase: f32,
+    pub amp: f32,
+}
+
+#[derive(Clone, Debug)]
+pub struct SinesPlan {
+    pub waves: Vec<Wave>,
+    pub q: [u32; 4],
+    /// Mask applied to the cell's low word to get `c mod Q` (0xffff, or all ones when tiling,
+    /// where the driver has already wrapped the cell into [0, period)).
+    pub mask: u32,
+}
+
+impl SinesPlan {
+    /// Draw the waves of a seed. `period`, if given, must have entries of at most 65536.
+    pub fn new(d: usize, seed: u64, opt: &SinesOptions, period: Option<&[u64]>) -> Self {
+        let mut rng = SplitMix64::stream(seed, Stream::Sines);
+        let q: [u32; 4] =
+            core::array::from_fn(|a| period.map_or(Q_DEFAULT, |p| p.get(a).copied().unwrap_or(1) as u32));
+        let mut waves = Vec::with_capacity(opt.waves as usize);
+        let mut total = 0.0f64;
+        let mut raw = Vec::new();
+        for j in 0..opt.waves {
+            let octave = j as f64 / opt.per_octave as f64;
+            let freq = detmath::exp2(octave);
+            let amp = detmath::exp2(-opt.exponent * octave);
+            // Random direction: rejection sampling in the unit ball, then normalise.
+            let dir: [f64; 4] = loop {
+                let mut v = [0.0f64; 4];
+                let mut r2 = 0.0f64;
+                for x in v.iter_mut().take(d) {
+                    *x = 2.0 * rng.unit_f64() - 1.0;
+                    r2 += *x * *x;
+                }
+                if r2 > 1e-4 && r2 <= 1.0 {
+                    let r = r2.sqrt();
+                    for x in v.iter_mut().take(d) {
+                        *x /= r;
+                    }
+                    break v;
+                }
+            };
+            let phase = rng.unit_f64() as f32;
+            let mut n = [0i64; 4];
+            for a in 0..d {
+                n[a] = (dir[a] * freq * q[a] as f64).round() as i64;
+            }
+            if n.iter().all(|&x| x == 0) {
+                n[0] = 1; // a wave must move
+            }
+            raw.push((n, phase, amp));
+            total += amp;
+        }
+        for (n, phase, amp) in raw {
+            waves.push(Wave {
+                n_mod: core::array::from_fn(|a| n[a].rem_euclid(q[a] as i64) as u32),
+                k: core::array::from_fn(|a| (n[a] as f64 / q[a] as f64) as f32),
+                phase,
+                amp: (amp / total) as f32,
+            });
+        }
+        SinesPlan {
+            waves,
+            q,
+            mask: if period.is_some() { u32::MAX } else { Q_DEFAULT - 1 },
+        }
+    }
+}
+
+#[inline(always)]
+pub fn eval<L: Lane, const D: usize, const GRAD: bool>(
+    sp: &SinesPlan,
+    p: &[Axis<L>; D],
+) -> (L::F, [L::F; D]) {
+    let zero = L::splat(0.0);
+    let cmod: [L::U; D] = core::array::from_fn(|a| p[a].cell(0).lo & L::splat_u(sp.mask));
+    let mut value = zero;
+    let mut grad = [zero; D];
+    for w in &sp.waves {
+        let mut ph = L::splat(w.phase);
+        for a in 0..D {
+            let int = L::rem_u(L::mul_u(L::splat_u(w.n_mod[a]), cmod[a]), sp.q[a]);
+            ph = ph + L::div(L::u_to_f(int), L::splat(sp.q[a] as f32));
+            ph = ph + L::splat(w.k[a]) * p[a].frac;
+        }
+        // Reduce once to [-0.5, 0.5) so the sine and cosine see the same small argument.
+        let ph = ph - L::floor(ph + L::splat(0.5));
+        value = value + L::splat(w.amp) * sin_turns::<L>(ph);
+        if GRAD {
+            let c = L::splat(w.amp * core::f32::consts::TAU) * sin_turns::<L>(ph + L::splat(0.25));
+            for a in 0..D {
+                grad[a] = grad[a] + c * L::splat(w.k[a]);
+            }
+        }
+    }
+    (value, grad)
+}

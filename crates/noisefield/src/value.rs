@@ -1,0 +1,38 @@
+//! Lattice ("value") noise: random values at the lattice points, smoothly interpolated.
+//!
+//! The lecture's `smerpNoise2(x, y)`, in any dimension: hash the 2^D corners of the point's
+//! cell to values in [0, 1] (`latticeNoise`), then blend them axis by axis with the chosen
+//! curve (`lerp`, `smerp`, `quintic`, `cosine`). With `smerp` the highest and lowest points
+//! are at lattice points and the slope there is zero, as the lecture observes.
+//!
+//! * Native range: unit [0, 1] (a convex blend of values in [0, 1]).
+//! * Domain: any finite point. Period: none (prime hash); `m` (table hash); `period` if set.
+//! * Continuity: that of the curve (C0 lerp, C1 smerp/cosine, C2 quintic).
+//! * Cost: 2 + 4 + ... + 2^D hash steps and 2^D - 1 blends.
+//! * Gradient: analytic, `ds (v1 - v0)` along each axis (see [`crate::lattice::blend`]).
+
+use crate::hash::LatticeHash;
+use crate::interp;
+use crate::lanes::Lane;
+use crate::lattice::{Axis, blend, corner_hashes};
+use crate::recipe::Interp;
+
+#[inline(always)]
+pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
+    curve: Interp,
+    h: &H,
+    p: &[Axis<L>; D],
+) -> (L::F, [L::F; D]) {
+    let hs = corner_hashes::<L, H, D>(h, p);
+    let zero = L::splat(0.0);
+    let mut v = [zero; 16];
+    for c in 0..(1 << D) {
+        v[c] = h.unit::<L>(hs[c]);
+    }
+    let mut s = [zero; D];
+    let mut ds = [zero; D];
+    for a in 0..D {
+        (s[a], ds[a]) = interp::curve::<L>(curve, p[a].frac);
+    }
+    blend::<L, D, GRAD>(v, [[zero; D]; 16], &s, &ds)
+}

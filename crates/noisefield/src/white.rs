@@ -1,0 +1,22 @@
+//! White noise on the lattice: the lecture's `latticeNoise`, held constant over each cell.
+//!
+//! `white(p) = unit(hash(floor(p)))`: every lattice cell gets an independent value, so sampling
+//! with one cell per pixel gives the lecture's first figure (white noise). With the table hash
+//! and n = 8 this is exactly `noiseTable[hashTable[x % n]]`.
+//!
+//! * Native range: unit [0, 1], endpoints reachable.
+//! * Domain: any finite point. Period: none (prime hash); `m` cells (table hash); `period` if set.
+//! * Cost: D hash steps. Gradient: zero (piecewise constant).
+
+use crate::hash::LatticeHash;
+use crate::lanes::Lane;
+use crate::lattice::Axis;
+
+#[inline(always)]
+pub fn eval<L: Lane, H: LatticeHash, const D: usize>(h: &H, p: &[Axis<L>; D]) -> L::F {
+    let mut s = h.start::<L>();
+    for a in (0..D).rev() {
+        s = h.step::<L>(s, p[a].cell(0));
+    }
+    h.unit::<L>(s)
+}
