@@ -1,0 +1,1 @@
+//! The `noisefield` command-line front end.
