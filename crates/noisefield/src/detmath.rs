@@ -49,7 +49,10 @@ const LN2: f64 = core::f64::consts::LN_2;
 /// `ln m = 2 (z + z^3/3 + ... + z^23/23)` with `z = (m - 1) / (m + 1)` (|z| < 0.172, so the
 /// omitted terms are below 1e-19), and `log2 x = e + ln m / ln 2`.
 pub fn log2(x: f64) -> f64 {
-    assert!(x.is_finite() && x > 0.0, "detmath::log2 needs a finite positive input");
+    assert!(
+        x.is_finite() && x > 0.0,
+        "detmath::log2 needs a finite positive input"
+    );
     let (mut m, mut e) = frexp(x); // m in [1, 2)
     if m > core::f64::consts::SQRT_2 {
         m *= 0.5;
@@ -72,7 +75,10 @@ pub fn log2(x: f64) -> f64 {
 /// series to the 20th power in Horner form (the omitted terms are below 1e-25); then the exact
 /// scaling by 2^n through the exponent bits.
 pub fn exp2(y: f64) -> f64 {
-    assert!(y.is_finite() && y.abs() < 1000.0, "detmath::exp2 needs |y| < 1000");
+    assert!(
+        y.is_finite() && y.abs() < 1000.0,
+        "detmath::exp2 needs |y| < 1000"
+    );
     let n = (y + 0.5).floor();
     let a = (y - n) * LN2;
     let mut s = 1.0;
@@ -127,7 +133,10 @@ mod tests {
         }
         assert!(worst < 2e-6, "worst {worst}");
         assert_eq!(sin_turns::<Scalar>(0.0), 0.0);
-        assert_eq!(sin_turns::<Scalar>(0.25), 1.0f32.min(sin_turns::<Scalar>(0.25)));
+        assert_eq!(
+            sin_turns::<Scalar>(0.25),
+            1.0f32.min(sin_turns::<Scalar>(0.25))
+        );
     }
 
     #[test]

@@ -651,7 +651,10 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
         }
         let sines = if matches!(kernel, KernelPlan::Sines) {
             let opt = s.sines.cloned().unwrap_or_default();
-            if let Some(a) = period[..d].iter().position(|&p| p > sines::Q_DEFAULT as u64) {
+            if let Some(a) = period[..d]
+                .iter()
+                .position(|&p| p > sines::Q_DEFAULT as u64)
+            {
                 return Err(Error::recipe(
                     format!("{}period[{a}]", s.key),
                     format!(

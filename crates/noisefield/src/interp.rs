@@ -16,7 +16,8 @@ use crate::recipe::Interp;
 ///   gives s = 0.5 + 0.75 x - 0.25 x^3 = 3t^2 - 2t^3. Evaluated as
 ///   `0.5 + x * (0.75 - 0.25 * (x * x))`; ds/dt = 1.5 * (1 - x * x). C1: ds = 0 at t = 0 and 1.
 /// * `Quintic`: s = t^3 (t (6t - 15) + 10), ds = 30 t^2 (t (t - 2) + 1). C2.
-/// * `Cosine`: s = (1 - cos(pi t)) / 2, ds = (pi / 2) sin(pi t), with [`detmath`]'s sine. C1.
+/// * `Cosine`: s = (1 - cos(pi t)) / 2, evaluated as sin^2(pi t / 2), ds = (pi / 2) sin(pi t),
+///   with [`detmath`]'s sine. C1.
 #[inline(always)]
 pub fn curve<L: Lane>(interp: Interp, t: L::F) -> (L::F, L::F) {
     match interp {
@@ -35,12 +36,12 @@ pub fn curve<L: Lane>(interp: Interp, t: L::F) -> (L::F, L::F) {
             (s, ds)
         }
         Interp::Cosine => {
-            // cos(pi t) = sin(2 pi (t/2 + 1/4)); sin(pi t) = sin(2 pi (t/2)).
-            let half = t * L::splat(0.5);
-            let c = detmath::sin_turns::<L>(half + L::splat(0.25));
-            let sn = detmath::sin_turns::<L>(half);
-            let s = L::splat(0.5) - L::splat(0.5) * c;
-            let ds = L::splat(core::f32::consts::FRAC_PI_2) * sn;
+            // (1 - cos(pi t)) / 2 = sin^2(pi t / 2): exactly 0 at t = 0, so lattice values stay
+            // exact. sin(pi t / 2) = sin(2 pi (t / 4)); ds = (pi / 2) sin(pi t).
+            let sn = detmath::sin_turns::<L>(t * L::splat(0.25));
+            let s = sn * sn;
+            let ds =
+                L::splat(core::f32::consts::FRAC_PI_2) * detmath::sin_turns::<L>(t * L::splat(0.5));
             (s, ds)
         }
     }

@@ -22,10 +22,7 @@ pub trait Lane: Copy + 'static {
         + Mul<Output = Self::F>
         + Neg<Output = Self::F>;
     /// `u32` lanes (wrapping arithmetic only through the methods below).
-    type U: Copy
-        + BitXor<Output = Self::U>
-        + BitAnd<Output = Self::U>
-        + BitOr<Output = Self::U>;
+    type U: Copy + BitXor<Output = Self::U> + BitAnd<Output = Self::U> + BitOr<Output = Self::U>;
     /// Lane mask produced by comparisons.
     type M: Copy;
 

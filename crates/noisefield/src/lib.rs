@@ -43,8 +43,8 @@ pub use error::Error;
 pub use field::Field;
 pub use grid::Grid;
 pub use recipe::{
-    CellularOptions, CellularReturn, Compat, Fractal, FractalKind, HashMode, Interp, Kind,
-    Metric, OutputRange, Recipe, SinesOptions, TableOptions, Warp,
+    CellularOptions, CellularReturn, Compat, Fractal, FractalKind, HashMode, Interp, Kind, Metric,
+    OutputRange, Recipe, SinesOptions, TableOptions, Warp,
 };
 
 /// The crate version, for `info` commands.

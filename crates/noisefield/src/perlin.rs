@@ -5,9 +5,9 @@
 //! cell and `g_c` from the gradient set of [`crate::lattice::gradient_set`]; the 2^D
 //! contributions are blended with the chosen curve. The value is 0 at every lattice point.
 //!
-//! * Native range: signed [-1, 1]. The raw sum is multiplied by `SCALE[D]`, the reciprocal of
-//!   its least upper bound over the cell (see [`scale`]), so the bound is reached but never
-//!   passed; the driver clamps the last rounding.
+//! * Native range: signed [-1, 1]. The raw sum is multiplied by the reciprocal of its least
+//!   upper bound over the cell ([`SUP`]), so the bound is nearly reached but never passed; the
+//!   driver clamps the last rounding.
 //! * Domain: any finite point. Period: none (prime hash); `m` (table hash); `period` if set.
 //! * Cost: 2 + ... + 2^D hash steps, 2^D dot products, 2^D - 1 blends.
 //! * Gradient: analytic (blend of corner gradients plus `ds (v1 - v0)`).
@@ -18,22 +18,48 @@ use crate::lanes::Lane;
 use crate::lattice::{Axis, Gradients, blend, corner_hashes};
 use crate::recipe::Interp;
 
-/// Reciprocal of the supremum of the unscaled gradient noise, per dimension and curve.
+/// Suprema of the unscaled gradient noise, `[dimension - 1][curve]` with curves in the order
+/// lerp, smerp, quintic, cosine.
 ///
 /// The supremum over all gradient choices of `sum_c w_c(f) g_c . (f - c)` is
 /// `sup_f sum_c w_c(f) max_g g . (f - c)`: each corner can independently pick its best gradient,
-/// and some cell of a large field does. It was found by a grid search refined with coordinate
-/// ascent (`tests/bounds.rs` recomputes it and checks these constants), and is reached at the
-/// cell centre for every curve: there each corner's offset is (±1/2, ...), so the bound is
-/// `max_g g . (1/2, ..., 1/2)`: 1D 1/2, 2D sqrt(2)/2 (diagonal gradients), 3D 1 (edge
-/// gradients), 4D 3/2.
-pub fn scale(d: usize, _curve: Interp) -> f32 {
-    match d {
-        1 => 2.0,
-        2 => core::f32::consts::SQRT_2,
-        3 => 1.0,
-        _ => 2.0 / 3.0,
-    }
+/// and some cell of a large field does. In 1D and 2D it is reached at the cell centre, where each
+/// corner's offset is (±1/2, ...): 1/2 and sqrt(2)/2. In 3D and 4D it lies off-centre (3D
+/// quintic 1.03635 at about (0.48, 0.5, 0.36): the known range of Improved Noise). The values
+/// were found by a grid search refined with a pattern search, and are raised by 0.05% so that
+/// a slightly higher peak the search might have missed still maps inside [-1, 1];
+/// `tests/bounds.rs` repeats the search and checks that no sample exceeds them.
+pub const SUP: [[f64; 4]; 4] = [
+    [0.5, 0.5, 0.5, 0.5],
+    [
+        core::f64::consts::FRAC_1_SQRT_2,
+        core::f64::consts::FRAC_1_SQRT_2,
+        core::f64::consts::FRAC_1_SQRT_2,
+        core::f64::consts::FRAC_1_SQRT_2,
+    ],
+    [
+        1.064828 * 1.0005,
+        1.044905 * 1.0005,
+        1.036354 * 1.0005,
+        1.043099 * 1.0005,
+    ],
+    [
+        1.565313 * 1.0005,
+        1.545200 * 1.0005,
+        1.536582 * 1.0005,
+        1.543377 * 1.0005,
+    ],
+];
+
+/// The factor that maps the unscaled sum into [-1, 1]: `1 / SUP[d - 1][curve]`.
+pub fn scale(d: usize, curve: Interp) -> f32 {
+    let c = match curve {
+        Interp::Lerp => 0,
+        Interp::Smerp => 1,
+        Interp::Quintic => 2,
+        Interp::Cosine => 3,
+    };
+    (1.0 / SUP[d - 1][c]) as f32
 }
 
 #[inline(always)]
@@ -53,7 +79,11 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         let gc = grads.pick::<L, D>(h.bits::<L>(hs[c]));
         let mut dot = zero;
         for a in 0..D {
-            let d = if (c >> a) & 1 == 1 { p[a].frac - one } else { p[a].frac };
+            let d = if (c >> a) & 1 == 1 {
+                p[a].frac - one
+            } else {
+                p[a].frac
+            };
             dot = dot + gc[a] * d;
         }
         v[c] = dot;

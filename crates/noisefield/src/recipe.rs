@@ -500,13 +500,21 @@ impl Recipe {
                     format!("is {a}; allowed 0 to 1e6"),
                 ));
             }
-            check_frequency("warp.frequency", "warp.wavelength", w.frequency, w.wavelength)?;
+            check_frequency(
+                "warp.frequency",
+                "warp.wavelength",
+                w.frequency,
+                w.wavelength,
+            )?;
             if let Some(k) = w.kind
                 && !matches!(k, Kind::Value | Kind::Perlin | Kind::Simplex)
             {
                 return Err(Error::recipe(
                     "warp.kind",
-                    format!("is \"{}\"; allowed \"value\", \"perlin\", \"simplex\"", k.name()),
+                    format!(
+                        "is \"{}\"; allowed \"value\", \"perlin\", \"simplex\"",
+                        k.name()
+                    ),
                 ));
             }
             if !(1..=16).contains(&w.octaves) {
@@ -557,7 +565,10 @@ impl Recipe {
             if self.kind != Kind::Cellular {
                 return Err(Error::recipe(
                     "cellular",
-                    format!("is given but `kind` is \"{}\", not \"cellular\"", self.kind.name()),
+                    format!(
+                        "is given but `kind` is \"{}\", not \"cellular\"",
+                        self.kind.name()
+                    ),
                 ));
             }
             if !(c.jitter.is_finite() && (0.0..=1.0).contains(&c.jitter)) {
@@ -571,7 +582,10 @@ impl Recipe {
             if self.kind != Kind::Sines {
                 return Err(Error::recipe(
                     "sines",
-                    format!("is given but `kind` is \"{}\", not \"sines\"", self.kind.name()),
+                    format!(
+                        "is given but `kind` is \"{}\", not \"sines\"",
+                        self.kind.name()
+                    ),
                 ));
             }
             if !(1..=64).contains(&s.waves) {
@@ -656,10 +670,7 @@ fn check_frequency(
     if let Some(w) = wavelength
         && !(w.is_finite() && w >= 1e-9 && w <= 1e12)
     {
-        return Err(Error::recipe(
-            wkey,
-            format!("is {w}; allowed 1e-9 to 1e12"),
-        ));
+        return Err(Error::recipe(wkey, format!("is {w}; allowed 1e-9 to 1e12")));
     }
     Ok(())
 }
@@ -697,7 +708,10 @@ mod tests {
         let e = Recipe::from_json(r#"{"kind":"perlin","seed":"x"}"#).unwrap_err();
         assert!(e.to_string().contains("seed"), "{e}");
         let e = Recipe::from_json(r#"{"kind":"plasma"}"#).unwrap_err();
-        assert!(e.to_string().contains("kind") && e.to_string().contains("perlin"), "{e}");
+        assert!(
+            e.to_string().contains("kind") && e.to_string().contains("perlin"),
+            "{e}"
+        );
     }
 
     #[test]

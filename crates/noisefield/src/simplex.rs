@@ -56,10 +56,22 @@ pub fn scale(d: usize, tiling: bool) -> f32 {
 }
 
 /// Suprema of `sum_j max(0, r2 - |d_j|^2)^4 max_g (g . d_j)` over a simplex, skewed lattice,
-/// D = 1..4 (see `tests/bounds.rs`).
-pub const SUP: [f64; 4] = [0.043_945_312_5, 0.012_345_679, 0.007_812_5, 0.006_25];
+/// D = 1..4: the largest value any choice of vertex gradients can give. Found by a grid search
+/// refined with a pattern search, raised by 0.05% against a missed peak; `tests/bounds.rs`
+/// repeats the search.
+pub const SUP: [f64; 4] = [
+    0.013_983_31 * 1.0005,
+    0.010_080_20 * 1.0005,
+    0.013_007_16 * 1.0005,
+    0.015_929_22 * 1.0005,
+];
 /// The same on the unskewed lattice used for tiling.
-pub const SUP_TILED: [f64; 4] = [0.043_945_312_5, 0.015_625, 0.015_625, 0.015_625];
+pub const SUP_TILED: [f64; 4] = [
+    0.009_196_74 * 1.0005,
+    0.009_196_74 * 1.0005,
+    0.013_006_15 * 1.0005,
+    0.015_929_21 * 1.0005,
+];
 
 /// Per-field simplex constants.
 #[derive(Clone, Debug)]

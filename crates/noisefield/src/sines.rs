@@ -50,8 +50,9 @@ impl SinesPlan {
     /// Draw the waves of a seed. `period`, if given, must have entries of at most 65536.
     pub fn new(d: usize, seed: u64, opt: &SinesOptions, period: Option<&[u64]>) -> Self {
         let mut rng = SplitMix64::stream(seed, Stream::Sines);
-        let q: [u32; 4] =
-            core::array::from_fn(|a| period.map_or(Q_DEFAULT, |p| p.get(a).copied().unwrap_or(1) as u32));
+        let q: [u32; 4] = core::array::from_fn(|a| {
+            period.map_or(Q_DEFAULT, |p| p.get(a).copied().unwrap_or(1) as u32)
+        });
         let mut waves = Vec::with_capacity(opt.waves as usize);
         let mut total = 0.0f64;
         let mut raw = Vec::new();
@@ -97,7 +98,11 @@ impl SinesPlan {
         SinesPlan {
             waves,
             q,
-            mask: if period.is_some() { u32::MAX } else { Q_DEFAULT - 1 },
+            mask: if period.is_some() {
+                u32::MAX
+            } else {
+                Q_DEFAULT - 1
+            },
         }
     }
 }

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Run every test of the project: Rust (core + CLI), the spec vectors' --check, Python.
+# Usage: bash scripts/test.sh        (from the repository root)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+echo "== cargo clippy -D warnings"
+cargo clippy --workspace --all-targets -- -D warnings
+echo "== cargo test"
+cargo test --workspace
+echo "== spec vectors are up to date (noisefield-vectors --check)"
+cargo run -q -p noisefield --bin noisefield-vectors -- --check spec/vectors
+if [ -f python/test.sh ]; then
+  echo "== python"
+  bash python/test.sh
+fi
+echo "== all tests passed"
