@@ -1,0 +1,565 @@
+"""noisefield: deterministic, exact, tileable procedural noise for numpy and dask.
+
+A binding of the Rust core (``crates/noisefield``): every number comes from the same code as the
+``noisefield`` command and the Rust library, bit for bit.
+
+Conventions
+-----------
+* **Shapes are numpy shapes**: ``(cols,)``, ``(rows, cols)``, ``(depth, rows, cols)``,
+  ``(time, depth, rows, cols)``. ``origin`` and ``step`` are given in the *same order as the
+  shape* (one entry per array axis). The sample ``a[j, i]`` of a 2D grid lies at the point
+  ``x = origin[1] + i * step[1]``, ``y = origin[0] + j * step[0]``.
+* **Points are coordinates**: an ``(N, dims)`` array whose columns are ``x, y, z, w``.
+  Gradients are vectors in the same coordinate order: ``grad[..., 0]`` is d value / dx.
+* **Values** are float32 in ``field.range``: ``(-1, 1)`` (``range="signed"``, the default) or
+  ``(0, 1)`` (``range="unit"``); the ``compat`` recipes may leave it by about 4%.
+* **Non-finite coordinates** (NaN, +-inf), and coordinates whose lattice position reaches
+  2^52 in magnitude, give NaN (and a NaN gradient); nothing is raised.
+* ``threads`` never changes a result: a fill is split into regions of one grid, and a region's
+  samples are the same float64 numbers as the whole grid's.
+* The interpreter lock is released during every fill.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import operator
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any, Final, Literal, Never, TypeAlias
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _native
+
+__all__ = [
+    "CORE_VERSION",
+    "MAX_SAMPLES",
+    "Field",
+    "FloatArray",
+    "__version__",
+]
+
+__version__: Final = "0.1.0"
+CORE_VERSION: Final[str] = _native.CORE_VERSION
+#: The most samples one grid may have (2^40), the core's limit.
+MAX_SAMPLES: Final[int] = _native.MAX_SAMPLES
+
+FloatArray: TypeAlias = npt.NDArray[np.float32]
+Shape: TypeAlias = int | Sequence[int]
+Coords: TypeAlias = float | Sequence[float] | None
+
+#: Top-level recipe keys (see ``spec/recipe.schema.json``).
+RECIPE_KEYS: Final = (
+    "kind",
+    "dims",
+    "seed",
+    "hash",
+    "table",
+    "interp",
+    "frequency",
+    "wavelength",
+    "range",
+    "fractal",
+    "warp",
+    "period",
+    "cellular",
+    "sines",
+    "compat",
+)
+#: Fractal keys that ``Field(...)`` also accepts at the top level (``octaves=6``).
+FRACTAL_KEYS: Final = ("octaves", "lacunarity", "gain", "hurst", "seed_offset", "jitter", "offset")
+
+#: Fills of fewer samples than this run on one thread when ``threads`` is None.
+_AUTO_THREADS_MIN: Final = 1 << 16
+
+
+def _json_default(key: str) -> Any:
+    def conv(o: object) -> object:
+        if isinstance(o, np.integer):
+            return int(o)
+        if isinstance(o, np.floating):
+            return float(o)
+        if isinstance(o, np.ndarray):
+            return o.tolist()
+        if isinstance(o, tuple):
+            return list(o)
+        raise TypeError(
+            f"recipe key `{key}` holds a {type(o).__name__}; allowed numbers, strings, "
+            "lists and dicts (JSON values)"
+        )
+
+    return conv
+
+
+def _dumps(recipe: Mapping[str, Any]) -> str:
+    parts = {}
+    for k, v in recipe.items():
+        if not isinstance(k, str):
+            raise TypeError(f"recipe keys must be strings; got {k!r}")
+        parts[k] = json.dumps(v, default=_json_default(k), allow_nan=True)
+    return "{" + ", ".join(f"{json.dumps(k)}: {v}" for k, v in parts.items()) + "}"
+
+
+def _load_source(source: object) -> str:
+    """JSON text of a recipe given as JSON text, a dict, or a path to a .json/.toml file."""
+    if isinstance(source, Mapping):
+        return _dumps(source)
+    if isinstance(source, str) and source.lstrip().startswith("{"):
+        return source
+    if isinstance(source, (str, os.PathLike)):
+        path = Path(source)
+        if not path.is_file():
+            raise ValueError(
+                f"argument `recipe` is {str(source)!r}: neither JSON text (starting with '{{') "
+                "nor the path of an existing .json or .toml file"
+            )
+        text = path.read_text(encoding="utf-8")
+        if path.suffix.lower() == ".toml":
+            import tomllib
+
+            try:
+                return _dumps(tomllib.loads(text))
+            except tomllib.TOMLDecodeError as e:
+                raise ValueError(f"recipe file {str(path)!r} is not valid TOML: {e}") from None
+        return text
+    raise TypeError(
+        f"argument `recipe` is a {type(source).__name__}; allowed a dict, JSON text, "
+        "or a path (str or os.PathLike) to a .json or .toml file"
+    )
+
+
+def _index(name: str, v: object) -> int:
+    if isinstance(v, bool):
+        raise TypeError(f"argument `{name}` is a bool; allowed a whole number")
+    try:
+        return operator.index(v)  # type: ignore[arg-type]
+    except TypeError:
+        raise TypeError(
+            f"argument `{name}` is {v!r} ({type(v).__name__}); allowed a whole number"
+        ) from None
+
+
+def _shape(shape: object, dims: int, name: str = "shape") -> tuple[int, ...]:
+    if isinstance(shape, (int, np.integer)) and not isinstance(shape, bool):
+        items: list[object] = [shape]
+    elif isinstance(shape, (Sequence, np.ndarray)) and not isinstance(shape, str):
+        items = list(shape)
+    else:
+        raise TypeError(
+            f"argument `{name}` is a {type(shape).__name__}; allowed a tuple of {dims} whole "
+            f"numbers in numpy order ({_axes_names(dims)})"
+        )
+    if len(items) != dims:
+        raise ValueError(
+            f"argument `{name}` has {len(items)} axes; this field is {dims}D and needs {dims} "
+            f"({_axes_names(dims)}; use 1 on an axis to take a slice)"
+        )
+    out = tuple(_index(f"{name}[{i}]", v) for i, v in enumerate(items))
+    for i, v in enumerate(out):
+        if v < 0:
+            raise ValueError(f"argument `{name}[{i}]` is {v}; allowed 0 or more samples")
+    return out
+
+
+def _axes_names(dims: int) -> str:
+    return ", ".join(("time", "depth", "rows", "cols")[4 - dims :])
+
+
+def _coords(name: str, v: object, dims: int, default: float) -> tuple[float, ...]:
+    if v is None:
+        return (default,) * dims
+    if isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool):
+        items: list[object] = [v] * dims
+    elif isinstance(v, (Sequence, np.ndarray)) and not isinstance(v, str):
+        items = list(v)
+    else:
+        raise TypeError(
+            f"argument `{name}` is a {type(v).__name__}; allowed a number or a sequence of "
+            f"{dims} numbers in the shape's order ({_axes_names(dims)})"
+        )
+    if len(items) != dims:
+        raise ValueError(
+            f"argument `{name}` has {len(items)} values; this field is {dims}D and needs {dims} "
+            f"in the shape's order ({_axes_names(dims)})"
+        )
+    out = []
+    for i, x in enumerate(items):
+        if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)):
+            raise TypeError(f"argument `{name}[{i}]` is {x!r}; allowed a finite number")
+        f = float(x)
+        if not math.isfinite(f):
+            raise ValueError(f"argument `{name}[{i}]` is {f}; allowed a finite number")
+        out.append(f)
+    return tuple(out)
+
+
+def _physical_memory() -> int | None:
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _fmt_bytes(n: int) -> str:
+    for unit, s in (("TiB", 1 << 40), ("GiB", 1 << 30), ("MiB", 1 << 20), ("KiB", 1 << 10)):
+        if n >= s:
+            return f"{n / s:.1f} {unit}"
+    return f"{n} bytes"
+
+
+def _check_size(name: str, shape: tuple[int, ...], bytes_per_sample: int) -> int:
+    n = math.prod(shape)
+    need = n * bytes_per_sample
+    if n > MAX_SAMPLES:
+        raise ValueError(
+            f"argument `{name}` {shape} has {n} samples ({_fmt_bytes(need)}); at most 2^40 "
+            "samples per grid: use noisefield.dask.grid for larger fields"
+        )
+    mem = _physical_memory()
+    if mem is not None and need > mem:
+        raise ValueError(
+            f"argument `{name}` {shape} needs {_fmt_bytes(need)} ({n} samples of "
+            f"{bytes_per_sample} bytes), more than this machine's {_fmt_bytes(mem)} of memory: "
+            "use noisefield.dask.grid (chunked, lazy, writable to Zarr)"
+        )
+    return n
+
+
+def _threads(threads: object, n: int) -> int:
+    if threads is None:
+        if n < _AUTO_THREADS_MIN:
+            return 1
+        return max(1, min(os.cpu_count() or 1, 64))
+    t = _index("threads", threads)
+    if not 1 <= t <= 1024:
+        raise ValueError(f"argument `threads` is {t}; allowed 1 to 1024, or None (automatic)")
+    return t
+
+
+def _check_out(out: object, shape: tuple[int, ...], name: str = "out") -> FloatArray:
+    if not isinstance(out, np.ndarray):
+        raise TypeError(
+            f"argument `{name}` is a {type(out).__name__}; allowed a numpy float32 array "
+            f"of shape {shape}, or None"
+        )
+    if out.dtype != np.float32:
+        raise TypeError(f"argument `{name}` has dtype {out.dtype}; allowed float32")
+    if out.shape != shape:
+        raise ValueError(f"argument `{name}` has shape {out.shape}; this call needs {shape}")
+    if not out.flags.c_contiguous:
+        raise ValueError(f"argument `{name}` must be C-contiguous (np.ascontiguousarray)")
+    if not out.flags.writeable:
+        raise ValueError(f"argument `{name}` is read-only; allowed a writeable array")
+    return out
+
+
+def _points(points: object, dims: int) -> tuple[npt.NDArray[np.float64], tuple[int, ...]]:
+    """(N, dims) C-contiguous float64 points, and the leading shape of the result."""
+    if isinstance(points, np.ndarray):
+        arr = points
+    else:
+        try:
+            arr = np.asarray(points)
+        except (ValueError, TypeError) as e:
+            raise TypeError(f"argument `points` cannot be read as an array: {e}") from None
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(
+            f"argument `points` has dtype {arr.dtype}; allowed real numbers "
+            "(float64 preferred; float32 and integers are converted exactly)"
+        )
+    if dims == 1 and arr.ndim == 1:
+        arr = arr.reshape(-1, 1)
+    if arr.ndim == 0 or arr.shape[-1] != dims:
+        raise ValueError(
+            f"argument `points` has shape {arr.shape}; a {dims}D field needs (N, {dims}) "
+            f"(columns {', '.join('xyzw'[:dims])})" + (" or (N,)" if dims == 1 else "")
+        )
+    lead = arr.shape[:-1]
+    flat = np.ascontiguousarray(arr.reshape(-1, dims), dtype=np.float64)
+    return flat, lead
+
+
+class Field:
+    """A noise field compiled from a recipe.
+
+    ``Field(kind="perlin", dims=2, seed=1, wavelength=64, octaves=6)``: the keywords are the
+    recipe's keys (``spec/recipe.schema.json``); the fractal's keys (``octaves``,
+    ``lacunarity``, ``gain``, ``hurst``, ``seed_offset``, ``jitter``, ``offset``) may also be
+    given at the top level, and ``fractal`` may be a type name (``"fbm"``, ``"ridged"``,
+    ``"billow"``, ``"turbulence"``, ``"hybrid"``) or the whole dict. Giving fractal keys without
+    ``fractal`` means fBm (the lecture's pink noise).
+
+    Every key is checked by the core: a bad value raises ``ValueError`` naming the key, the value
+    and the allowed range. A ``Field`` is immutable, hashable, picklable (it travels as its
+    recipe) and safe to use from many threads at once.
+    """
+
+    __slots__ = ("_json", "_native")
+
+    _native: _native.NativeField
+    _json: str
+
+    def __init__(
+        self,
+        kind: str = "perlin",
+        dims: int = 2,
+        seed: int = 0,
+        *,
+        hash: Literal["prime", "table"] | None = None,
+        table: Mapping[str, Any] | None = None,
+        interp: Literal["lerp", "smerp", "quintic", "cosine"] | None = None,
+        frequency: float | None = None,
+        wavelength: float | None = None,
+        range: Literal["signed", "unit"] | None = None,
+        fractal: str | Mapping[str, Any] | None = None,
+        octaves: int | None = None,
+        lacunarity: float | None = None,
+        gain: float | None = None,
+        hurst: float | None = None,
+        seed_offset: int | None = None,
+        jitter: float | None = None,
+        offset: float | None = None,
+        warp: Mapping[str, Any] | None = None,
+        period: Sequence[int] | None = None,
+        cellular: Mapping[str, Any] | None = None,
+        sines: Mapping[str, Any] | None = None,
+        compat: Literal["perlin2002", "gustavson2005"] | None = None,
+        **unknown: Never,
+    ) -> None:
+        if unknown:
+            bad = ", ".join(f"`{k}`" for k in unknown)
+            raise TypeError(
+                f"Field() got unknown recipe key(s) {bad}; allowed "
+                + ", ".join(RECIPE_KEYS + FRACTAL_KEYS)
+            )
+        recipe: dict[str, Any] = {"kind": kind, "dims": dims, "seed": seed}
+        for k, v in (
+            ("hash", hash),
+            ("table", table),
+            ("interp", interp),
+            ("frequency", frequency),
+            ("wavelength", wavelength),
+            ("range", range),
+            ("warp", warp),
+            ("period", period),
+            ("cellular", cellular),
+            ("sines", sines),
+            ("compat", compat),
+        ):
+            if v is not None:
+                recipe[k] = v
+        flat = {
+            k: v
+            for k, v in (
+                ("octaves", octaves),
+                ("lacunarity", lacunarity),
+                ("gain", gain),
+                ("hurst", hurst),
+                ("seed_offset", seed_offset),
+                ("jitter", jitter),
+                ("offset", offset),
+            )
+            if v is not None
+        }
+        if fractal is not None or flat:
+            if fractal is None:
+                fr: dict[str, Any] = {"type": "fbm"}
+            elif isinstance(fractal, str):
+                fr = {"type": fractal}
+            elif isinstance(fractal, Mapping):
+                fr = dict(fractal)
+            else:
+                raise TypeError(
+                    f"argument `fractal` is a {type(fractal).__name__}; allowed a type name "
+                    "(fbm, ridged, billow, turbulence, hybrid) or a dict"
+                )
+            for k, v in flat.items():
+                if k in fr and fr[k] != v:
+                    raise ValueError(
+                        f"argument `{k}` is {v!r} but `fractal` has {k} = {fr[k]!r}; give one"
+                    )
+                fr[k] = v
+            recipe["fractal"] = fr
+        self._set(_dumps(recipe))
+
+    def _set(self, text: str) -> None:
+        native = _native.NativeField(text)
+        object.__setattr__(self, "_native", native)
+        object.__setattr__(self, "_json", native.recipe_json())
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError("a Field is immutable; make a new one from a changed .recipe")
+
+    @classmethod
+    def from_recipe(cls, recipe: str | os.PathLike[str] | Mapping[str, Any]) -> Field:
+        """A field from a recipe: a dict, JSON text, or the path of a ``.json`` or ``.toml``
+        file (the same files the ``noisefield`` command reads)."""
+        self = cls.__new__(cls)
+        self._set(_load_source(recipe))
+        return self
+
+    @property
+    def recipe(self) -> dict[str, Any]:
+        """The recipe as a dict (a fresh copy): ``Field.from_recipe(f.recipe) == f``."""
+        out: dict[str, Any] = json.loads(self._json)
+        return out
+
+    def to_json(self) -> str:
+        """The recipe as JSON text, readable by the CLI, the Rust core and ``from_recipe``."""
+        return self._json
+
+    @property
+    def dims(self) -> int:
+        """Number of coordinates per point, 1 to 4."""
+        return self._native.dims
+
+    @property
+    def range(self) -> tuple[float, float]:
+        """The output range ``(lo, hi)``: ``(-1.0, 1.0)`` or ``(0.0, 1.0)``."""
+        return self._native.range
+
+    @property
+    def has_gradient(self) -> bool:
+        """Whether :meth:`gradient` is offered (value, perlin, simplex, sines and white kinds;
+        no fractal, fbm, billow or turbulence; warp allowed; no compat)."""
+        return self._native.has_gradient
+
+    def grid(
+        self,
+        shape: Shape,
+        origin: Coords = None,
+        step: Coords = None,
+        out: FloatArray | None = None,
+        threads: int | None = None,
+    ) -> FloatArray:
+        """Sample a regular grid.
+
+        ``shape``: numpy order, one entry per dimension: ``(cols,)``, ``(rows, cols)``,
+        ``(depth, rows, cols)`` or ``(time, depth, rows, cols)``.
+        ``origin`` (default 0) and ``step`` (default 1): a number for every axis, or one per
+        axis in the shape's order; sample ``[..., j, i]`` lies at
+        ``x = origin[-1] + i * step[-1]``, ``y = origin[-2] + j * step[-2]``, and so on.
+        ``out``: an optional C-contiguous float32 array of ``shape`` to fill (and return).
+        ``threads``: number of threads (1 to 1024); None picks one for small grids and the
+        machine's core count for large ones. The result never depends on it.
+
+        Returns a float32 array of ``shape`` with values in :attr:`range`. Cost: one evaluation
+        per sample (octaves x kernel); the lock is released while filling.
+        """
+        d = self.dims
+        shp = _shape(shape, d)
+        org = _coords("origin", origin, d, 0.0)
+        stp = _coords("step", step, d, 1.0)
+        n = _check_size("shape", shp, 4)
+        t = _threads(threads, n)
+        arr = np.empty(shp, dtype=np.float32) if out is None else _check_out(out, shp)
+        x = shp[::-1]
+        self._native.fill_grid(x, org[::-1], stp[::-1], (0,) * d, x, arr, None, t)
+        return arr
+
+    def sample(
+        self,
+        points: npt.ArrayLike,
+        out: FloatArray | None = None,
+        threads: int | None = None,
+    ) -> FloatArray:
+        """Values at points.
+
+        ``points``: an ``(N, dims)`` array of coordinates (columns x, y, z, w), or any
+        ``(..., dims)`` array (for a 1D field also ``(N,)``); float64, or float32/integers,
+        which are converted exactly. Returns float32 of the leading shape (``(N,)``), values in
+        :attr:`range`; NaN where a coordinate is not finite.
+        """
+        d = self.dims
+        pts, lead = _points(points, d)
+        n = pts.shape[0]
+        t = _threads(threads, n)
+        res = np.empty((n,), dtype=np.float32)
+        if out is not None:
+            _check_out(out, lead)
+        self._native.fill_points(pts, res, None, t)
+        if out is not None:
+            out[...] = res.reshape(lead)
+            return out
+        return res.reshape(lead)
+
+    def gradient(
+        self,
+        shape: Shape | None = None,
+        origin: Coords = None,
+        step: Coords = None,
+        *,
+        points: npt.ArrayLike | None = None,
+        threads: int | None = None,
+    ) -> tuple[FloatArray, FloatArray]:
+        """Values and analytic gradients, on a grid (``shape``, ``origin``, ``step`` as in
+        :meth:`grid`) or at ``points`` (as in :meth:`sample`); give one of them.
+
+        Returns ``(values, grad)``: ``values`` as :meth:`grid` / :meth:`sample` return them,
+        ``grad`` with one more trailing axis of length ``dims`` holding d value / d x,
+        d value / d y, ... in **coordinate order** (``grad[..., 0]`` is the x derivative, along
+        the last array axis). Units: value per input unit. Raises ``ValueError`` for recipes
+        without gradients (see :attr:`has_gradient`).
+        """
+        d = self.dims
+        if (shape is None) == (points is None):
+            raise TypeError("gradient() needs exactly one of `shape` (a grid) or `points=`")
+        t: int
+        if points is not None:
+            pts, lead = _points(points, d)
+            n = pts.shape[0]
+            t = _threads(threads, n)
+            vals = np.empty((n,), dtype=np.float32)
+            grad = np.empty((n, d), dtype=np.float32)
+            self._native.fill_points(pts, vals, grad, t)
+            return vals.reshape(lead), grad.reshape((*lead, d))
+        shp = _shape(shape, d)
+        org = _coords("origin", origin, d, 0.0)
+        stp = _coords("step", step, d, 1.0)
+        n = _check_size("shape", shp, 4 * (1 + d))
+        t = _threads(threads, n)
+        vals = np.empty(shp, dtype=np.float32)
+        grad = np.empty((*shp, d), dtype=np.float32)
+        x = shp[::-1]
+        self._native.fill_grid(x, org[::-1], stp[::-1], (0,) * d, x, vals, grad, t)
+        return vals, grad
+
+    def _fill_region(
+        self,
+        shape: tuple[int, ...],
+        origin: tuple[float, ...],
+        step: tuple[float, ...],
+        start: tuple[int, ...],
+        region: tuple[int, ...],
+        threads: int = 1,
+    ) -> FloatArray:
+        """Fill the block ``region`` at ``start`` of the grid ``shape`` (all numpy order):
+        bit-identical to ``grid(shape, origin, step)[start : start + region]``."""
+        arr = np.empty(region, dtype=np.float32)
+        self._native.fill_grid(
+            shape[::-1], origin[::-1], step[::-1], start[::-1], region[::-1], arr, None, threads
+        )
+        return arr
+
+    def __repr__(self) -> str:
+        return f"noisefield.Field.from_recipe({json.dumps(self.recipe, separators=(',', ':'))})"
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Field):
+            return NotImplemented
+        return self._json == other._json
+
+    def __hash__(self) -> int:
+        return hash(self._json)
+
+    def __reduce__(self) -> tuple[Any, tuple[str]]:
+        return (Field.from_recipe, (self._json,))
+
+
+from ._render import colorize, save, shade  # noqa: E402
+
+__all__ += ["colorize", "save", "shade"]

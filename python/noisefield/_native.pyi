@@ -1,0 +1,40 @@
+"""Stubs of the compiled extension (python/src/lib.rs). All shapes here are x-first."""
+
+from collections.abc import Sequence
+from typing import Final
+
+import numpy as np
+import numpy.typing as npt
+
+CORE_VERSION: Final[str]
+MAX_SAMPLES: Final[int]
+
+class NativeField:
+    def __init__(self, json: str) -> None: ...
+    def recipe_json(self) -> str: ...
+    @property
+    def dims(self) -> int: ...
+    @property
+    def range(self) -> tuple[float, float]: ...
+    @property
+    def has_gradient(self) -> bool: ...
+    def fill_grid(
+        self,
+        shape: Sequence[int],
+        origin: Sequence[float],
+        step: Sequence[float],
+        start: Sequence[int],
+        region: Sequence[int],
+        out: npt.NDArray[np.float32],
+        grad: npt.NDArray[np.float32] | None = None,
+        threads: int = 1,
+    ) -> None: ...
+    def fill_points(
+        self,
+        points: npt.NDArray[np.float64],
+        out: npt.NDArray[np.float32],
+        grad: npt.NDArray[np.float32] | None = None,
+        threads: int = 1,
+    ) -> None: ...
+
+def rust_fill_seconds(json: str, shape: Sequence[int], reps: int = 5) -> float: ...

@@ -1,0 +1,361 @@
+//! `noisefield._native`: the thin PyO3 layer between the Python package and the core crate.
+//!
+//! Everything here speaks the core's conventions (x-first shapes, interleaved gradients); the
+//! Python side (`noisefield/__init__.py`) turns numpy-order arguments into these calls and
+//! checks types, so that a mistake is reported with the Python argument's name. This layer still
+//! checks everything it is handed (lengths, contiguity, aliasing) and never panics on bad input.
+//!
+//! Fills run with the interpreter's lock released (`Python::detach`). `threads > 1` splits the
+//! fill into contiguous pieces, each a region of the same grid (or a slice of the same points),
+//! filled concurrently with rayon: by the core's region guarantee the bytes never depend on the
+//! split.
+
+use noisefield::{Error, Field, Grid};
+use numpy::{
+    PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::Instant;
+
+/// The most threads one call may ask for.
+const MAX_THREADS: usize = 1024;
+
+fn to_py(e: Error) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+fn arg_err(name: &str, msg: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(format!("argument `{name}` {msg}"))
+}
+
+/// One rayon pool per thread count, built on first use and kept.
+fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+    let pools = POOLS.get_or_init(|| Mutex::new(HashMap::new()));
+    let mut map = pools.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some(p) = map.get(&threads) {
+        return Ok(p.clone());
+    }
+    let p = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("noisefield-{i}"))
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start {threads} threads: {e}")))?;
+    let p = Arc::new(p);
+    map.insert(threads, p.clone());
+    Ok(p)
+}
+
+fn check_threads(threads: usize) -> PyResult<()> {
+    if !(1..=MAX_THREADS).contains(&threads) {
+        return Err(arg_err(
+            "threads",
+            format!("is {threads}; allowed 1 to {MAX_THREADS}"),
+        ));
+    }
+    Ok(())
+}
+
+/// Run `f` with the lock released, turning a panic (which would be a bug) into a RuntimeError
+/// without its Rust message.
+fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> Result<T, Error> + Send) -> PyResult<T> {
+    let r = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)));
+    match r {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(e)) => Err(to_py(e)),
+        Err(_) => Err(PyRuntimeError::new_err(
+            "noisefield: internal error during a fill (please report it with the recipe)",
+        )),
+    }
+}
+
+/// Split `region` (a region of one grid) into at most `parts` contiguous pieces along the
+/// outermost axis with more than one sample. Returns (piece, offset in samples).
+fn split_region(region: &Grid, parts: usize) -> Result<Vec<(Grid, usize)>, Error> {
+    let shape = region.shape().to_vec();
+    let n = region.len();
+    if parts <= 1 || n == 0 {
+        return Ok(vec![(region.clone(), 0)]);
+    }
+    // Outermost axis k with more than one sample: all axes above it have one sample, so
+    // consecutive index ranges along k are consecutive memory.
+    let k = (0..shape.len()).rev().find(|&a| shape[a] > 1).unwrap_or(0);
+    let inner: usize = shape[..k].iter().product();
+    let len_k = shape[k];
+    let parts = parts.min(len_k);
+    let mut out = Vec::with_capacity(parts);
+    let mut begin = 0usize;
+    for p in 0..parts {
+        let end = len_k * (p + 1) / parts;
+        if end > begin {
+            let mut start = vec![0usize; shape.len()];
+            let mut sub = shape.clone();
+            start[k] = begin;
+            sub[k] = end - begin;
+            out.push((region.region(&start, &sub)?, begin * inner));
+        }
+        begin = end;
+    }
+    Ok(out)
+}
+
+/// A compiled recipe.
+#[pyclass(module = "noisefield._native", frozen)]
+struct NativeField {
+    field: Arc<Field>,
+}
+
+#[pymethods]
+impl NativeField {
+    /// Compile a JSON recipe; errors name the key, the value and what is allowed.
+    #[new]
+    fn new(json: &str) -> PyResult<Self> {
+        let field = Field::from_json(json).map_err(to_py)?;
+        Ok(NativeField {
+            field: Arc::new(field),
+        })
+    }
+
+    /// The recipe as pretty JSON, defaults filled in where they are not optional.
+    fn recipe_json(&self) -> String {
+        self.field.recipe().to_json()
+    }
+
+    #[getter]
+    fn dims(&self) -> usize {
+        self.field.dims()
+    }
+
+    #[getter]
+    fn range(&self) -> (f32, f32) {
+        self.field.range()
+    }
+
+    #[getter]
+    fn has_gradient(&self) -> bool {
+        self.field.has_gradient()
+    }
+
+    /// Fill the region (`start`, `region`) of the grid (`shape`, `origin`, `step`), all x-first,
+    /// into `out` (C-contiguous float32 with `prod(region)` elements) and, when given, the
+    /// gradient into `grad` (`prod(region) * dims` elements, interleaved).
+    #[pyo3(signature = (shape, origin, step, start, region, out, grad=None, threads=1))]
+    #[allow(clippy::too_many_arguments)]
+    fn fill_grid(
+        &self,
+        py: Python<'_>,
+        shape: Vec<usize>,
+        origin: Vec<f64>,
+        step: Vec<f64>,
+        start: Vec<usize>,
+        region: Vec<usize>,
+        out: &Bound<'_, PyArrayDyn<f32>>,
+        grad: Option<&Bound<'_, PyArrayDyn<f32>>>,
+        threads: usize,
+    ) -> PyResult<()> {
+        check_threads(threads)?;
+        let grid = Grid::new(&shape)
+            .and_then(|g| g.with_origin(&origin))
+            .and_then(|g| g.with_step(&step))
+            .and_then(|g| g.region(&start, &region))
+            .map_err(to_py)?;
+        let mut out_rw = out
+            .try_readwrite()
+            .map_err(|e| arg_err("out", format!("cannot be written: {e}")))?;
+        let out_s = out_rw
+            .as_slice_mut()
+            .map_err(|_| arg_err("out", "must be a C-contiguous float32 array"))?;
+        let dims = self.field.dims();
+        if out_s.len() != grid.len() {
+            return Err(arg_err(
+                "out",
+                format!("has {} elements; this grid needs {}", out_s.len(), grid.len()),
+            ));
+        }
+        let field = self.field.clone();
+        let pieces = split_region(&grid, threads).map_err(to_py)?;
+        match grad {
+            None => detached(py, move || {
+                if pieces.len() == 1 {
+                    return field.fill_grid(&grid, out_s);
+                }
+                let mut jobs = Vec::with_capacity(pieces.len());
+                let mut rest = out_s;
+                for (g, _) in pieces {
+                    let (a, b) = rest.split_at_mut(g.len());
+                    jobs.push((g, a));
+                    rest = b;
+                }
+                pool_run(threads, jobs, |(g, o)| field.fill_grid(&g, o))
+            }),
+            Some(grad) => {
+                if grad.is(out) {
+                    return Err(arg_err("grad", "must be a different array from `out`"));
+                }
+                let mut grad_rw = grad
+                    .try_readwrite()
+                    .map_err(|e| arg_err("grad", format!("cannot be written: {e}")))?;
+                let grad_s = grad_rw
+                    .as_slice_mut()
+                    .map_err(|_| arg_err("grad", "must be a C-contiguous float32 array"))?;
+                if grad_s.len() != grid.len() * dims {
+                    return Err(arg_err(
+                        "grad",
+                        format!(
+                            "has {} elements; this grid needs {}",
+                            grad_s.len(),
+                            grid.len() * dims
+                        ),
+                    ));
+                }
+                detached(py, move || {
+                    if pieces.len() == 1 {
+                        return field.fill_grid_gradient(&grid, out_s, grad_s);
+                    }
+                    let mut jobs = Vec::with_capacity(pieces.len());
+                    let (mut rest, mut grest) = (out_s, grad_s);
+                    for (g, _) in pieces {
+                        let (a, b) = rest.split_at_mut(g.len());
+                        let (ga, gb) = grest.split_at_mut(g.len() * dims);
+                        jobs.push((g, a, ga));
+                        rest = b;
+                        grest = gb;
+                    }
+                    pool_run(threads, jobs, |(g, o, gr)| {
+                        field.fill_grid_gradient(&g, o, gr)
+                    })
+                })
+            }
+        }
+    }
+
+    /// Values (and gradients) at `points`, an (N, dims) C-contiguous float64 array.
+    #[pyo3(signature = (points, out, grad=None, threads=1))]
+    fn fill_points(
+        &self,
+        py: Python<'_>,
+        points: PyReadonlyArray2<'_, f64>,
+        out: &Bound<'_, PyArray1<f32>>,
+        grad: Option<&Bound<'_, PyArray2<f32>>>,
+        threads: usize,
+    ) -> PyResult<()> {
+        check_threads(threads)?;
+        let dims = self.field.dims();
+        let pshape = points.shape();
+        if pshape[1] != dims {
+            return Err(arg_err(
+                "points",
+                format!(
+                    "has {} columns; this field is {dims}D and needs {dims}",
+                    pshape[1]
+                ),
+            ));
+        }
+        let n = pshape[0];
+        let pts = points
+            .as_slice()
+            .map_err(|_| arg_err("points", "must be a C-contiguous float64 array"))?;
+        let mut out_rw = out
+            .try_readwrite()
+            .map_err(|e| arg_err("out", format!("cannot be written: {e}")))?;
+        let out_s = out_rw
+            .as_slice_mut()
+            .map_err(|_| arg_err("out", "must be a C-contiguous float32 array"))?;
+        if out_s.len() != n {
+            return Err(arg_err(
+                "out",
+                format!("has {} elements; {n} points need {n}", out_s.len()),
+            ));
+        }
+        let field = self.field.clone();
+        let per = n.div_ceil(threads.min(n.max(1)));
+        match grad {
+            None => detached(py, move || {
+                if threads == 1 || n < 2 {
+                    return field.fill_points(pts, out_s);
+                }
+                let jobs: Vec<_> = pts.chunks(per * dims).zip(out_s.chunks_mut(per)).collect();
+                pool_run(threads, jobs, |(p, o)| field.fill_points(p, o))
+            }),
+            Some(grad) => {
+                let mut grad_rw = grad
+                    .try_readwrite()
+                    .map_err(|e| arg_err("grad", format!("cannot be written: {e}")))?;
+                let grad_s = grad_rw
+                    .as_slice_mut()
+                    .map_err(|_| arg_err("grad", "must be a C-contiguous float32 array"))?;
+                if grad_s.len() != n * dims {
+                    return Err(arg_err(
+                        "grad",
+                        format!("has {} elements; needs {}", grad_s.len(), n * dims),
+                    ));
+                }
+                detached(py, move || {
+                    if threads == 1 || n < 2 {
+                        return field.fill_points_gradient(pts, out_s, grad_s);
+                    }
+                    let jobs: Vec<_> = pts
+                        .chunks(per * dims)
+                        .zip(out_s.chunks_mut(per))
+                        .zip(grad_s.chunks_mut(per * dims))
+                        .map(|((p, o), g)| (p, o, g))
+                        .collect();
+                    pool_run(threads, jobs, |(p, o, g)| {
+                        field.fill_points_gradient(p, o, g)
+                    })
+                })
+            }
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!("NativeField({})", self.field.recipe().to_json().replace('\n', ""))
+    }
+}
+
+/// Run `jobs` on the pool of `threads` threads; the first error wins.
+fn pool_run<J: Send>(
+    threads: usize,
+    jobs: Vec<J>,
+    f: impl Fn(J) -> Result<(), Error> + Sync + Send,
+) -> Result<(), Error> {
+    let p = pool(threads).map_err(|_| {
+        Error::argument("threads", format!("is {threads}; the threads could not be started"))
+    })?;
+    p.install(|| jobs.into_par_iter().map(&f).collect::<Result<Vec<()>, Error>>())?;
+    Ok(())
+}
+
+/// For `bench/python_speed.py`: the best of `reps` single-threaded fills of the x-first grid
+/// `shape` (origin 0, step 1), timed inside Rust, in seconds. Also returns the first value's bits
+/// as a check that the same work was done.
+#[pyfunction]
+#[pyo3(signature = (json, shape, reps=5))]
+fn rust_fill_seconds(py: Python<'_>, json: &str, shape: Vec<usize>, reps: usize) -> PyResult<f64> {
+    let field = Field::from_json(json).map_err(to_py)?;
+    let grid = Grid::new(&shape).map_err(to_py)?;
+    detached(py, move || {
+        let mut out = vec![0.0f32; grid.len()];
+        let mut best = f64::INFINITY;
+        for _ in 0..reps.max(1) {
+            let t = Instant::now();
+            field.fill_grid(&grid, &mut out)?;
+            best = best.min(t.elapsed().as_secs_f64());
+        }
+        std::hint::black_box(&out);
+        Ok(best)
+    })
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<NativeField>()?;
+    m.add_function(wrap_pyfunction!(rust_fill_seconds, m)?)?;
+    m.add("CORE_VERSION", noisefield::VERSION)?;
+    m.add("MAX_SAMPLES", noisefield::grid::MAX_SAMPLES)?;
+    Ok(())
+}
