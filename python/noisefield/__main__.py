@@ -73,7 +73,9 @@ def _write_chunk(
     """Fill one chunk (numpy order) and write it into the Zarr array at ``path``."""
     import zarr
 
-    block = _fill_chunk(recipe_json, shape[::-1], origin[::-1], step[::-1], start[::-1], region[::-1])
+    block = _fill_chunk(
+        recipe_json, shape[::-1], origin[::-1], step[::-1], start[::-1], region[::-1]
+    )
     z = zarr.open_array(path, mode="r+")
     z[tuple(slice(s, s + r) for s, r in zip(start, region, strict=True))] = block
     return block.size
@@ -149,7 +151,8 @@ def zarr_command(argv: Sequence[str] | None = None, stderr: TextIO = sys.stderr)
         "--shape",
         required=True,
         type=lambda s: _parse_dims(s, "--shape"),
-        help="array shape in numpy order, rows x cols (depth x rows x cols in 3D), e.g. 100000x100000",
+        help="array shape in numpy order: rows x cols (depth x rows x cols in 3D), "
+        "e.g. 100000x100000",
     )
     p.add_argument(
         "--chunks",
@@ -178,7 +181,9 @@ def zarr_command(argv: Sequence[str] | None = None, stderr: TextIO = sys.stderr)
         d = field.dims
         shape = _shape(a.shape, d, "--shape")
         chunks = a.chunks * d if len(a.chunks) == 1 else a.chunks
-        chunks = tuple(min(c, s) if s else c for c, s in zip(_shape(chunks, d, "--chunks"), shape, strict=True))
+        chunks = tuple(
+            min(c, s) if s else c for c, s in zip(_shape(chunks, d, "--chunks"), shape, strict=True)
+        )
         origin = _coords("--origin", a.origin, d, 0.0)
         step = _coords("--step", a.step, d, 1.0)
         if a.workers < 1:

@@ -89,7 +89,7 @@ def grid(
     name = "noisefield-grid-" + tokenize(recipe_json, shp, norm, org, stp)
     xs, xo, xt = shp[::-1], org[::-1], stp[::-1]
     starts = [tuple(int(s) for s in np.cumsum((0, *c[:-1]))) for c in norm]
-    dsk: dict[tuple[Any, ...], Any] = {}
+    dsk: dict[Any, Any] = {}
     for idx in np.ndindex(*(len(c) for c in norm)):
         st = tuple(starts[a][i] for a, i in enumerate(idx))
         rg = tuple(norm[a][i] for a, i in enumerate(idx))

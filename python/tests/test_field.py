@@ -15,7 +15,13 @@ from hypothesis import strategies as st
 
 import noisefield as nf
 
-FBM = {"kind": "perlin", "dims": 2, "seed": 7, "wavelength": 16, "fractal": {"type": "fbm", "octaves": 4}}
+FBM = {
+    "kind": "perlin",
+    "dims": 2,
+    "seed": 7,
+    "wavelength": 16,
+    "fractal": {"type": "fbm", "octaves": 4},
+}
 
 
 def test_keywords_make_the_recipe() -> None:
@@ -56,7 +62,10 @@ def test_recipe_round_trips(recipe: dict, tmp_path) -> None:
 
 def test_toml_recipe(tmp_path) -> None:
     p = tmp_path / "r.toml"
-    p.write_text('kind = "perlin"\ndims = 2\nseed = 7\nwavelength = 16\n[fractal]\ntype = "fbm"\noctaves = 4\n')
+    p.write_text(
+        'kind = "perlin"\ndims = 2\nseed = 7\nwavelength = 16\n'
+        '[fractal]\ntype = "fbm"\noctaves = 4\n'
+    )
     assert nf.Field.from_recipe(p) == nf.Field.from_recipe(FBM)
 
 
@@ -97,7 +106,9 @@ def test_threads_never_change_a_grid() -> None:
     f = nf.Field(kind="perlin", seed=3, wavelength=20, octaves=5, warp={"amplitude": 3})
     ref = f.grid((257, 301), origin=(1e9, -7.25), step=(0.37, 1.5), threads=1)
     for t in (2, 3, 7, 64, 300):
-        assert np.array_equal(bits(f.grid((257, 301), origin=(1e9, -7.25), step=(0.37, 1.5), threads=t)), bits(ref))
+        assert np.array_equal(
+            bits(f.grid((257, 301), origin=(1e9, -7.25), step=(0.37, 1.5), threads=t)), bits(ref)
+        )
 
 
 @settings(max_examples=40, deadline=None)
@@ -120,7 +131,7 @@ def test_threads_and_regions_property(kind, dims, seed, n, threads, origin, step
     reg = tuple(s - s // 3 - s // 4 for s in shape)
     o, s_ = (origin,) * dims, (step,) * dims
     part = f._fill_region(shape, o, s_, start, reg)
-    sl = tuple(slice(a, a + b) for a, b in zip(start, reg))
+    sl = tuple(slice(a, a + b) for a, b in zip(start, reg, strict=True))
     assert np.array_equal(bits(part), bits(ref[sl]))
 
 
@@ -193,7 +204,7 @@ def test_gradient_refused_with_reason() -> None:
 
 
 def test_unknown_recipe_keys() -> None:
-    with pytest.raises(TypeError, match="`octave`.*allowed.*octaves"):
+    with pytest.raises(TypeError, match=r"`octave`.*allowed.*octaves"):
         nf.Field(kind="perlin", octave=3)  # type: ignore[call-arg]
     with pytest.raises(ValueError, match="octave"):
         nf.Field.from_recipe({"kind": "perlin", "fractal": {"type": "fbm", "octave": 3}})
@@ -238,7 +249,7 @@ def test_bad_grid_arguments() -> None:
         f.grid((2, 2), origin="0,0")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="threads"):
         f.grid((2, 2), threads=0)
-    with pytest.raises(TypeError, match="`out`.*float32"):
+    with pytest.raises(TypeError, match=r"`out`.*float32"):
         f.grid((2, 2), out=np.zeros((2, 2)))  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="`out` has shape"):
         f.grid((2, 2), out=np.zeros((2, 3), np.float32))
