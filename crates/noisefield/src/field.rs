@@ -22,7 +22,7 @@ use crate::fractal::{self, FractalPlan};
 use crate::grid::Grid;
 use crate::hash::{Cell, Hasher, PrimeHash, SplitMix64, Stream, TableHash};
 use crate::lanes::Scalar;
-use crate::lattice::{Axis, Gradients};
+use crate::lattice::{Axis, Gradients, corner_hashes};
 use crate::perlin;
 use crate::recipe::{
     CellularOptions, Compat, FractalKind, HashMode, Interp, Kind, OutputRange, Recipe,
@@ -47,14 +47,13 @@ enum Words {
     Table(u32),
 }
 
-/// Split one lattice coordinate into the fraction and the hash words of the cells at offsets
-/// -1, 0, +1. `period` 0 means no tiling.
+/// Split one lattice coordinate into its integer cell and float32 fraction in [0, 1).
 ///
 /// `floor(v)` and `v - floor(v)` are exact in f64; the fraction is then rounded once to f32.
 /// If that rounding reaches 1.0 (v within 2^-25 below an integer) the point belongs to the next
-/// cell with fraction 0, which keeps the fraction in [0, 1).
+/// cell with fraction 0, which keeps the fraction in [0, 1). `None` beyond 2^52 or for NaN.
 #[inline(always)]
-fn split_axis(v: f64, period: u64, words: Words) -> Option<Axis<Scalar>> {
+fn split(v: f64) -> Option<(i64, f32)> {
     if !(v.abs() < MAX_LATTICE) {
         return None;
     }
@@ -65,26 +64,41 @@ fn split_axis(v: f64, period: u64, words: Words) -> Option<Axis<Scalar>> {
         f = 0.0;
         c += 1;
     }
-    let word = |c: i64| -> Cell<Scalar> {
-        let c = if period > 0 {
-            c.rem_euclid(period as i64)
-        } else {
-            c
-        };
-        match words {
-            Words::Prime => Cell {
-                lo: c as u32,
-                hi: (c >> 32) as u32,
-            },
-            Words::Table(m) => Cell {
-                lo: c.rem_euclid(m as i64) as u32,
-                hi: 0,
-            },
-        }
+    Some((c, f))
+}
+
+/// The hash words of cell `c`, wrapped by `period` first (0: no tiling).
+#[inline(always)]
+fn words(c: i64, period: u64, words: Words) -> Cell<Scalar> {
+    let c = if period > 0 {
+        c.rem_euclid(period as i64)
+    } else {
+        c
     };
+    match words {
+        Words::Prime => Cell {
+            lo: c as u32,
+            hi: (c >> 32) as u32,
+        },
+        Words::Table(m) => Cell {
+            lo: c.rem_euclid(m as i64) as u32,
+            hi: 0,
+        },
+    }
+}
+
+/// The split point a kernel receives: per axis the fraction and the words of the cells at
+/// offsets -1, 0, +1.
+#[inline(always)]
+fn split_axis(v: f64, period: u64, w: Words) -> Option<Axis<Scalar>> {
+    let (c, f) = split(v)?;
     Some(Axis {
         frac: f,
-        cells: [word(c - 1), word(c), word(c + 1)],
+        cells: [
+            words(c - 1, period, w),
+            words(c, period, w),
+            words(c + 1, period, w),
+        ],
     })
 }
 
@@ -101,8 +115,6 @@ enum KernelPlan {
     Simplex {
         sp: SimplexPlan,
         grads: Arc<Gradients>,
-        /// Skew factor F in f64 (0 on the tiling lattice).
-        skew: f64,
     },
     Cellular(CellularPlan),
     Sines,
@@ -121,6 +133,11 @@ struct Octave {
     /// Period in lattice cells per axis (0: none).
     period: [u64; 4],
     sines: Option<Arc<SinesPlan>>,
+    /// Simplex: the skew c (F, or the tiling skew j/g) in f64 and f32.
+    skew: f64,
+    skew32: f32,
+    /// Simplex on a tiling field: `(j, g)` of the skew, for the exact vertex reduction.
+    canon: Option<(u64, u64)>,
 }
 
 /// A kind summed over octaves: the main field, or one component of a warp.
@@ -567,17 +584,13 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
             grads: Arc::new(Gradients::new(d)),
             scale: perlin::scale(d, s.interp),
         },
-        (None, Kind::Simplex) => {
-            let (f, g) = if tiling { (0.0, 0.0) } else { simplex::skew(d) };
-            KernelPlan::Simplex {
-                sp: SimplexPlan {
-                    g: g as f32,
-                    scale: simplex::scale(d, tiling),
-                },
-                grads: Arc::new(Gradients::new(d)),
-                skew: f,
-            }
-        }
+        (None, Kind::Simplex) => KernelPlan::Simplex {
+            sp: SimplexPlan {
+                g: simplex::skew(d).1 as f32,
+                scale: simplex::scale(d),
+            },
+            grads: Arc::new(Gradients::new(d)),
+        },
         (None, Kind::Cellular) => {
             let c = s.cellular.cloned().unwrap_or_default();
             KernelPlan::Cellular(CellularPlan::new(d, c.metric, c.returns, c.jitter))
@@ -669,6 +682,14 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
         } else {
             None
         };
+        let (skew, canon) = match (&kernel, tiling) {
+            (KernelPlan::Simplex { .. }, false) => (simplex::skew(d).0, None),
+            (KernelPlan::Simplex { .. }, true) => {
+                let (j, g) = simplex::tiling_skew(&period[..d]);
+                (j as f64 / g as f64, Some((j, g)))
+            }
+            _ => (0.0, None),
+        };
         octaves.push(Octave {
             freq: f,
             freq32: f as f32,
@@ -676,6 +697,9 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
             hasher,
             period,
             sines,
+            skew,
+            skew32: skew as f32,
+            canon,
         });
         freq *= lac;
         lacpow *= lac;
@@ -701,14 +725,12 @@ fn eval_octave<const D: usize, const GRAD: bool>(
         KernelPlan::Gustavson2005 => return compat::gustavson2005::<D>(&u),
         _ => {}
     }
-    if let KernelPlan::Simplex { skew, .. } = kernel
-        && *skew != 0.0
-    {
+    if matches!(kernel, KernelPlan::Simplex { .. }) && o.skew != 0.0 {
         let mut sum = 0.0f64;
         for &ua in u.iter() {
             sum += ua;
         }
-        let s = sum * *skew;
+        let s = sum * o.skew;
         for ua in u.iter_mut() {
             *ua += s;
         }
@@ -718,13 +740,15 @@ fn eval_octave<const D: usize, const GRAD: bool>(
         (Hasher::Table(t), _) => Words::Table(t.size()),
         (Hasher::Prime(_), _) => Words::Prime,
     };
+    // A tiling simplex octave reduces whole vertices, not axes: split without wrapping.
+    let axis_period = |a: usize| if o.canon.is_some() { 0 } else { o.period[a] };
     let mut p = [split_axis(0.0, 0, Words::Prime)?; D];
     for a in 0..D {
-        p[a] = split_axis(u[a], o.period[a], words)?;
+        p[a] = split_axis(u[a], axis_period(a), words)?;
     }
     let (v, mut g) = match &o.hasher {
-        Hasher::Prime(h) => run_kernel::<_, D, GRAD>(kernel, o, h, &p),
-        Hasher::Table(h) => run_kernel::<_, D, GRAD>(kernel, o, h.as_ref(), &p),
+        Hasher::Prime(h) => run_kernel::<_, D, GRAD>(kernel, o, h, &p, &u, words),
+        Hasher::Table(h) => run_kernel::<_, D, GRAD>(kernel, o, h.as_ref(), &p, &u, words),
     };
     if GRAD {
         for ga in g.iter_mut() {
@@ -740,6 +764,8 @@ fn run_kernel<H: crate::hash::LatticeHash, const D: usize, const GRAD: bool>(
     o: &Octave,
     h: &H,
     p: &[Axis<Scalar>; D],
+    u: &[f64; D],
+    w: Words,
 ) -> (f32, [f32; D]) {
     match kernel {
         KernelPlan::White => (white::eval::<Scalar, H, D>(h, p), [0.0; D]),
@@ -749,8 +775,12 @@ fn run_kernel<H: crate::hash::LatticeHash, const D: usize, const GRAD: bool>(
             grads,
             scale,
         } => perlin::eval::<Scalar, H, D, GRAD>(*interp, grads, *scale, h, p),
-        KernelPlan::Simplex { sp, grads, .. } => {
-            simplex::eval::<Scalar, H, D, GRAD>(sp, grads, h, p)
+        KernelPlan::Simplex { sp, grads } => {
+            let corners = match o.canon {
+                None => corner_hashes::<Scalar, H, D>(h, p),
+                Some((j, g)) => canonical_corner_hashes::<H, D>(h, u, j, g, &o.period, w),
+            };
+            simplex::eval::<Scalar, H, D, GRAD>(sp, o.skew32, grads, h, &corners, p)
         }
         KernelPlan::Cellular(cp) => (cellular::eval::<Scalar, H, D>(cp, h, p), [0.0; D]),
         KernelPlan::Sines => {
@@ -758,6 +788,30 @@ fn run_kernel<H: crate::hash::LatticeHash, const D: usize, const GRAD: bool>(
         }
         KernelPlan::Perlin2002 | KernelPlan::Gustavson2005 => unreachable!("handled before split"),
     }
+}
+
+/// Corner hashes of a tiling simplex cell: each corner reduced modulo the period lattice first
+/// ([`simplex::canonical_cell`]), then hashed innermost axis first.
+fn canonical_corner_hashes<H: crate::hash::LatticeHash, const D: usize>(
+    h: &H,
+    v: &[f64; D],
+    j: u64,
+    g: u64,
+    period: &[u64; 4],
+    w: Words,
+) -> [u32; 16] {
+    let base: [i64; D] = core::array::from_fn(|a| split(v[a]).map_or(0, |(c, _)| c));
+    let mut out = [0u32; 16];
+    for (c, o) in out.iter_mut().enumerate().take(1 << D) {
+        let k: [i64; D] = core::array::from_fn(|a| base[a] + ((c >> a) & 1) as i64);
+        let r = simplex::canonical_cell(&k, j, g, &period[..D]);
+        let mut s = h.start::<Scalar>();
+        for a in (0..D).rev() {
+            s = h.step::<Scalar>(s, words(r[a], 0, w));
+        }
+        *o = s;
+    }
+    out
 }
 
 /// All octaves of a layer, combined by its fractal, in the fractal's native range.

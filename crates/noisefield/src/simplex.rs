@@ -1,6 +1,6 @@
 //! Simplex noise (Perlin 2001, as explained by Gustavson 2005), one implementation for 1D to 4D.
 //!
-//! The input lattice coordinate `u` is skewed, `v = u + F * sum(u)`, so that the simplices of the
+//! The input lattice coordinate `u` is skewed, `v = u + c * sum(u)`, so that the simplices of the
 //! regular simplex lattice become the Kuhn simplices of the unit cube; the driver does this in
 //! f64 and splits `v` into the integer cell `k` and the fraction `fv`. The point then lies in the
 //! simplex whose vertices are reached from `k` by stepping along the axes in decreasing order of
@@ -8,24 +8,31 @@
 //! offset from the vertex in unskewed space: `d_0 = fv - G * sum(fv)` (the unskew of the
 //! fraction, so far-away points lose nothing), `d_j = d_0 - e_j + j * G`.
 //!
-//! Skews (Gustavson): `F = (sqrt(D + 1) - 1) / D`, `G = (1 - 1 / sqrt(D + 1)) / D`.
-//! The kernel radius `r2 = 1/2` is the squared distance from a vertex to the opposite face of the
-//! simplex, so every kernel is zero before it reaches a simplex that does not contain its vertex
-//! and the field is continuous (C2 with the fourth power). (Gustavson's 3D/4D code uses 0.6,
-//! which leaves small discontinuities; `compat = "gustavson2005"` reproduces that.)
+//! Skews (Gustavson): `F = (sqrt(D + 1) - 1) / D`, `G = (1 - 1 / sqrt(D + 1)) / D`; without
+//! tiling `c = F`. The kernel radius `r2 = 1/2` is the squared distance from a vertex to the
+//! opposite face of the regular simplex, so every kernel is zero before it reaches a simplex that
+//! does not contain its vertex and the field is continuous (C2 with the fourth power).
+//! (Gustavson's 3D/4D code uses 0.6, which leaves small discontinuities; `compat =
+//! "gustavson2005"` reproduces that.)
 //!
-//! **Tiling** needs lattice translations along every axis, which the skewed lattice does not
-//! have; with a `period` the kernel runs on the unskewed lattice (F = G = 0: Kuhn simplices of the
-//! unit cube, the same `r2 = 1/2`, which is then the distance from a middle vertex to its
-//! opposite face). That field repeats with any integer period per axis and has the same
-//! character, slightly stretched along the main diagonal.
+//! **Tiling.** A translation by the period `P_a` along axis `a` of the input must be a lattice
+//! translation. With the skew `c` it maps to `P_a e_a + c P_a (1, ..., 1)` in lattice space, an
+//! integer vector exactly when `c P_a` is whole. So a tiling octave uses
+//! `c = round(F g) / g` with `g = gcd(P_0, ..., P_{D-1})` ([`tiling_skew`]): the nearest skew that
+//! keeps every period a lattice translation (with g = 4 in 2D, c = 1/4 instead of 0.366; the
+//! field is the regular simplex field under a linear map within 15% of the identity, and the
+//! error shrinks as periods grow, so higher octaves are nearly exact). The geometry stays the
+//! regular one (G), so the field is as smooth as ever. Each vertex `k` is then reduced modulo
+//! the period lattice exactly, in integers ([`canonical_cell`]): `u = M^-1 k` (rational), each
+//! axis wrapped into [0, P_a), mapped back. That makes f(u + P_a e_a) = f(u) to the bit.
 //!
-//! * Native range: signed [-1, 1], scaled by the reciprocal of the supremum (see [`scale`]).
-//! * Domain: any finite point. Period: none (prime hash); `period` if set (unskewed lattice).
-//! * Cost: D + 1 vertices, each D hash steps; O(D^2) for the ordering.
+//! * Native range: signed [-1, 1], scaled by the reciprocal of the supremum ([`SUP`]).
+//! * Domain: any finite point. Period: none (prime hash); `period` if set.
+//! * Cost: 2 + ... + 2^D hash steps for the cube's corners (shared prefixes), D + 1 vertices
+//!   each picked from them with 2^D - 1 selects, O(D^2) for the ordering.
 //! * Gradient: analytic, through the unskew and skew.
 
-use crate::hash::{Cell, LatticeHash};
+use crate::hash::LatticeHash;
 use crate::lanes::Lane;
 use crate::lattice::{Axis, Gradients};
 
@@ -39,53 +46,67 @@ pub fn skew(d: usize) -> (f64, f64) {
     ((r - 1.0) / n, (1.0 - 1.0 / r) / n)
 }
 
-/// Reciprocal of the supremum of the unscaled sum, for the skewed (`tiling = false`) and the
-/// unskewed lattice. Found by search and checked by `tests/bounds.rs`.
-pub fn scale(d: usize, tiling: bool) -> f32 {
-    let sup: f64 = match (d, tiling) {
-        (1, false) => SUP[0],
-        (2, false) => SUP[1],
-        (3, false) => SUP[2],
-        (4, false) => SUP[3],
-        (1, true) => SUP_TILED[0],
-        (2, true) => SUP_TILED[1],
-        (3, true) => SUP_TILED[2],
-        _ => SUP_TILED[3],
-    };
-    (1.0 / sup) as f32
+/// Reciprocal of the supremum of the unscaled sum ([`SUP`]). Tiling fields use the same
+/// geometry, so the same bound.
+pub fn scale(d: usize) -> f32 {
+    (1.0 / SUP[d - 1]) as f32
 }
 
-/// Suprema of `sum_j max(0, r2 - |d_j|^2)^4 max_g (g . d_j)` over a simplex, skewed lattice,
-/// D = 1..4: the largest value any choice of vertex gradients can give. Found by a grid search
-/// refined with a pattern search, raised by 0.05% against a missed peak; `tests/bounds.rs`
-/// repeats the search.
+/// Suprema of `sum_j max(0, r2 - |d_j|^2)^4 max_g (g . d_j)` over a simplex, D = 1..4: the
+/// largest value any choice of vertex gradients can give. Found by a grid search refined with a
+/// pattern search, raised by 0.05% against a missed peak; `tests/bounds.rs` repeats the search.
 pub const SUP: [f64; 4] = [
     0.013_983_31 * 1.0005,
     0.010_080_20 * 1.0005,
     0.013_007_16 * 1.0005,
     0.015_929_22 * 1.0005,
 ];
-/// The same on the unskewed lattice used for tiling.
-pub const SUP_TILED: [f64; 4] = [
-    0.009_196_74 * 1.0005,
-    0.009_196_74 * 1.0005,
-    0.013_006_15 * 1.0005,
-    0.015_929_21 * 1.0005,
-];
+
+/// The skew of a tiling octave with periods `p`: `c = j / g`, `j = round(F g)`,
+/// `g = gcd(p)`. Returns `(j, g)`.
+pub fn tiling_skew(p: &[u64]) -> (u64, u64) {
+    fn gcd(a: u64, b: u64) -> u64 {
+        if b == 0 { a } else { gcd(b, a % b) }
+    }
+    let g = p.iter().fold(0, |acc, &x| gcd(acc, x)).max(1);
+    let f = skew(p.len()).0;
+    ((f * g as f64).round() as u64, g)
+}
+
+/// The representative of lattice vertex `k` modulo the period lattice of a tiling octave with
+/// skew `j / g` and periods `p` (see the module documentation). Exact in 128-bit integers:
+/// with `den = g + D j` and `S = sum(k)`, `N_a = k_a den - j S` is `den` times the vertex's input
+/// position; it is wrapped into `[0, P_a den)`; then `k'_a = (N'_a g + j sum(N')) / (den g)`.
+pub fn canonical_cell<const D: usize>(k: &[i64; D], j: u64, g: u64, p: &[u64]) -> [i64; D] {
+    let (j, g) = (j as i128, g as i128);
+    let den = g + D as i128 * j;
+    let s: i128 = k.iter().map(|&x| x as i128).sum();
+    let mut n = [0i128; D];
+    for a in 0..D {
+        n[a] = (k[a] as i128 * den - j * s).rem_euclid(p[a] as i128 * den);
+    }
+    let sn: i128 = n.iter().sum();
+    core::array::from_fn(|a| ((n[a] * g + j * sn) / (den * g)) as i64)
+}
 
 /// Per-field simplex constants.
 #[derive(Clone, Debug)]
 pub struct SimplexPlan {
-    /// Unskew factor G as f32 (0 on the tiling lattice).
+    /// Unskew factor G as f32.
     pub g: f32,
     pub scale: f32,
 }
 
+/// Evaluate at the split point `p` (fractions in lattice space) given the hashes of the 2^D
+/// corners of its cell (corner `c` has offset `(c >> a) & 1` on axis `a`) and the skew `c` of
+/// this octave (for the gradient's chain rule).
 #[inline(always)]
 pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     sp: &SimplexPlan,
+    skew_c: f32,
     grads: &Gradients,
     h: &H,
+    corners: &[L::U; 16],
     p: &[Axis<L>; D],
 ) -> (L::F, [L::F; D]) {
     let zero = L::splat(0.0);
@@ -115,20 +136,19 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     for j in 0..=D {
         let jf = L::splat(j as f32);
         let jg = L::splat(j as f32 * sp.g);
-        let mut hh = h.start::<L>();
+        // Pick the vertex's corner hash: a binary mux over the axes, axis 0 first.
+        let mut hs = *corners;
+        let mut n = 1usize << D;
         let mut d = [zero; D];
-        for a in (0..D).rev() {
+        for a in 0..D {
             let stepped = L::lt(rank[a], jf);
-            let c0 = p[a].cell(0);
-            let c1 = p[a].cell(1);
-            let cell = Cell::<L> {
-                lo: L::select_u(stepped, c1.lo, c0.lo),
-                hi: L::select_u(stepped, c1.hi, c0.hi),
-            };
-            hh = h.step::<L>(hh, cell);
+            n /= 2;
+            for i in 0..n {
+                hs[i] = L::select_u(stepped, hs[2 * i + 1], hs[2 * i]);
+            }
             d[a] = d0[a] - L::select(stepped, one, zero) + jg;
         }
-        let gv = grads.pick::<L, D>(h.bits::<L>(hh));
+        let gv = grads.pick::<L, D>(h.bits::<L>(hs[0]));
         let mut dot = zero;
         let mut dd = zero;
         for a in 0..D {
@@ -158,17 +178,41 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         for x in grad.iter_mut() {
             *x = *x - gg;
         }
-        // Back through v = u + F sum(u): grad_u = grad_v + F sum(grad_v). F is a function of G:
-        // F = G / (1 - D G) (both are 0 on the tiling lattice).
-        let f = sp.g / (1.0 - D as f32 * sp.g);
+        // Back through v = u + c sum(u): grad_u = grad_v + c sum(grad_v).
         let mut vsum = zero;
         for &x in grad.iter() {
             vsum = vsum + x;
         }
-        let fv = L::splat(f) * vsum;
+        let cv = L::splat(skew_c) * vsum;
         for x in grad.iter_mut() {
-            *x = (*x + fv) * s;
+            *x = (*x + cv) * s;
         }
     }
     (value * s, grad)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn canonical_cells_are_periodic_representatives() {
+        let p = [4u64, 8];
+        let (j, g) = tiling_skew(&p);
+        assert_eq!((j, g), (1, 4)); // c = 1/4, the nearest quarter to F = 0.366
+        let c = j as f64 / g as f64;
+        for kx in -20i64..20 {
+            for ky in -20i64..20 {
+                let k = [kx, ky];
+                let r = canonical_cell(&k, j, g, &p);
+                // Translating by a period (a lattice vector P e_a + c P 1) keeps the representative.
+                let t0 = [kx + 4 + (c * 4.0) as i64, ky + (c * 4.0) as i64];
+                let t1 = [kx + (c * 8.0) as i64, ky + 8 + (c * 8.0) as i64];
+                assert_eq!(canonical_cell(&t0, j, g, &p), r);
+                assert_eq!(canonical_cell(&t1, j, g, &p), r);
+                // And it is a vertex of the same class (differs by a lattice translation).
+                assert_eq!(canonical_cell(&r, j, g, &p), r);
+            }
+        }
+    }
 }

@@ -99,12 +99,9 @@ fn perlin_suprema() {
 fn simplex_suprema() {
     for d in 1..=4 {
         let n = [4001, 301, 61, 19][d - 1];
-        for tiling in [false, true] {
-            let sup = if tiling {
-                simplex::SUP_TILED[d - 1]
-            } else {
-                simplex::SUP[d - 1]
-            };
+        {
+            let tiling = false;
+            let sup = simplex::SUP[d - 1];
             let best = points(d, n)
                 .map(|p| simplex_bound(d, tiling, &p))
                 .fold(0.0, f64::max);

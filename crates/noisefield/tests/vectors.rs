@@ -22,7 +22,10 @@ fn replay_every_vector_bit_for_bit() {
         .filter(|p| p.extension().is_some_and(|e| e == "json"))
         .collect();
     files.sort();
-    assert!(files.len() >= 8, "expected the vector files, found {files:?}");
+    assert!(
+        files.len() >= 8,
+        "expected the vector files, found {files:?}"
+    );
     let mut cases = 0;
     for path in files {
         let doc: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
@@ -40,7 +43,10 @@ fn replay_every_vector_bit_for_bit() {
             let n = pts.len() / d;
             let mut out = vec![0.0f32; n];
             field.fill_points(&pts, &mut out).unwrap();
-            for (i, (got, want)) in out.iter().zip(case["expected"].as_array().unwrap()).enumerate()
+            for (i, (got, want)) in out
+                .iter()
+                .zip(case["expected"].as_array().unwrap())
+                .enumerate()
             {
                 assert_eq!(got.to_bits(), bits(want), "{path:?} {name} point {i}");
             }
