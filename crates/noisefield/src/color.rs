@@ -46,72 +46,102 @@ const fn rgb(hex: u32) -> [u8; 3] {
 
 fn preset_stops(name: &str) -> Option<&'static [(f32, [u8; 3])]> {
     Some(match name {
-        "gray" | "grey" => &[(0.0, rgb(0x000000)), (1.0, rgb(0xffffff))],
+        "gray" | "grey" => {
+            const S: &[(f32, [u8; 3])] = &[(0.0, rgb(0x000000)), (1.0, rgb(0xffffff))];
+            S
+        }
         // The lecture's sky: deep blue through light blue to white clouds.
-        "sky" => &[
-            (0.0, rgb(0x1848a0)),
-            (0.4, rgb(0x3a78d8)),
-            (0.62, rgb(0xa8c8f0)),
-            (0.8, rgb(0xf0f4fa)),
-            (1.0, rgb(0xffffff)),
-        ],
-        "clouds" => &[
-            (0.0, rgb(0x2a3040)),
-            (0.45, rgb(0x7a8498)),
-            (0.75, rgb(0xd8dce4)),
-            (1.0, rgb(0xffffff)),
-        ],
+        "sky" => {
+            const S: &[(f32, [u8; 3])] = &[
+                (0.0, rgb(0x1848a0)),
+                (0.4, rgb(0x3a78d8)),
+                (0.62, rgb(0xa8c8f0)),
+                (0.8, rgb(0xf0f4fa)),
+                (1.0, rgb(0xffffff)),
+            ];
+            S
+        }
+        "clouds" => {
+            const S: &[(f32, [u8; 3])] = &[
+                (0.0, rgb(0x2a3040)),
+                (0.45, rgb(0x7a8498)),
+                (0.75, rgb(0xd8dce4)),
+                (1.0, rgb(0xffffff)),
+            ];
+            S
+        }
         // Sea level at 0.5: deep water, shallows, sand, grass, forest, rock, snow.
-        "terrain" => &[
-            (0.0, rgb(0x001a50)),
-            (0.42, rgb(0x1060c0)),
-            (0.5, rgb(0x40a0e0)),
-            (0.5, rgb(0xe0d090)),
-            (0.54, rgb(0xd8c880)),
-            (0.58, rgb(0x58a838)),
-            (0.7, rgb(0x2a6a20)),
-            (0.8, rgb(0x7a6040)),
-            (0.9, rgb(0x9a9690)),
-            (0.95, rgb(0xf4f4f4)),
-            (1.0, rgb(0xffffff)),
-        ],
-        "ocean" => &[
-            (0.0, rgb(0x000818)),
-            (0.5, rgb(0x004890)),
-            (0.85, rgb(0x2090d0)),
-            (1.0, rgb(0x90e8ff)),
-        ],
-        "marble" => &[
-            (0.0, rgb(0x2a2a38)),
-            (0.25, rgb(0x8a8a98)),
-            (0.6, rgb(0xe4e2dc)),
-            (1.0, rgb(0xfcfaf4)),
-        ],
-        "wood" => &[
-            (0.0, rgb(0x4a2608)),
-            (0.55, rgb(0x9a5c26)),
-            (1.0, rgb(0xdca060)),
-        ],
-        "fire" => &[
-            (0.0, rgb(0x000000)),
-            (0.3, rgb(0x700000)),
-            (0.55, rgb(0xe83800)),
-            (0.8, rgb(0xffb000)),
-            (1.0, rgb(0xffffd0)),
-        ],
-        "lava" => &[
-            (0.0, rgb(0x0c0000)),
-            (0.45, rgb(0x500000)),
-            (0.7, rgb(0xd02800)),
-            (0.88, rgb(0xff8800)),
-            (1.0, rgb(0xffff80)),
-        ],
-        "ice" => &[
-            (0.0, rgb(0x002038)),
-            (0.45, rgb(0x3878b0)),
-            (0.75, rgb(0xa8d8f0)),
-            (1.0, rgb(0xffffff)),
-        ],
+        "terrain" => {
+            const S: &[(f32, [u8; 3])] = &[
+                (0.0, rgb(0x001a50)),
+                (0.42, rgb(0x1060c0)),
+                (0.5, rgb(0x40a0e0)),
+                (0.5, rgb(0xe0d090)),
+                (0.54, rgb(0xd8c880)),
+                (0.58, rgb(0x58a838)),
+                (0.7, rgb(0x2a6a20)),
+                (0.8, rgb(0x7a6040)),
+                (0.9, rgb(0x9a9690)),
+                (0.95, rgb(0xf4f4f4)),
+                (1.0, rgb(0xffffff)),
+            ];
+            S
+        }
+        "ocean" => {
+            const S: &[(f32, [u8; 3])] = &[
+                (0.0, rgb(0x000818)),
+                (0.5, rgb(0x004890)),
+                (0.85, rgb(0x2090d0)),
+                (1.0, rgb(0x90e8ff)),
+            ];
+            S
+        }
+        "marble" => {
+            const S: &[(f32, [u8; 3])] = &[
+                (0.0, rgb(0x2a2a38)),
+                (0.25, rgb(0x8a8a98)),
+                (0.6, rgb(0xe4e2dc)),
+                (1.0, rgb(0xfcfaf4)),
+            ];
+            S
+        }
+        "wood" => {
+            const S: &[(f32, [u8; 3])] = &[
+                (0.0, rgb(0x4a2608)),
+                (0.55, rgb(0x9a5c26)),
+                (1.0, rgb(0xdca060)),
+            ];
+            S
+        }
+        "fire" => {
+            const S: &[(f32, [u8; 3])] = &[
+                (0.0, rgb(0x000000)),
+                (0.3, rgb(0x700000)),
+                (0.55, rgb(0xe83800)),
+                (0.8, rgb(0xffb000)),
+                (1.0, rgb(0xffffd0)),
+            ];
+            S
+        }
+        "lava" => {
+            const S: &[(f32, [u8; 3])] = &[
+                (0.0, rgb(0x0c0000)),
+                (0.45, rgb(0x500000)),
+                (0.7, rgb(0xd02800)),
+                (0.88, rgb(0xff8800)),
+                (1.0, rgb(0xffff80)),
+            ];
+            S
+        }
+        "ice" => {
+            const S: &[(f32, [u8; 3])] = &[
+                (0.0, rgb(0x002038)),
+                (0.45, rgb(0x3878b0)),
+                (0.75, rgb(0xa8d8f0)),
+                (1.0, rgb(0xffffff)),
+            ];
+            S
+        }
         _ => return None,
     })
 }
@@ -346,7 +376,11 @@ pub fn wood(value: f32, radius: f64, frequency: f64, strength: f32) -> f32 {
     let ph = (ph - ph.floor()) as f32;
     let v = ph + strength * value;
     let f = v - v.floor();
-    if f.is_finite() { f.clamp(0.0, 1.0) } else { 0.0 }
+    if f.is_finite() {
+        f.clamp(0.0, 1.0)
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]
@@ -371,7 +405,10 @@ mod tests {
         assert_eq!(g.at(0.5), [0x20, 0x80, 0xff]);
         assert_eq!(g.at(1.0), [255, 255, 255]);
         let e = Gradient::parse("0:#001040,1.5:#ffffff").unwrap_err();
-        assert!(e.0.contains("stop 1") && e.0.contains("1.5") && e.0.contains("0 to 1"), "{e}");
+        assert!(
+            e.0.contains("stop 1") && e.0.contains("1.5") && e.0.contains("0 to 1"),
+            "{e}"
+        );
         let e = Gradient::parse("0:#00104,1:#ffffff").unwrap_err();
         assert!(e.0.contains("#00104"), "{e}");
         let e = Gradient::parse("plasma").unwrap_err();

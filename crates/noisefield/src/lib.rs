@@ -22,6 +22,7 @@
 //! and log2. The crate does no I/O and starts no threads.
 
 pub mod cellular;
+pub mod color;
 pub mod compat;
 pub mod detmath;
 pub mod error;
