@@ -251,6 +251,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::approx_constant)] // 3.14 is the reference's test input, not pi
     fn perlin_reference_value() {
         // The value Ken Perlin's reference gives at (3.14, 42, 7), widely quoted with it.
         let (v, _) = perlin2002::<3, false>(&[3.14, 42.0, 7.0]).unwrap();

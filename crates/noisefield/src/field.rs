@@ -54,6 +54,8 @@ enum Words {
 /// cell with fraction 0, which keeps the fraction in [0, 1). `None` beyond 2^52 or for NaN.
 #[inline(always)]
 fn split(v: f64) -> Option<(i64, f32)> {
+    // Written negated so NaN is refused too.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(v.abs() < MAX_LATTICE) {
         return None;
     }

@@ -21,6 +21,10 @@
 //! abstraction every kernel is written over; [`detmath`] holds the project's own sine, exp2
 //! and log2. The crate does no I/O and starts no threads.
 
+// Kernels are written `a = a + b * c` rather than `a += b * c`: the same text works over lane
+// types (which have no compound assignment) and shows the rounding order at a glance.
+#![allow(clippy::assign_op_pattern)]
+
 pub mod cellular;
 pub mod color;
 pub mod compat;

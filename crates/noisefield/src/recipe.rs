@@ -668,7 +668,7 @@ fn check_frequency(
         ));
     }
     if let Some(w) = wavelength
-        && !(w.is_finite() && w >= 1e-9 && w <= 1e12)
+        && !(w.is_finite() && (1e-9..=1e12).contains(&w))
     {
         return Err(Error::recipe(wkey, format!("is {w}; allowed 1e-9 to 1e12")));
     }

@@ -128,8 +128,8 @@ pub fn eval<L: Lane, const D: usize, const GRAD: bool>(
         value = value + L::splat(w.amp) * sin_turns::<L>(ph);
         if GRAD {
             let c = L::splat(w.amp * core::f32::consts::TAU) * sin_turns::<L>(ph + L::splat(0.25));
-            for a in 0..D {
-                grad[a] = grad[a] + c * L::splat(w.k[a]);
+            for (ga, &k) in grad.iter_mut().zip(w.k.iter()) {
+                *ga = *ga + c * L::splat(k);
             }
         }
     }

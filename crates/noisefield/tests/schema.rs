@@ -42,8 +42,21 @@ fn schema_and_type_have_the_same_keys() {
     }
     // And every key the schema names is accepted by the type (no key only one side knows).
     let expected_top = [
-        "cellular", "compat", "dims", "fractal", "frequency", "hash", "interp", "kind",
-        "period", "range", "seed", "sines", "table", "warp", "wavelength",
+        "cellular",
+        "compat",
+        "dims",
+        "fractal",
+        "frequency",
+        "hash",
+        "interp",
+        "kind",
+        "period",
+        "range",
+        "seed",
+        "sines",
+        "table",
+        "warp",
+        "wavelength",
     ];
     assert_eq!(keys(props), expected_top);
     for k in keys(&props["sines"]["properties"]) {
@@ -54,7 +67,11 @@ fn schema_and_type_have_the_same_keys() {
         if k == "wavelength" || k == "amplitude" {
             continue; // amplitude is always given; wavelength excludes frequency (below)
         }
-        let val = if k == "kind" { "\"value\"".to_string() } else { "1".to_string() };
+        let val = if k == "kind" {
+            "\"value\"".to_string()
+        } else {
+            "1".to_string()
+        };
         let text = format!(r#"{{"kind":"perlin","warp":{{"amplitude":1,"{k}":{val}}}}}"#);
         Recipe::from_json(&text).unwrap_or_else(|e| panic!("warp.{k}: {e}"));
     }

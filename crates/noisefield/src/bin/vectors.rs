@@ -44,7 +44,10 @@ fn hex(v: f32) -> String {
 fn cases() -> BTreeMap<&'static str, Vec<Value>> {
     let mut files: BTreeMap<&'static str, Vec<Value>> = BTreeMap::new();
     let mut add = |file: &'static str, name: String, recipe: Value| {
-        files.entry(file).or_default().push(json!({"name": name, "recipe": recipe}));
+        files
+            .entry(file)
+            .or_default()
+            .push(json!({"name": name, "recipe": recipe}));
     };
     for kind in KINDS {
         for dims in 1..=4 {
@@ -60,16 +63,18 @@ fn cases() -> BTreeMap<&'static str, Vec<Value>> {
                     if hash == "table" {
                         r["table"] = json!({"size": 64, "noise_size": 48});
                     }
-                    add(kind_file(kind), format!("{kind} {dims}D {hash} {interp}"), r);
+                    add(
+                        kind_file(kind),
+                        format!("{kind} {dims}D {hash} {interp}"),
+                        r,
+                    );
                 }
             }
-            for range in ["unit"] {
-                add(
-                    kind_file(kind),
-                    format!("{kind} {dims}D range {range}"),
-                    json!({"kind": kind, "dims": dims, "seed": 7, "range": range, "frequency": 0.3}),
-                );
-            }
+            add(
+                kind_file(kind),
+                format!("{kind} {dims}D range unit"),
+                json!({"kind": kind, "dims": dims, "seed": 7, "range": "unit", "frequency": 0.3}),
+            );
             for fr in FRACTALS {
                 add(
                     "fractal.json",
@@ -87,7 +92,8 @@ fn cases() -> BTreeMap<&'static str, Vec<Value>> {
             );
         }
     }
-    for kind in ["cellular"] {
+    {
+        let kind = "cellular";
         for metric in ["euclidean", "manhattan", "chebyshev"] {
             for ret in ["f1", "f2", "f2-f1", "cell"] {
                 add(
@@ -189,7 +195,9 @@ fn evaluate(index: u64, case: &Value) -> Result<Value, String> {
                 .collect::<Vec<_>>(),
         );
     } else {
-        field.fill_points(&flat, &mut out).map_err(|e| e.to_string())?;
+        field
+            .fill_points(&flat, &mut out)
+            .map_err(|e| e.to_string())?;
     }
     case["points"] = json!(pts);
     case["expected"] = Value::from(out.iter().map(|&v| hex(v)).collect::<Vec<_>>());
@@ -305,7 +313,10 @@ fn check_file(path: &Path, want: &Value) -> usize {
         return 0;
     }
     let (g, w) = (&got["cases"], &want["cases"]);
-    let n = g.as_array().map_or(0, |a| a.len()).max(w.as_array().map_or(0, |a| a.len()));
+    let n = g
+        .as_array()
+        .map_or(0, |a| a.len())
+        .max(w.as_array().map_or(0, |a| a.len()));
     for i in 0..n {
         if g.get(i) != w.get(i) {
             eprintln!(
