@@ -560,6 +560,22 @@ class Field:
         return (Field.from_recipe, (self._json,))
 
 
-from ._render import colorize, save, shade  # noqa: E402
+from ._render import (  # noqa: E402
+    DEFAULT_LIGHT,
+    GRADIENTS,
+    colorize,
+    gradient_stops,
+    normal_map,
+    save,
+    shade,
+)
 
-__all__ += ["colorize", "save", "shade"]
+__all__ += [
+    "DEFAULT_LIGHT",
+    "GRADIENTS",
+    "colorize",
+    "gradient_stops",
+    "normal_map",
+    "save",
+    "shade",
+]

@@ -351,10 +351,139 @@ fn rust_fill_seconds(py: Python<'_>, json: &str, shape: Vec<usize>, reps: usize)
     })
 }
 
+// ---- colour: bindings of the core's pure `noisefield::color` ------------------------------
+
+use noisefield::color;
+use numpy::{PyArrayDyn as ArrD, PyReadonlyArrayDyn};
+
+fn gradient_of(spec: Option<&str>, stops: Option<Vec<(f32, [u8; 3])>>) -> PyResult<color::Gradient> {
+    let r = match (spec, stops) {
+        (_, Some(st)) => color::Gradient::from_stops(st),
+        (Some(s), None) => color::Gradient::parse(s),
+        (None, None) => return Err(arg_err("gradient", "is missing")),
+    };
+    r.map_err(|e| PyValueError::new_err(format!("argument `gradient`: {e}")))
+}
+
+fn u8_array<'py>(py: Python<'py>, data: Vec<[u8; 3]>, lead: &[usize]) -> PyResult<Bound<'py, ArrD<u8>>> {
+    let flat: Vec<u8> = data.into_iter().flatten().collect();
+    let mut shape = lead.to_vec();
+    shape.push(3);
+    PyArray1::from_vec(py, flat).reshape(shape)
+}
+
+/// Values in `[lo, hi]` through a gradient (a preset name or `POS:#RRGGBB,...`, or explicit
+/// stops) to RGB: uint8 of shape `values.shape + (3,)`.
+#[pyfunction]
+#[pyo3(signature = (values, lo, hi, spec=None, stops=None))]
+fn colorize<'py>(
+    py: Python<'py>,
+    values: PyReadonlyArrayDyn<'py, f32>,
+    lo: f32,
+    hi: f32,
+    spec: Option<&str>,
+    stops: Option<Vec<(f32, [u8; 3])>>,
+) -> PyResult<Bound<'py, ArrD<u8>>> {
+    let g = gradient_of(spec, stops)?;
+    let shape = values.shape().to_vec();
+    let v = values
+        .as_slice()
+        .map_err(|_| arg_err("values", "must be a C-contiguous float32 array"))?;
+    let rgb = detached(py, move || Ok(color::colorize(v, lo, hi, &g)))?;
+    u8_array(py, rgb, &shape)
+}
+
+/// The colour stops of a gradient spec (for `noisefield.gradient_stops`).
+#[pyfunction]
+fn gradient_stops(spec: &str) -> PyResult<Vec<(f32, [u8; 3])>> {
+    Ok(gradient_of(Some(spec), None)?.stops().to_vec())
+}
+
+/// Lambert hillshade in [0, 1] from a gradient array (..., dims): float32 of shape (...).
+#[pyfunction]
+fn hillshade<'py>(
+    py: Python<'py>,
+    grad: PyReadonlyArrayDyn<'py, f32>,
+    z_scale: f32,
+    light: [f32; 3],
+) -> PyResult<Bound<'py, ArrD<f32>>> {
+    let shape = grad.shape().to_vec();
+    let Some((&dims, lead)) = shape.split_last() else {
+        return Err(arg_err("grad", "must have a last axis of length dims"));
+    };
+    if dims == 0 {
+        return Err(arg_err("grad", "has a last axis of length 0; allowed 1 to 4"));
+    }
+    let g = grad
+        .as_slice()
+        .map_err(|_| arg_err("grad", "must be a C-contiguous float32 array"))?;
+    let out = detached(py, move || Ok(color::hillshade(g, dims, z_scale, light)))?;
+    PyArray1::from_vec(py, out).reshape(lead.to_vec())
+}
+
+/// Colours (..., 3) uint8 times `ambient + (1 - ambient) * shade`.
+#[pyfunction]
+fn shade_rgb<'py>(
+    py: Python<'py>,
+    rgb: PyReadonlyArrayDyn<'py, u8>,
+    shade: PyReadonlyArrayDyn<'py, f32>,
+    ambient: f32,
+) -> PyResult<Bound<'py, ArrD<u8>>> {
+    let shape = rgb.shape().to_vec();
+    let Some((&3, lead)) = shape.split_last() else {
+        return Err(arg_err("rgb", "must have a last axis of length 3"));
+    };
+    if shade.shape() != lead {
+        return Err(arg_err(
+            "shade",
+            format!("has shape {:?}; the colours need {:?}", shade.shape(), lead),
+        ));
+    }
+    let c = rgb
+        .as_slice()
+        .map_err(|_| arg_err("rgb", "must be a C-contiguous uint8 array"))?;
+    let s = shade
+        .as_slice()
+        .map_err(|_| arg_err("shade", "must be a C-contiguous float32 array"))?;
+    let out = detached(py, move || {
+        let pix: Vec<[u8; 3]> = c.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
+        Ok(color::shade_rgb(&pix, s, ambient))
+    })?;
+    u8_array(py, out, lead)
+}
+
+/// A tangent-space normal map (..., 3) uint8 from a gradient array (..., dims).
+#[pyfunction]
+fn normal_map<'py>(
+    py: Python<'py>,
+    grad: PyReadonlyArrayDyn<'py, f32>,
+    z_scale: f32,
+) -> PyResult<Bound<'py, ArrD<u8>>> {
+    let shape = grad.shape().to_vec();
+    let Some((&dims, lead)) = shape.split_last() else {
+        return Err(arg_err("grad", "must have a last axis of length dims"));
+    };
+    if dims == 0 {
+        return Err(arg_err("grad", "has a last axis of length 0; allowed 1 to 4"));
+    }
+    let g = grad
+        .as_slice()
+        .map_err(|_| arg_err("grad", "must be a C-contiguous float32 array"))?;
+    let out = detached(py, move || Ok(color::normal_map(g, dims, z_scale)))?;
+    u8_array(py, out, lead)
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeField>()?;
     m.add_function(wrap_pyfunction!(rust_fill_seconds, m)?)?;
+    m.add_function(wrap_pyfunction!(colorize, m)?)?;
+    m.add_function(wrap_pyfunction!(gradient_stops, m)?)?;
+    m.add_function(wrap_pyfunction!(hillshade, m)?)?;
+    m.add_function(wrap_pyfunction!(shade_rgb, m)?)?;
+    m.add_function(wrap_pyfunction!(normal_map, m)?)?;
+    m.add("DEFAULT_LIGHT", color::DEFAULT_LIGHT)?;
+    m.add("PRESETS", color::PRESETS.to_vec())?;
     m.add("CORE_VERSION", noisefield::VERSION)?;
     m.add("MAX_SAMPLES", noisefield::grid::MAX_SAMPLES)?;
     Ok(())
