@@ -24,14 +24,18 @@ use crate::recipe::{CellularReturn, Metric};
 /// Per-field cellular constants.
 #[derive(Clone, Debug)]
 pub struct CellularPlan {
+    /// Distance metric.
     pub metric: Metric,
+    /// What the kernel returns.
     pub returns: CellularReturn,
+    /// Feature-point jitter in [0, 1].
     pub jitter: f32,
     /// 1 / B (see the module documentation).
     pub inv_bound: f32,
 }
 
 impl CellularPlan {
+    /// Constants for a `d`-dimensional field (computes the bound B).
     pub fn new(d: usize, metric: Metric, returns: CellularReturn, jitter: f64) -> Self {
         let n = match metric {
             Metric::Euclidean => (d as f64).sqrt(),
@@ -48,6 +52,8 @@ impl CellularPlan {
     }
 }
 
+/// Evaluate at a split point: F1, F2, F2 - F1 (scaled by 1/B, clamped) or the cell value, in
+/// [0, 1]. Cost: 3^D cells of D hash steps and D draws each.
 #[inline(always)]
 pub fn eval<L: Lane, H: LatticeHash, const D: usize>(
     cp: &CellularPlan,

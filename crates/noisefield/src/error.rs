@@ -7,26 +7,42 @@ use std::fmt;
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Error {
     /// A recipe key has a bad value, or the recipe cannot be parsed.
-    Recipe { key: String, message: String },
+    Recipe {
+        /// The key's path, e.g. `fractal.octaves` (empty when the whole recipe is at fault).
+        key: String,
+        /// The value given and what is allowed.
+        message: String,
+    },
     /// An argument of a call (a buffer, a shape, a point array) does not fit.
-    Argument { name: String, message: String },
+    Argument {
+        /// The argument's name, e.g. `out` or `origin[1]`.
+        name: String,
+        /// What it was and what is needed.
+        message: String,
+    },
     /// The combination is well-formed but not offered (e.g. the gradient of a ridged fractal).
-    Unsupported { message: String },
+    Unsupported {
+        /// What is not offered, and what is.
+        message: String,
+    },
 }
 
 impl Error {
+    /// A recipe error for `key`.
     pub fn recipe(key: impl Into<String>, message: impl Into<String>) -> Self {
         Error::Recipe {
             key: key.into(),
             message: message.into(),
         }
     }
+    /// An argument error for `name`.
     pub fn argument(name: impl Into<String>, message: impl Into<String>) -> Self {
         Error::Argument {
             name: name.into(),
             message: message.into(),
         }
     }
+    /// An unsupported combination.
     pub fn unsupported(message: impl Into<String>) -> Self {
         Error::Unsupported {
             message: message.into(),

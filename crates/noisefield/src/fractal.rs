@@ -25,6 +25,7 @@ use crate::detmath;
 use crate::error::Error;
 use crate::recipe::{Fractal, FractalKind, OutputRange};
 
+/// The recipe name of a fractal type.
 pub fn name(k: FractalKind) -> &'static str {
     match k {
         FractalKind::Fbm => "fbm",
@@ -40,22 +41,27 @@ pub fn name(k: FractalKind) -> &'static str {
 pub struct FractalPlan {
     /// `None`: a single octave, returned as it is.
     pub kind: Option<FractalKind>,
+    /// Amplitude of each octave, `gain^i` rounded to f32; its length is the octave count.
     pub amps: Vec<f32>,
     /// `1 / sum a_i` (f64 sum, rounded once).
     pub norm: f32,
     /// Range of the result.
     pub native: OutputRange,
+    /// Ridged/hybrid offset.
     pub offset: f32,
     /// Ridged: `1 / M^2`.
     pub inv_m2: f32,
     /// Hybrid: `lo` and `2 / (hi - lo)`.
+    /// Hybrid: the lower bound of the raw sum.
     pub lo: f32,
+    /// Hybrid: 2 / (upper - lower bound).
     pub inv_span2: f32,
     /// The result may leave the range (compat references): no final clamp.
     pub unbounded: bool,
 }
 
 impl FractalPlan {
+    /// Compile the fractal part of a recipe (`None`: a single octave). `key` prefixes error keys.
     pub fn new(f: Option<&Fractal>, kind_native: OutputRange, key: &str) -> Result<Self, Error> {
         let Some(f) = f else {
             return Ok(FractalPlan {
@@ -125,6 +131,7 @@ impl FractalPlan {
         })
     }
 
+    /// Whether the combination has an analytic gradient (fbm, billow, turbulence, none).
     pub fn has_gradient(&self) -> bool {
         self.kind.is_none_or(|k| k.is_sum())
     }
@@ -140,6 +147,7 @@ pub struct Acc<const D: usize> {
 
 impl<const D: usize> Acc<D> {
     #[inline(always)]
+    /// An empty sum.
     pub fn new(_p: &FractalPlan) -> Self {
         Acc {
             sum: 0.0,
@@ -219,6 +227,7 @@ impl<const D: usize> Acc<D> {
     }
 
     #[inline(always)]
+    /// The normalised result in the plan's native range, and its gradient.
     pub fn finish<const GRAD: bool>(self, p: &FractalPlan) -> (f32, [f32; D]) {
         match p.kind {
             None => (self.sum, self.grad),

@@ -15,6 +15,7 @@ use crate::error::Error;
 /// The most samples one grid may have (2^40); larger requests are refused with their size.
 pub const MAX_SAMPLES: u64 = 1 << 40;
 
+/// A regular grid of sample points, or a region of one (see the module documentation).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
     dims: usize,
@@ -104,15 +105,19 @@ impl Grid {
         Ok(g)
     }
 
+    /// Number of axes (1 to 4).
     pub fn dims(&self) -> usize {
         self.dims
     }
+    /// Samples per axis, x first.
     pub fn shape(&self) -> &[usize] {
         &self.shape[..self.dims]
     }
+    /// Origin per axis.
     pub fn origin(&self) -> &[f64] {
         &self.origin[..self.dims]
     }
+    /// Step per axis.
     pub fn step(&self) -> &[f64] {
         &self.step[..self.dims]
     }
@@ -120,6 +125,7 @@ impl Grid {
     pub fn len(&self) -> usize {
         self.shape.iter().product()
     }
+    /// Whether the grid has no samples.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }

@@ -35,7 +35,9 @@ use std::sync::Arc;
 /// cell. For the table hash `lo` is `cell mod m` and `hi` is unused (zero).
 #[derive(Clone, Copy)]
 pub struct Cell<L: Lane> {
+    /// Low word (prime hash) or `cell mod m` (table hash).
     pub lo: L::U,
+    /// High word (prime hash) or 0 (table hash).
     pub hi: L::U,
 }
 
@@ -272,7 +274,9 @@ impl LatticeHash for TableHash {
 /// A compiled hash for one octave: the kernels are monomorphised over the variant.
 #[derive(Clone, Debug)]
 pub enum Hasher {
+    /// The default 64-bit integer hash.
     Prime(PrimeHash),
+    /// The lecture's tables (shared between octaves when explicit).
     Table(Arc<TableHash>),
 }
 
@@ -310,6 +314,7 @@ pub struct SplitMix64 {
 }
 
 impl SplitMix64 {
+    /// A generator with the given state.
     pub fn new(state: u64) -> Self {
         SplitMix64 { state }
     }
@@ -317,6 +322,7 @@ impl SplitMix64 {
     pub fn stream(seed: u64, purpose: Stream) -> Self {
         Self::new(seed ^ (purpose as u64).wrapping_mul(0xd1b5_4a32_d192_ed03))
     }
+    /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = self.state;

@@ -26,7 +26,9 @@ pub trait Lane: Copy + 'static {
     /// Lane mask produced by comparisons.
     type M: Copy;
 
+    /// Every lane `x`.
     fn splat(x: f32) -> Self::F;
+    /// Every lane `x`.
     fn splat_u(x: u32) -> Self::U;
 
     /// Correctly rounded division (never an approximate reciprocal).
@@ -35,20 +37,28 @@ pub trait Lane: Copy + 'static {
     fn sqrt(a: Self::F) -> Self::F;
     /// `min`/`max` with the SSE semantics `if a < b { a } else { b }` so NaN handling is fixed.
     fn min(a: Self::F, b: Self::F) -> Self::F;
+    /// `if a > b { a } else { b }`.
     fn max(a: Self::F, b: Self::F) -> Self::F;
+    /// Absolute value (clears the sign bit).
     fn abs(a: Self::F) -> Self::F;
     /// `a < b` per lane.
     fn lt(a: Self::F, b: Self::F) -> Self::M;
     /// Per lane `if m { a } else { b }`.
     fn select(m: Self::M, a: Self::F, b: Self::F) -> Self::F;
+    /// Per lane `if m { a } else { b }` on integer lanes.
     fn select_u(m: Self::M, a: Self::U, b: Self::U) -> Self::U;
     /// Round toward negative infinity to an integral float (exact).
     fn floor(a: Self::F) -> Self::F;
 
+    /// Wrapping addition.
     fn add_u(a: Self::U, b: Self::U) -> Self::U;
+    /// Wrapping subtraction.
     fn sub_u(a: Self::U, b: Self::U) -> Self::U;
+    /// Wrapping multiplication (low 32 bits).
     fn mul_u(a: Self::U, b: Self::U) -> Self::U;
+    /// Shift left by a constant below 32.
     fn shl_u(a: Self::U, n: u32) -> Self::U;
+    /// Logical shift right by a constant below 32.
     fn shr_u(a: Self::U, n: u32) -> Self::U;
     /// `a >= b` (unsigned) per lane.
     fn ge_u(a: Self::U, b: Self::U) -> Self::M;
@@ -58,6 +68,7 @@ pub trait Lane: Copy + 'static {
     fn rem_u(a: Self::U, b: u32) -> Self::U;
     /// Per-lane table lookup `table[idx]`; every index is in range by construction.
     fn gather_u(table: &[u32], idx: Self::U) -> Self::U;
+    /// Per-lane float table lookup `table[idx]`.
     fn gather_f(table: &[f32], idx: Self::U) -> Self::F;
 
     /// Rotate left by a constant.

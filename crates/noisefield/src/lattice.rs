@@ -136,12 +136,14 @@ pub fn gradient_set(d: usize) -> (u32, Vec<[f32; 4]>) {
 /// A gradient set laid out per component for lane gathers.
 #[derive(Clone, Debug)]
 pub struct Gradients {
+    /// Number of gradients.
     pub count: u32,
     /// `comp[a][i]`: component `a` of gradient `i`.
     pub comp: [Vec<f32>; 4],
 }
 
 impl Gradients {
+    /// The gradient set of dimension `d`.
     pub fn new(d: usize) -> Self {
         let (count, v) = gradient_set(d);
         let comp = core::array::from_fn(|a| v.iter().map(|g| g[a]).collect());

@@ -24,6 +24,7 @@
 // Kernels are written `a = a + b * c` rather than `a += b * c`: the same text works over lane
 // types (which have no compound assignment) and shows the rounding order at a glance.
 #![allow(clippy::assign_op_pattern)]
+#![warn(missing_docs)]
 
 pub mod cellular;
 pub mod color;

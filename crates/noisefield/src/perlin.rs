@@ -62,6 +62,8 @@ pub fn scale(d: usize, curve: Interp) -> f32 {
     (1.0 / SUP[d - 1][c]) as f32
 }
 
+/// Evaluate at a split point: value in [-1, 1] (after `scale`) and, when `GRAD`, its gradient
+/// in lattice units. Cost: 2 + ... + 2^D hash steps, 2^D dot products, 2^D - 1 blends.
 #[inline(always)]
 pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     curve: Interp,

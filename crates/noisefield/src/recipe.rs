@@ -27,6 +27,7 @@ pub enum Kind {
 }
 
 impl Kind {
+    /// Every kind, in documentation order.
     pub const ALL: [Kind; 6] = [
         Kind::White,
         Kind::Value,
@@ -35,6 +36,7 @@ impl Kind {
         Kind::Cellular,
         Kind::Sines,
     ];
+    /// The recipe name.
     pub fn name(self) -> &'static str {
         match self {
             Kind::White => "white",
@@ -137,6 +139,7 @@ pub enum FractalKind {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Fractal {
+    /// The fractal type (`type` in JSON).
     #[serde(rename = "type")]
     pub kind: FractalKind,
     /// Number of octaves, 1 to 32. Default 6.
@@ -220,8 +223,10 @@ fn default_one() -> u32 {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CellularOptions {
+    /// Distance metric. Default euclidean.
     #[serde(default)]
     pub metric: Metric,
+    /// What is returned (`return` in JSON). Default f1.
     #[serde(default, rename = "return")]
     pub returns: CellularReturn,
     /// How far feature points stray from the cell centre, 0 to 1. Default 1.
@@ -247,9 +252,12 @@ impl Default for CellularOptions {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Metric {
+    /// Straight-line distance.
     #[default]
     Euclidean,
+    /// Sum of absolute differences: diamond-shaped cells.
     Manhattan,
+    /// Largest absolute difference: square-ish cells.
     Chebyshev,
 }
 
@@ -315,16 +323,21 @@ pub enum Compat {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Recipe {
+    /// The noise kind (required).
     pub kind: Kind,
     /// 1 to 4. Default 2.
     #[serde(default = "default_dims")]
     pub dims: u32,
+    /// 64-bit seed. Default 0.
     #[serde(default)]
     pub seed: u64,
+    /// Hash mode. Default prime.
     #[serde(default)]
     pub hash: HashMode,
+    /// Table-hash options (only with `hash = "table"`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub table: Option<TableOptions>,
+    /// Interpolation of value and perlin noise. Default quintic.
     #[serde(default)]
     pub interp: Interp,
     /// Lattice cells per input unit (> 0, at most 1e9). Default 1 unless `wavelength` is given.
@@ -333,19 +346,25 @@ pub struct Recipe {
     /// Input units per lattice cell, the lecture's "distance between lattice lines" (> 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wavelength: Option<f64>,
+    /// Output range. Default signed.
     #[serde(default)]
     pub range: OutputRange,
+    /// Fractal sum of octaves; none means one octave.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fractal: Option<Fractal>,
+    /// Domain warp.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub warp: Option<Warp>,
     /// Tiling period per axis, in lattice cells at the base frequency (1 to 2^31).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub period: Option<Vec<u64>>,
+    /// Options of the cellular kind.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cellular: Option<CellularOptions>,
+    /// Options of the sines kind.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sines: Option<SinesOptions>,
+    /// Reproduce a reference implementation instead.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub compat: Option<Compat>,
 }

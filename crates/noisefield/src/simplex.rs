@@ -94,6 +94,7 @@ pub fn canonical_cell<const D: usize>(k: &[i64; D], j: u64, g: u64, p: &[u64]) -
 pub struct SimplexPlan {
     /// Unskew factor G as f32.
     pub g: f32,
+    /// 1 / supremum of the raw sum.
     pub scale: f32,
 }
 

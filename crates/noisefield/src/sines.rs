@@ -27,19 +27,25 @@ use crate::recipe::SinesOptions;
 /// The phase grid of a non-tiling sines field: frequencies are multiples of 2^-16 cycles/cell.
 pub const Q_DEFAULT: u32 = 1 << 16;
 
+/// One sine wave of a sines field.
 #[derive(Clone, Debug)]
 pub struct Wave {
     /// `n_a mod Q_a`, for the exact integer part of the phase.
     pub n_mod: [u32; 4],
     /// `n_a / Q_a` (signed), cycles per cell along axis a.
     pub k: [f32; 4],
+    /// Phase in turns, [0, 1).
     pub phase: f32,
+    /// Amplitude; the amplitudes of a field sum to 1.
     pub amp: f32,
 }
 
+/// The waves of one octave of a sines field.
 #[derive(Clone, Debug)]
 pub struct SinesPlan {
+    /// The waves, in order of frequency.
     pub waves: Vec<Wave>,
+    /// The phase denominators Q_a per axis.
     pub q: [u32; 4],
     /// Mask applied to the cell's low word to get `c mod Q` (0xffff, or all ones when tiling,
     /// where the driver has already wrapped the cell into [0, period)).
@@ -107,6 +113,8 @@ impl SinesPlan {
     }
 }
 
+/// Evaluate at a split point: value in [-1, 1] and, when `GRAD`, its gradient in lattice
+/// units. Cost: per wave D integer products and remainders and one sine.
 #[inline(always)]
 pub fn eval<L: Lane, const D: usize, const GRAD: bool>(
     sp: &SinesPlan,

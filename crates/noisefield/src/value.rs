@@ -17,6 +17,7 @@ use crate::lanes::Lane;
 use crate::lattice::{Axis, blend, corner_hashes};
 use crate::recipe::Interp;
 
+/// Evaluate at a split point: value in [0, 1] and, when `GRAD`, its gradient in lattice units.
 #[inline(always)]
 pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     curve: Interp,

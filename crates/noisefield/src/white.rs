@@ -12,6 +12,7 @@ use crate::hash::LatticeHash;
 use crate::lanes::Lane;
 use crate::lattice::Axis;
 
+/// The lattice value of the point's cell, in [0, 1]. Cost: D hash steps.
 #[inline(always)]
 pub fn eval<L: Lane, H: LatticeHash, const D: usize>(h: &H, p: &[Axis<L>; D]) -> L::F {
     let mut s = h.start::<L>();
