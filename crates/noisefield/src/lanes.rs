@@ -26,6 +26,17 @@ pub trait Lane: Copy + 'static {
     /// Lane mask produced by comparisons.
     type M: Copy;
 
+    /// Number of lanes.
+    const N: usize;
+    /// Lanes from the first `N` floats of `x`.
+    fn load(x: &[f32]) -> Self::F;
+    /// Write the lanes to the first `N` entries of `out`.
+    fn store(v: Self::F, out: &mut [f32]);
+    /// Integer lanes from the first `N` words of `x`.
+    fn load_u(x: &[u32]) -> Self::U;
+    /// Write the integer lanes to the first `N` entries of `out`.
+    fn store_u(v: Self::U, out: &mut [u32]);
+
     /// Every lane `x`.
     fn splat(x: f32) -> Self::F;
     /// Every lane `x`.
@@ -87,6 +98,23 @@ impl Lane for Scalar {
     type U = u32;
     type M = bool;
 
+    const N: usize = 1;
+    #[inline(always)]
+    fn load(x: &[f32]) -> f32 {
+        x[0]
+    }
+    #[inline(always)]
+    fn store(v: f32, out: &mut [f32]) {
+        out[0] = v;
+    }
+    #[inline(always)]
+    fn load_u(x: &[u32]) -> u32 {
+        x[0]
+    }
+    #[inline(always)]
+    fn store_u(v: u32, out: &mut [u32]) {
+        out[0] = v;
+    }
     #[inline(always)]
     fn splat(x: f32) -> f32 {
         x
