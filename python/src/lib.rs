@@ -173,7 +173,11 @@ impl NativeField {
         if out_s.len() != grid.len() {
             return Err(arg_err(
                 "out",
-                format!("has {} elements; this grid needs {}", out_s.len(), grid.len()),
+                format!(
+                    "has {} elements; this grid needs {}",
+                    out_s.len(),
+                    grid.len()
+                ),
             ));
         }
         let field = self.field.clone();
@@ -313,7 +317,10 @@ impl NativeField {
     }
 
     fn __repr__(&self) -> String {
-        format!("NativeField({})", self.field.recipe().to_json().replace('\n', ""))
+        format!(
+            "NativeField({})",
+            self.field.recipe().to_json().replace('\n', "")
+        )
     }
 }
 
@@ -324,9 +331,16 @@ fn pool_run<J: Send>(
     f: impl Fn(J) -> Result<(), Error> + Sync + Send,
 ) -> Result<(), Error> {
     let p = pool(threads).map_err(|_| {
-        Error::argument("threads", format!("is {threads}; the threads could not be started"))
+        Error::argument(
+            "threads",
+            format!("is {threads}; the threads could not be started"),
+        )
     })?;
-    p.install(|| jobs.into_par_iter().map(&f).collect::<Result<Vec<()>, Error>>())?;
+    p.install(|| {
+        jobs.into_par_iter()
+            .map(&f)
+            .collect::<Result<Vec<()>, Error>>()
+    })?;
     Ok(())
 }
 
@@ -356,7 +370,10 @@ fn rust_fill_seconds(py: Python<'_>, json: &str, shape: Vec<usize>, reps: usize)
 use noisefield::color;
 use numpy::{PyArrayDyn as ArrD, PyReadonlyArrayDyn};
 
-fn gradient_of(spec: Option<&str>, stops: Option<Vec<(f32, [u8; 3])>>) -> PyResult<color::Gradient> {
+fn gradient_of(
+    spec: Option<&str>,
+    stops: Option<Vec<(f32, [u8; 3])>>,
+) -> PyResult<color::Gradient> {
     let r = match (spec, stops) {
         (_, Some(st)) => color::Gradient::from_stops(st),
         (Some(s), None) => color::Gradient::parse(s),
@@ -365,7 +382,11 @@ fn gradient_of(spec: Option<&str>, stops: Option<Vec<(f32, [u8; 3])>>) -> PyResu
     r.map_err(|e| PyValueError::new_err(format!("argument `gradient`: {e}")))
 }
 
-fn u8_array<'py>(py: Python<'py>, data: Vec<[u8; 3]>, lead: &[usize]) -> PyResult<Bound<'py, ArrD<u8>>> {
+fn u8_array<'py>(
+    py: Python<'py>,
+    data: Vec<[u8; 3]>,
+    lead: &[usize],
+) -> PyResult<Bound<'py, ArrD<u8>>> {
     let flat: Vec<u8> = data.into_iter().flatten().collect();
     let mut shape = lead.to_vec();
     shape.push(3);
@@ -412,7 +433,10 @@ fn hillshade<'py>(
         return Err(arg_err("grad", "must have a last axis of length dims"));
     };
     if dims == 0 {
-        return Err(arg_err("grad", "has a last axis of length 0; allowed 1 to 4"));
+        return Err(arg_err(
+            "grad",
+            "has a last axis of length 0; allowed 1 to 4",
+        ));
     }
     let g = grad
         .as_slice()
@@ -464,7 +488,10 @@ fn normal_map<'py>(
         return Err(arg_err("grad", "must have a last axis of length dims"));
     };
     if dims == 0 {
-        return Err(arg_err("grad", "has a last axis of length 0; allowed 1 to 4"));
+        return Err(arg_err(
+            "grad",
+            "has a last axis of length 0; allowed 1 to 4",
+        ));
     }
     let g = grad
         .as_slice()

@@ -72,3 +72,23 @@ def test_save_reports_what_it_needs(tmp_path) -> None:
         pytest.skip("save is built in; see test_save_formats")
     with pytest.raises(NotImplementedError, match="CLI"):
         nf.save(tmp_path / "x.npy", np.zeros((2, 2), np.float32))
+
+
+def test_tutorial_runs_and_its_lecture_checks_hold(tmp_path) -> None:
+    """python/examples/tutorial.py asserts the lecture's formulas (n = 8 tables, smerp, pink
+    noise repeating every n, tiling) and writes the docs' pictures."""
+    import runpy
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "examples" / "tutorial.py"
+    old = sys.argv
+    sys.argv = [str(script), str(tmp_path)]
+    try:
+        runpy.run_path(str(script), run_name="__main__")
+    finally:
+        sys.argv = old
+    pngs = sorted(p.name for p in tmp_path.glob("*.png"))
+    assert len(pngs) == 6
+    for p in tmp_path.glob("*.png"):
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size < 100_000
