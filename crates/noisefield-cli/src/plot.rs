@@ -78,6 +78,12 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Vertical lines at these x (e.g. where a sequence repeats).
     pub vlines: Vec<f64>,
+    /// Horizontal lines at these y.
+    pub hlines: Vec<f64>,
+    /// Draw the marker lines solid (lattice lines) instead of dashed.
+    pub solid_lines: bool,
+    /// Text labels at data coordinates.
+    pub texts: Vec<(f64, f64, String)>,
     pub legend: bool,
 }
 
@@ -91,6 +97,9 @@ impl Panel {
             y,
             series: Vec::new(),
             vlines: Vec::new(),
+            hlines: Vec::new(),
+            solid_lines: false,
+            texts: Vec::new(),
             legend: false,
         }
     }
@@ -145,14 +154,38 @@ pub fn draw(panels: &[Panel], rows: usize, cols: usize, w: u32, h: u32) -> Resul
                 .bold_line_style(RGBColor(210, 210, 210))
                 .draw()
                 .map_err(err)?;
+            let mut lines: Vec<Vec<(f64, f64)>> = Vec::new();
             for &x in &p.vlines {
+                lines.push(vec![(x, p.y.0), (x, p.y.1)]);
+            }
+            for &y in &p.hlines {
+                lines.push(vec![(p.x.0, y), (p.x.1, y)]);
+            }
+            for l in lines {
+                if p.solid_lines {
+                    chart
+                        .draw_series(LineSeries::new(l, RGBColor(60, 90, 160).stroke_width(1)))
+                        .map_err(err)?;
+                } else {
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            l,
+                            6,
+                            4,
+                            RGBColor(120, 120, 120).stroke_width(1),
+                        ))
+                        .map_err(err)?;
+                }
+            }
+            for (x, y, t) in &p.texts {
                 chart
-                    .draw_series(DashedLineSeries::new(
-                        vec![(x, p.y.0), (x, p.y.1)],
-                        6,
-                        4,
-                        RGBColor(120, 120, 120).stroke_width(1),
-                    ))
+                    .draw_series(std::iter::once(Text::new(
+                        t.clone(),
+                        (*x, *y),
+                        ("sans-serif", fs(12.0))
+                            .into_font()
+                            .color(&RGBColor(30, 50, 120)),
+                    )))
                     .map_err(err)?;
             }
             for s in &p.series {
