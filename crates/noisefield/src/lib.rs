@@ -40,6 +40,7 @@ pub mod lanes;
 pub mod lattice;
 pub mod perlin;
 pub mod recipe;
+pub mod simd;
 pub mod simplex;
 pub mod sines;
 pub mod value;

@@ -1,0 +1,420 @@
+//! The AVX2 backend of [`Lane`]: eight `f32` / `u32` samples per lane value.
+//!
+//! Each method is an exactly rounded instruction, or an exact integer sequence, so lane `i`
+//! computes what [`crate::lanes::Scalar`] computes for sample `i`, to the bit:
+//!
+//! | method | instructions | why it equals the scalar reference |
+//! | --- | --- | --- |
+//! | `+ - *`, `div`, `sqrt` | `vaddps vsubps vmulps vdivps vsqrtps` | IEEE 754 correctly rounded, round-to-nearest-even (MXCSR default) |
+//! | `-x`, `abs` | `vxorps` / `vandnps` with `-0.0` | sign-bit operations, as Rust's `-x` and `f32::abs` (NaN included) |
+//! | `min(a, b)` | `vminps a, b` | the instruction is defined as `a < b ? a : b` (second operand on NaN or equal zeros), the documented semantics |
+//! | `max(a, b)` | `vmaxps a, b` | `a > b ? a : b`, likewise |
+//! | `lt` | `vcmpps` `LT_OQ` | ordered, quiet: false on NaN like Rust's `<` |
+//! | `select` | `vblendvps` | picks by the mask's sign bit; masks are all-ones or all-zeros |
+//! | `floor` | `vroundps` toward -inf, no exceptions | exact (an integral float is representable) |
+//! | `add_u sub_u mul_u` | `vpaddd vpsubd vpmulld` | wrapping 32-bit, low half of the product |
+//! | `shl_u shr_u` | `vpslld vpsrld` | logical shifts (counts are constants below 32) |
+//! | `ge_u(a, b)` | `max_epu32(a, b) == a` | unsigned `a >= b` exactly when the unsigned max is `a` |
+//! | `u_to_f` | `vcvtdq2ps` | exact for every integer below 2^24, the trait's contract |
+//! | `rem_u(a, d)` | mask for powers of two; else Granlund-Montgomery multiply-high | exact quotient for every u32 `a` (see [`rem_u`](#method.rem_u)) |
+//! | `gather_*` | `vpermps` for tables of at most 32 entries, else bounds-checked `vgatherdps` | a lookup moves bits, it never rounds |
+//!
+//! Nothing here is FMA, `rcpps` or `rsqrtps`, and the `fma` target feature is never enabled, so
+//! LLVM cannot contract a multiply and an add on its own either.
+//!
+//! The lane values wrap the intrinsic types so the kernels' operators (`a * b + c`) work. All
+//! methods are `#[inline(always)]`; they only become single instructions when inlined into a
+//! function compiled with AVX2 enabled, which [`run`] provides.
+
+use crate::lanes::Lane;
+use crate::simd::LaneFn;
+use core::arch::x86_64::*;
+use core::ops::{Add, BitAnd, BitOr, BitXor, Mul, Neg, Sub};
+
+/// The AVX2 lane type (8 lanes). Only instantiated by [`run`], after the CPU check in
+/// [`crate::simd::Backend::run`]; see the module documentation of [`crate::simd`] for why it is
+/// not public.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Avx2;
+
+/// Eight `f32` lanes.
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct F32x8(__m256);
+
+/// Eight `u32` lanes.
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct U32x8(__m256i);
+
+/// Eight comparison results: each lane all ones (true) or all zeros (false), as `f32` bits.
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct M32x8(__m256);
+
+/// Run `f` with the AVX2 lanes, inside an AVX2 context so every lane method inlines to its
+/// instruction.
+///
+/// # Safety
+///
+/// The CPU must support AVX2.
+#[target_feature(enable = "avx2")]
+pub(crate) unsafe fn run<F: LaneFn>(f: F) -> F::Output {
+    f.call::<Avx2>()
+}
+
+impl Add for F32x8 {
+    type Output = F32x8;
+    #[inline(always)]
+    fn add(self, b: F32x8) -> F32x8 {
+        // SAFETY (this and every intrinsic below): the lane types are only created inside
+        // `run`, which requires AVX2.
+        F32x8(unsafe { _mm256_add_ps(self.0, b.0) })
+    }
+}
+impl Sub for F32x8 {
+    type Output = F32x8;
+    #[inline(always)]
+    fn sub(self, b: F32x8) -> F32x8 {
+        F32x8(unsafe { _mm256_sub_ps(self.0, b.0) })
+    }
+}
+impl Mul for F32x8 {
+    type Output = F32x8;
+    #[inline(always)]
+    fn mul(self, b: F32x8) -> F32x8 {
+        F32x8(unsafe { _mm256_mul_ps(self.0, b.0) })
+    }
+}
+impl Neg for F32x8 {
+    type Output = F32x8;
+    #[inline(always)]
+    fn neg(self) -> F32x8 {
+        F32x8(unsafe { _mm256_xor_ps(self.0, _mm256_set1_ps(-0.0)) })
+    }
+}
+impl BitXor for U32x8 {
+    type Output = U32x8;
+    #[inline(always)]
+    fn bitxor(self, b: U32x8) -> U32x8 {
+        U32x8(unsafe { _mm256_xor_si256(self.0, b.0) })
+    }
+}
+impl BitAnd for U32x8 {
+    type Output = U32x8;
+    #[inline(always)]
+    fn bitand(self, b: U32x8) -> U32x8 {
+        U32x8(unsafe { _mm256_and_si256(self.0, b.0) })
+    }
+}
+impl BitOr for U32x8 {
+    type Output = U32x8;
+    #[inline(always)]
+    fn bitor(self, b: U32x8) -> U32x8 {
+        U32x8(unsafe { _mm256_or_si256(self.0, b.0) })
+    }
+}
+
+/// The high 32 bits of the 64-bit products `a[i] * m` (unsigned), per lane.
+///
+/// `vpmuludq` multiplies the even lanes (low words of each 64-bit half); the odd lanes are
+/// shifted down and multiplied the same way; the high words are then interleaved back.
+#[inline(always)]
+unsafe fn mulhi_u32(a: __m256i, m: __m256i) -> __m256i {
+    unsafe {
+        let even = _mm256_mul_epu32(a, m);
+        let odd = _mm256_mul_epu32(_mm256_srli_epi64::<32>(a), m);
+        _mm256_blend_epi32::<0b1010_1010>(_mm256_srli_epi64::<32>(even), odd)
+    }
+}
+
+/// `table[idx[i]]` per lane, moving the 32-bit patterns (never rounding).
+///
+/// Tables of at most 8, 16 or 32 entries are held in one, two or four registers and read with
+/// `vpermps` (selecting by index bits 0-2) and `vblendvps` on bits 3 and 4: a few cycles instead
+/// of a microcoded gather, and no memory access depends on an index, so an index out of range
+/// cannot read outside the table (it returns some entry or 0, where the scalar reference would
+/// panic; kernels never produce one). Larger tables use `vgatherdps` after checking every index
+/// against the length (a panic, like the scalar reference, instead of an out-of-bounds read).
+///
+/// # Safety
+///
+/// AVX2 must be available; `ptr` must point to `len` readable 32-bit values.
+#[inline(always)]
+unsafe fn lookup(ptr: *const f32, len: usize, idx: __m256i) -> __m256 {
+    unsafe {
+        // Lanes 0..k of a partial register: mask lanes whose number is below k.
+        let part = |p: *const f32, k: usize| {
+            let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            let mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(k.min(8) as i32), lane);
+            _mm256_maskload_ps(p, mask)
+        };
+        if len <= 8 {
+            return _mm256_permutevar8x32_ps(part(ptr, len), idx);
+        }
+        let bit3 = _mm256_castsi256_ps(_mm256_slli_epi32::<28>(idx));
+        if len <= 16 {
+            let lo = _mm256_permutevar8x32_ps(_mm256_loadu_ps(ptr), idx);
+            let hi = _mm256_permutevar8x32_ps(part(ptr.add(8), len - 8), idx);
+            return _mm256_blendv_ps(lo, hi, bit3);
+        }
+        if len <= 32 {
+            let t0 = _mm256_permutevar8x32_ps(_mm256_loadu_ps(ptr), idx);
+            let t1 = _mm256_permutevar8x32_ps(_mm256_loadu_ps(ptr.add(8)), idx);
+            let t2 = _mm256_permutevar8x32_ps(part(ptr.add(16), len - 16), idx);
+            let t3 = _mm256_permutevar8x32_ps(part(ptr.add(24), len.saturating_sub(24)), idx);
+            let bit4 = _mm256_castsi256_ps(_mm256_slli_epi32::<27>(idx));
+            let a = _mm256_blendv_ps(t0, t1, bit3);
+            let b = _mm256_blendv_ps(t2, t3, bit3);
+            return _mm256_blendv_ps(a, b, bit4);
+        }
+        assert!(
+            len <= i32::MAX as usize,
+            "noisefield: lane tables are at most 2^31 entries"
+        );
+        let last = _mm256_set1_epi32((len - 1) as i32);
+        let inside = _mm256_cmpeq_epi32(_mm256_max_epu32(idx, last), last);
+        if _mm256_movemask_epi8(inside) != -1 {
+            let mut i = [0u32; 8];
+            _mm256_storeu_si256(i.as_mut_ptr().cast(), idx);
+            panic!("noisefield: lane table index out of range: {i:?} for length {len}");
+        }
+        _mm256_i32gather_ps::<4>(ptr, idx)
+    }
+}
+
+impl Lane for Avx2 {
+    type F = F32x8;
+    type U = U32x8;
+    type M = M32x8;
+
+    #[inline(always)]
+    fn splat(x: f32) -> F32x8 {
+        F32x8(unsafe { _mm256_set1_ps(x) })
+    }
+    #[inline(always)]
+    fn splat_u(x: u32) -> U32x8 {
+        U32x8(unsafe { _mm256_set1_epi32(x as i32) })
+    }
+    #[inline(always)]
+    fn div(a: F32x8, b: F32x8) -> F32x8 {
+        F32x8(unsafe { _mm256_div_ps(a.0, b.0) })
+    }
+    #[inline(always)]
+    fn sqrt(a: F32x8) -> F32x8 {
+        F32x8(unsafe { _mm256_sqrt_ps(a.0) })
+    }
+    /// `vminps a, b` is `a < b ? a : b` per lane (b on NaN and on equal zeros): the documented
+    /// semantics, argument order included.
+    #[inline(always)]
+    fn min(a: F32x8, b: F32x8) -> F32x8 {
+        F32x8(unsafe { _mm256_min_ps(a.0, b.0) })
+    }
+    /// `vmaxps a, b` is `a > b ? a : b` per lane.
+    #[inline(always)]
+    fn max(a: F32x8, b: F32x8) -> F32x8 {
+        F32x8(unsafe { _mm256_max_ps(a.0, b.0) })
+    }
+    #[inline(always)]
+    fn abs(a: F32x8) -> F32x8 {
+        F32x8(unsafe { _mm256_andnot_ps(_mm256_set1_ps(-0.0), a.0) })
+    }
+    #[inline(always)]
+    fn lt(a: F32x8, b: F32x8) -> M32x8 {
+        M32x8(unsafe { _mm256_cmp_ps::<_CMP_LT_OQ>(a.0, b.0) })
+    }
+    #[inline(always)]
+    fn select(m: M32x8, a: F32x8, b: F32x8) -> F32x8 {
+        F32x8(unsafe { _mm256_blendv_ps(b.0, a.0, m.0) })
+    }
+    #[inline(always)]
+    fn select_u(m: M32x8, a: U32x8, b: U32x8) -> U32x8 {
+        U32x8(unsafe {
+            _mm256_castps_si256(_mm256_blendv_ps(
+                _mm256_castsi256_ps(b.0),
+                _mm256_castsi256_ps(a.0),
+                m.0,
+            ))
+        })
+    }
+    #[inline(always)]
+    fn floor(a: F32x8) -> F32x8 {
+        F32x8(unsafe { _mm256_round_ps::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(a.0) })
+    }
+    #[inline(always)]
+    fn add_u(a: U32x8, b: U32x8) -> U32x8 {
+        U32x8(unsafe { _mm256_add_epi32(a.0, b.0) })
+    }
+    #[inline(always)]
+    fn sub_u(a: U32x8, b: U32x8) -> U32x8 {
+        U32x8(unsafe { _mm256_sub_epi32(a.0, b.0) })
+    }
+    #[inline(always)]
+    fn mul_u(a: U32x8, b: U32x8) -> U32x8 {
+        U32x8(unsafe { _mm256_mullo_epi32(a.0, b.0) })
+    }
+    /// `a << n`; `n` below 32 (constants in every kernel, folded to `vpslld imm`).
+    #[inline(always)]
+    fn shl_u(a: U32x8, n: u32) -> U32x8 {
+        debug_assert!(n < 32);
+        U32x8(unsafe { _mm256_sll_epi32(a.0, _mm_cvtsi32_si128(n as i32)) })
+    }
+    /// `a >> n` (logical); `n` below 32.
+    #[inline(always)]
+    fn shr_u(a: U32x8, n: u32) -> U32x8 {
+        debug_assert!(n < 32);
+        U32x8(unsafe { _mm256_srl_epi32(a.0, _mm_cvtsi32_si128(n as i32)) })
+    }
+    #[inline(always)]
+    fn ge_u(a: U32x8, b: U32x8) -> M32x8 {
+        M32x8(unsafe { _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_max_epu32(a.0, b.0), a.0)) })
+    }
+    /// Exact for every lane below 2^24 (the trait's contract; `vcvtdq2ps` reads the lane as
+    /// signed, so values of 2^31 and above would differ from the scalar conversion).
+    #[inline(always)]
+    fn u_to_f(a: U32x8) -> F32x8 {
+        F32x8(unsafe { _mm256_cvtepi32_ps(a.0) })
+    }
+    /// `a % d` for every u32 `a`, `d != 0` (panics on 0, like the scalar `%`).
+    ///
+    /// Powers of two: `a & (d - 1)`. Otherwise Granlund and Montgomery (1994), figure 4.1:
+    /// `l = ceil(log2 d)`, `m = floor(2^32 (2^l - d) / d) + 1` (fits 32 bits as `d > 2^(l-1)`),
+    /// `t = mulhi(m, a)`, `q = (t + ((a - t) >> 1)) >> (l - 1)`, which is `floor(a / d)` for all
+    /// `0 <= a < 2^32`; then `a - q d`. The magic number costs one 64-bit division per call,
+    /// which LLVM hoists when `d` is loop-invariant. Cost: 4 multiplies and 8 simple operations.
+    #[inline(always)]
+    fn rem_u(a: U32x8, d: u32) -> U32x8 {
+        if d.is_power_of_two() {
+            return a & Self::splat_u(d - 1);
+        }
+        let l = 32 - (d - 1).leading_zeros(); // 2..=32 for d >= 3
+        let m = ((((1u64 << l) - d as u64) << 32) / d as u64 + 1) as u32;
+        unsafe {
+            let t = mulhi_u32(a.0, _mm256_set1_epi32(m as i32));
+            let q = _mm256_add_epi32(t, _mm256_srli_epi32::<1>(_mm256_sub_epi32(a.0, t)));
+            let q = _mm256_srl_epi32(q, _mm_cvtsi32_si128(l as i32 - 1));
+            U32x8(_mm256_sub_epi32(
+                a.0,
+                _mm256_mullo_epi32(q, _mm256_set1_epi32(d as i32)),
+            ))
+        }
+    }
+    #[inline(always)]
+    fn gather_u(table: &[u32], idx: U32x8) -> U32x8 {
+        // SAFETY: the pointer and length come from a slice; AVX2 as everywhere here.
+        U32x8(unsafe { _mm256_castps_si256(lookup(table.as_ptr().cast(), table.len(), idx.0)) })
+    }
+    #[inline(always)]
+    fn gather_f(table: &[f32], idx: U32x8) -> F32x8 {
+        F32x8(unsafe { lookup(table.as_ptr(), table.len(), idx.0) })
+    }
+
+    const N: usize = 8;
+    #[inline(always)]
+    fn load(s: &[f32]) -> F32x8 {
+        let s = &s[..8];
+        F32x8(unsafe { _mm256_loadu_ps(s.as_ptr()) })
+    }
+    #[inline(always)]
+    fn store(v: F32x8, out: &mut [f32]) {
+        let out = &mut out[..8];
+        unsafe { _mm256_storeu_ps(out.as_mut_ptr(), v.0) }
+    }
+    #[inline(always)]
+    fn load_u(s: &[u32]) -> U32x8 {
+        let s = &s[..8];
+        U32x8(unsafe { _mm256_loadu_si256(s.as_ptr().cast()) })
+    }
+    #[inline(always)]
+    fn store_u(v: U32x8, out: &mut [u32]) {
+        let out = &mut out[..8];
+        unsafe { _mm256_storeu_si256(out.as_mut_ptr().cast(), v.0) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lanes::Scalar;
+
+    /// Evaluate a lane primitive on 8 lanes with AVX2 and lane by lane with Scalar.
+    struct Prim<'a> {
+        a: &'a [u32; 8],
+        d: u32,
+        out: &'a mut [u32; 8],
+    }
+    impl LaneFn for Prim<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn call<L: Lane>(self) {
+            for i in (0..8).step_by(L::N) {
+                let a = L::load_u(&self.a[i..]);
+                L::store_u(L::rem_u(a, self.d), &mut self.out[i..]);
+            }
+        }
+    }
+
+    #[test]
+    fn remainder_is_exact() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("skipped: no AVX2 on this CPU");
+            return;
+        }
+        let edge = [
+            0u32,
+            1,
+            2,
+            3,
+            u32::MAX,
+            u32::MAX - 1,
+            1 << 31,
+            (1 << 31) - 1,
+        ];
+        let mut x = 0x1234_5678u32;
+        let mut divisors: Vec<u32> = (1..=1100).collect();
+        divisors.extend([
+            65535,
+            65536,
+            65537,
+            1 << 20,
+            (1 << 31) - 1,
+            1 << 31,
+            (1 << 31) + 1,
+            u32::MAX - 1,
+            u32::MAX,
+        ]);
+        for &d in &divisors {
+            for round in 0..40 {
+                let mut a = [0u32; 8];
+                for (i, ai) in a.iter_mut().enumerate() {
+                    x ^= x << 13;
+                    x ^= x >> 17;
+                    x ^= x << 5;
+                    *ai = match round {
+                        0 => edge[i],
+                        // Just below and at multiples of d, where a quotient error shows.
+                        1 => (d.wrapping_mul(x % 1000)).wrapping_sub(i as u32 & 1),
+                        2 => u32::MAX - (i as u32) * d.min(1 << 28),
+                        _ => x,
+                    };
+                }
+                let mut got = [0u32; 8];
+                unsafe {
+                    run(Prim {
+                        a: &a,
+                        d,
+                        out: &mut got,
+                    })
+                };
+                let mut want = [0u32; 8];
+                Prim {
+                    a: &a,
+                    d,
+                    out: &mut want,
+                }
+                .call::<Scalar>();
+                assert_eq!(got, want, "{a:?} % {d}");
+            }
+        }
+    }
+}

@@ -1,0 +1,193 @@
+//! SIMD backends of [`Lane`] and the one place that chooses between them at run time.
+//!
+//! Every kernel is written once over [`Lane`]; [`Scalar`] is the bit-exact reference. This module
+//! adds wider lane types and a [`Backend`] value that runs *generic* code on the best of them:
+//!
+//! * [`Backend::Scalar`]: one sample per lane value, always available, the reference.
+//! * [`Backend::Avx2`]: eight samples per lane value (`__m256` / `__m256i`), x86_64 CPUs with
+//!   AVX2. Every [`Lane`] method is implemented with an exactly rounded instruction (add, sub,
+//!   mul, div, sqrt, floor by `roundps`, compare, blend, 32-bit integer arithmetic), or with an
+//!   exact integer sequence (the remainder by multiply-high, small-table lookups by `vpermps`).
+//!   No FMA (the feature is not enabled, so LLVM cannot contract `a * b + c`), no `rcpps`, no
+//!   `rsqrtps`. So each lane computes the same roundings as [`Scalar`], in the same order, and the
+//!   outputs are bit-identical (`tests/simd.rs` checks every kernel, 1D to 4D, both hashes).
+//!
+//! # How a driver uses it
+//!
+//! A driver writes its batch loop once, generic over the lane type, inside a [`LaneFn`], and
+//! hands it to [`Backend::run`]:
+//!
+//! ```
+//! use noisefield::lanes::Lane;
+//! use noisefield::simd::{Backend, LaneFn};
+//!
+//! /// out[i] = 2 * x[i] + 1, `L::N` samples per step, the tail by the scalar reference.
+//! struct Affine<'a> { x: &'a [f32], out: &'a mut [f32] }
+//! impl LaneFn for Affine<'_> {
+//!     type Output = ();
+//!     #[inline(always)] // needed: see below
+//!     fn call<L: Lane>(self) {
+//!         let n = self.x.len() / L::N * L::N;
+//!         for i in (0..n).step_by(L::N) {
+//!             let v = L::load(&self.x[i..]) * L::splat(2.0) + L::splat(1.0);
+//!             L::store(v, &mut self.out[i..]);
+//!         }
+//!         for i in n..self.x.len() {
+//!             self.out[i] = self.x[i] * 2.0 + 1.0; // same roundings as the lanes
+//!         }
+//!     }
+//! }
+//! let x: Vec<f32> = (0..21).map(|i| i as f32).collect();
+//! let mut out = vec![0.0; 21];
+//! Backend::detect().run(Affine { x: &x, out: &mut out });
+//! assert_eq!(out[20], 41.0);
+//! ```
+//!
+//! [`Backend::detect`] is computed once per process: AVX2 when the CPU has it, unless the
+//! environment variable `NOISEFIELD_FORCE_SCALAR` is set to anything but `0` or the empty string
+//! (CI sets it to run the reference path). [`Backend::run`] on AVX2 enters a function compiled
+//! with `#[target_feature(enable = "avx2")]` and calls `f.call::<Avx2>()` from there. Because the
+//! AVX2 lane methods are `#[inline(always)]` wrappers around intrinsics, they only become single
+//! instructions once they are inlined into that AVX2 function; so **`LaneFn::call` must be
+//! `#[inline(always)]`**, and so must every function it calls that touches lane values (all the
+//! kernels, hashes, curves and `detmath::sin_turns` are). A function in between that is not
+//! inlined still computes the right bits, only slowly (each intrinsic becomes a call).
+//!
+//! **The driver's tail.** A batch whose length is not a multiple of `L::N` can finish its last
+//! samples with the same generic code at `L = Scalar` (call `f.call::<Scalar>()`-style code on
+//! the rest, or pad the inputs): the bits do not depend on which lane type computed a sample.
+//!
+//! **Why the AVX2 lane type is not public.** [`Lane`]'s methods are safe functions, and the AVX2
+//! ones execute AVX2 instructions; if code could name the type it could call them on a CPU
+//! without AVX2. Inside `crate::simd` the type is only ever instantiated by [`Backend::run`] after
+//! the feature check, which keeps the public API sound. (Inside the crate it is
+//! `crate::simd::avx2::Avx2` on x86_64.)
+//!
+//! # Not done yet
+//!
+//! AVX-512 (16 lanes), NEON/WASM SIMD128, and the driver's batching (the core's `field.rs` still
+//! evaluates one sample at a time with [`Scalar`]).
+
+use crate::lanes::{Lane, Scalar};
+use std::sync::OnceLock;
+
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx2;
+
+/// Generic code to run on a lane type chosen at run time (see the module documentation).
+///
+/// Implement it on a struct holding the inputs and outputs; `call` is monomorphised once per
+/// backend. Mark `call` `#[inline(always)]` so it is compiled inside the backend's
+/// target-feature context.
+pub trait LaneFn {
+    /// What `call` returns.
+    type Output;
+    /// Run with lane type `L` (`L::N` samples per lane value).
+    fn call<L: Lane>(self) -> Self::Output;
+}
+
+/// A lane backend the CPU may offer. The variants exist on every target, so drivers need no
+/// `cfg`; [`Backend::is_available`] says whether this CPU can run one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Backend {
+    /// One sample per lane value: the reference, always available.
+    Scalar,
+    /// Eight samples per lane value with AVX2 (x86_64 only).
+    Avx2,
+}
+
+/// The environment variable that forces [`Backend::detect`] to [`Backend::Scalar`].
+pub const FORCE_SCALAR_ENV: &str = "NOISEFIELD_FORCE_SCALAR";
+
+impl Backend {
+    /// Every backend, best last.
+    pub const ALL: [Backend; 2] = [Backend::Scalar, Backend::Avx2];
+
+    /// The best backend this CPU offers, or [`Backend::Scalar`] when `NOISEFIELD_FORCE_SCALAR`
+    /// is set (to anything but `""` or `"0"`). Computed once per process (the environment is
+    /// read on the first call). Cost: an atomic load after the first call.
+    pub fn detect() -> Backend {
+        static BEST: OnceLock<Backend> = OnceLock::new();
+        *BEST.get_or_init(|| {
+            let forced = std::env::var_os(FORCE_SCALAR_ENV)
+                .is_some_and(|v| !v.is_empty() && v.as_os_str() != "0");
+            if forced {
+                Backend::Scalar
+            } else {
+                Self::best_available()
+            }
+        })
+    }
+
+    /// The best backend the CPU offers, ignoring `NOISEFIELD_FORCE_SCALAR`.
+    pub fn best_available() -> Backend {
+        if Backend::Avx2.is_available() {
+            Backend::Avx2
+        } else {
+            Backend::Scalar
+        }
+    }
+
+    /// Every backend this CPU can run, reference first (tests compare each to the first).
+    pub fn available() -> Vec<Backend> {
+        Self::ALL.into_iter().filter(|b| b.is_available()).collect()
+    }
+
+    /// Whether this CPU can run the backend (a cached CPUID check).
+    pub fn is_available(self) -> bool {
+        match self {
+            Backend::Scalar => true,
+            #[cfg(target_arch = "x86_64")]
+            Backend::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            Backend::Avx2 => false,
+        }
+    }
+
+    /// A short name for `noisefield info` and benchmark labels: `"scalar"`, `"avx2"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Scalar => "scalar",
+            Backend::Avx2 => "avx2",
+        }
+    }
+
+    /// Samples per lane value (`Lane::N` of the backend's lane type): 1 or 8.
+    pub fn lanes(self) -> usize {
+        match self {
+            Backend::Scalar => Scalar::N,
+            Backend::Avx2 => 8,
+        }
+    }
+
+    /// Run `f` with this backend's lane type.
+    ///
+    /// Panics if the CPU does not offer the backend (check [`Backend::is_available`], or use
+    /// [`Backend::detect`]). The result is bit-identical whichever backend runs it, as long as
+    /// `f` itself does not branch on `L::N` in a way that changes arithmetic.
+    #[inline]
+    pub fn run<F: LaneFn>(self, f: F) -> F::Output {
+        match self {
+            Backend::Scalar => f.call::<Scalar>(),
+            Backend::Avx2 => {
+                assert!(
+                    self.is_available(),
+                    "noisefield: the AVX2 backend was asked for on a CPU without AVX2"
+                );
+                #[cfg(target_arch = "x86_64")]
+                {
+                    // SAFETY: the CPU has AVX2 (checked just above).
+                    unsafe { avx2::run(f) }
+                }
+                #[cfg(not(target_arch = "x86_64"))]
+                unreachable!("AVX2 is never available off x86_64")
+            }
+        }
+    }
+}
+
+impl core::fmt::Display for Backend {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
+    }
+}
