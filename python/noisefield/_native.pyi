@@ -57,3 +57,14 @@ def shade_rgb(
     rgb: npt.NDArray[np.uint8], shade: npt.NDArray[np.float32], ambient: float
 ) -> npt.NDArray[np.uint8]: ...
 def normal_map(grad: npt.NDArray[np.float32], z_scale: float) -> npt.NDArray[np.uint8]: ...
+def save(
+    path: str,
+    values: npt.NDArray[np.float32],
+    format: str | None = None,
+    bits: int = 8,
+    range: tuple[float, float] | None = None,
+    flip_y: bool = False,
+    spec: str | None = None,
+    stops: Sequence[tuple[float, tuple[int, int, int]]] | None = None,
+) -> None: ...
+def save_rgb(path: str, rgb: npt.NDArray[np.uint8]) -> None: ...

@@ -89,7 +89,7 @@ def _range(range: object) -> tuple[float, float]:
 
     if isinstance(range, Field):
         return range.range
-    if isinstance(range, Sequence) and len(range) == 2:
+    if isinstance(range, (Sequence, np.ndarray)) and not isinstance(range, str) and len(range) == 2:
         lo, hi = (float(x) for x in range)
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ValueError(f"argument `range` is {range!r}; allowed finite (lo, hi) with lo < hi")
@@ -185,12 +185,47 @@ def normal_map(grad: npt.ArrayLike, z_scale: float = 1.0) -> npt.NDArray[np.uint
     return out
 
 
-def save(path: str | os.PathLike[str], array: npt.ArrayLike, **options: Any) -> None:
-    """Write an array in the CLI's formats, chosen by the extension of ``path``."""
-    fn = getattr(_native, "save", None)
-    if fn is None:
-        raise NotImplementedError(
-            "noisefield.save needs the CLI's encoders (noisefield_cli::output), which this build "
-            "does not include yet"
-        )
-    fn(os.fspath(path), array, **options)
+def save(
+    path: str | os.PathLike[str],
+    array: npt.ArrayLike,
+    *,
+    format: str | None = None,
+    bits: int = 8,
+    range: tuple[float, float] | Field | str = "auto",
+    gradient: GradientSpec | None = None,
+    flip_y: bool = False,
+) -> None:
+    """Write an array with the CLI's encoders (the same bytes as ``noisefield render``).
+
+    The format comes from ``format`` or the extension of ``path``: ``.npy`` (float32, bit for
+    bit), ``.exr`` / ``.tif`` (float32 images), ``.png`` (8-bit RGB through ``gradient``, grey by
+    default, or ``bits=16`` grey), ``.r16`` / ``.raw`` (16-bit heightmaps). ``array``: float
+    values ``(rows, cols)`` (``.npy`` takes any shape), or a uint8 ``(rows, cols, 3)`` image (from
+    :func:`colorize` / :func:`shade`), written as PNG. ``range``: the values mapped to black and
+    white for PNG and RAW16: ``"auto"`` (the data's min and max), ``(lo, hi)``, or a Field (its
+    guaranteed range, so neighbouring tiles line up). ``flip_y``: rows bottom to top.
+    """
+    p = os.fspath(path)
+    a = np.asarray(array)
+    if a.dtype == np.uint8:
+        if a.ndim != 3 or a.shape[-1] != 3:
+            raise ValueError(
+                f"argument `array` is uint8 of shape {a.shape}; an RGB image is (rows, cols, 3)"
+            )
+        fmt = (format or os.path.splitext(p)[1].lstrip(".")).lower()
+        if fmt != "png":
+            raise ValueError(f"argument `path`: an RGB image is written as .png, not {fmt!r}")
+        _native.save_rgb(p, np.ascontiguousarray(a))
+        return
+    v = _float32("array", a)
+    if isinstance(range, str):
+        if range != "auto":
+            raise ValueError(f"argument `range` is {range!r}; allowed 'auto', (lo, hi) or a Field")
+        rng = None
+    else:
+        rng = _range(range)
+    spec, stops = (None, None) if gradient is None else _stops(gradient)
+    b = int(bits)
+    if b not in (8, 16):
+        raise ValueError(f"argument `bits` is {bits!r}; allowed 8 or 16")
+    _native.save(p, v, format, b, rng, bool(flip_y), spec, stops)

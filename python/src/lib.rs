@@ -500,6 +500,84 @@ fn normal_map<'py>(
     u8_array(py, out, lead)
 }
 
+// ---- files: the CLI's encoders -----------------------------------------------------------
+
+use noisefield_cli::output::{self, Format, OutputError, RangeMode, SaveOptions};
+use pyo3::exceptions::PyOSError;
+use std::path::PathBuf;
+
+fn out_err(e: OutputError) -> PyErr {
+    match e {
+        OutputError::Usage(m) => PyValueError::new_err(m),
+        OutputError::Io(m) => PyOSError::new_err(m),
+    }
+}
+
+/// Save float32 `values` (numpy shape) with the CLI's encoders; the format from `format` or the
+/// path's extension.
+#[pyfunction]
+#[pyo3(signature = (path, values, format=None, bits=8, range=None, flip_y=false, spec=None, stops=None))]
+#[allow(clippy::too_many_arguments)]
+fn save(
+    py: Python<'_>,
+    path: PathBuf,
+    values: PyReadonlyArrayDyn<'_, f32>,
+    format: Option<&str>,
+    bits: u8,
+    range: Option<(f32, f32)>,
+    flip_y: bool,
+    spec: Option<&str>,
+    stops: Option<Vec<(f32, [u8; 3])>>,
+) -> PyResult<()> {
+    let format = match format {
+        None => None,
+        Some(f) => Some(Format::from_name(f).ok_or_else(|| {
+            arg_err(
+                "format",
+                format!("is {f:?}; allowed png, exr, tif, tiff, r16, raw, npy"),
+            )
+        })?),
+    };
+    let gradient = match (spec, &stops) {
+        (None, None) => None,
+        _ => Some(gradient_of(spec, stops)?),
+    };
+    let opts = SaveOptions {
+        format,
+        bits,
+        range: range.map_or(RangeMode::Auto, |(lo, hi)| RangeMode::Fixed(lo, hi)),
+        flip_y,
+        gradient,
+    };
+    let shape = values.shape().to_vec();
+    let data = values
+        .as_slice()
+        .map_err(|_| arg_err("array", "must be a C-contiguous float32 array"))?;
+    py.detach(|| output::save(&path, data, &shape, &opts))
+        .map_err(out_err)
+}
+
+/// Save an 8-bit RGB image (rows, cols, 3) as PNG.
+#[pyfunction]
+fn save_rgb(py: Python<'_>, path: PathBuf, rgb: PyReadonlyArrayDyn<'_, u8>) -> PyResult<()> {
+    let shape = rgb.shape().to_vec();
+    if shape.len() != 3 || shape[2] != 3 {
+        return Err(arg_err(
+            "array",
+            format!("has shape {shape:?}; an RGB image is (rows, cols, 3)"),
+        ));
+    }
+    let c = rgb
+        .as_slice()
+        .map_err(|_| arg_err("array", "must be a C-contiguous uint8 array"))?;
+    let (h, w) = (shape[0], shape[1]);
+    py.detach(|| {
+        let pix: Vec<[u8; 3]> = c.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
+        output::save_rgb(&path, &pix, w, h)
+    })
+    .map_err(out_err)
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeField>()?;
@@ -509,6 +587,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(hillshade, m)?)?;
     m.add_function(wrap_pyfunction!(shade_rgb, m)?)?;
     m.add_function(wrap_pyfunction!(normal_map, m)?)?;
+    m.add_function(wrap_pyfunction!(save, m)?)?;
+    m.add_function(wrap_pyfunction!(save_rgb, m)?)?;
     m.add("DEFAULT_LIGHT", color::DEFAULT_LIGHT)?;
     m.add("PRESETS", color::PRESETS.to_vec())?;
     m.add("CORE_VERSION", noisefield::VERSION)?;

@@ -67,13 +67,6 @@ def test_shade_and_normal_map() -> None:
         nf.shade(g, np.zeros((3, 3, 3), np.uint8))
 
 
-def test_save_reports_what_it_needs(tmp_path) -> None:
-    if hasattr(nf._native, "save"):
-        pytest.skip("save is built in; see test_save_formats")
-    with pytest.raises(NotImplementedError, match="CLI"):
-        nf.save(tmp_path / "x.npy", np.zeros((2, 2), np.float32))
-
-
 def test_tutorial_runs_and_its_lecture_checks_hold(tmp_path) -> None:
     """python/examples/tutorial.py asserts the lecture's formulas (n = 8 tables, smerp, pink
     noise repeating every n, tiling) and writes the docs' pictures."""
@@ -92,3 +85,32 @@ def test_tutorial_runs_and_its_lecture_checks_hold(tmp_path) -> None:
     assert len(pngs) == 6
     for p in tmp_path.glob("*.png"):
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size < 100_000
+
+
+def test_save_formats(tmp_path) -> None:
+    a = F.grid((40, 60))
+    nf.save(tmp_path / "a.npy", a)
+    back = np.load(tmp_path / "a.npy")
+    assert back.dtype == np.float32 and np.array_equal(back.view(np.uint32), a.view(np.uint32))
+    vol = nf.Field(kind="simplex", dims=3).grid((3, 4, 5))
+    nf.save(tmp_path / "v.npy", vol)
+    assert np.array_equal(np.load(tmp_path / "v.npy"), vol)
+    for name in ("a.png", "a.exr", "a.tif", "a.r16"):
+        nf.save(tmp_path / name, a, range=F)
+        assert (tmp_path / name).stat().st_size > 100
+    assert (tmp_path / "a.r16").stat().st_size == 40 * 60 * 2
+    nf.save(tmp_path / "g.png", a, gradient="terrain", range=(-1, 1))
+    nf.save(tmp_path / "h.png", a, bits=16)
+    assert (tmp_path / "g.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    nf.save(tmp_path / "c.png", nf.colorize(a, "sky"))
+    assert (tmp_path / "c.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(ValueError, match=r"extension.*\.png"):
+        nf.save(tmp_path / "a.jpg", a)
+    with pytest.raises(ValueError, match="bits"):
+        nf.save(tmp_path / "a.png", a, bits=12)
+    with pytest.raises(ValueError, match="range"):
+        nf.save(tmp_path / "a.png", a, range="full")
+    with pytest.raises(ValueError, match="RGB image"):
+        nf.save(tmp_path / "c.npy", nf.colorize(a))
+    with pytest.raises(OSError):
+        nf.save(tmp_path / "no" / "such" / "dir.npy", a)
