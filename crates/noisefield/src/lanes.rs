@@ -26,6 +26,17 @@ pub trait Lane: Copy + 'static {
     /// Lane mask produced by comparisons.
     type M: Copy;
 
+    /// Number of lanes.
+    const N: usize;
+    /// Lanes from the first `N` floats of `x`.
+    fn load(x: &[f32]) -> Self::F;
+    /// Write the lanes to the first `N` entries of `out`.
+    fn store(v: Self::F, out: &mut [f32]);
+    /// Integer lanes from the first `N` words of `x`.
+    fn load_u(x: &[u32]) -> Self::U;
+    /// Write the integer lanes to the first `N` entries of `out`.
+    fn store_u(v: Self::U, out: &mut [u32]);
+
     /// Every lane `x`.
     fn splat(x: f32) -> Self::F;
     /// Every lane `x`.
@@ -76,20 +87,6 @@ pub trait Lane: Copy + 'static {
     fn rotl_u(a: Self::U, n: u32) -> Self::U {
         Self::shl_u(a, n) | Self::shr_u(a, 32 - n)
     }
-
-    /// How many samples one lane value holds: 1 for [`Scalar`], 8 for the AVX2 backend.
-    /// Drivers process samples `N` at a time (see [`crate::simd`]).
-    const N: usize;
-    /// Lanes from the first `N` entries of `s` (lane `i` is `s[i]`). Panics if `s.len() < N`.
-    /// Cost: one unaligned load.
-    fn load(s: &[f32]) -> Self::F;
-    /// Write the lanes to the first `N` entries of `out` (lane `i` to `out[i]`). Panics if
-    /// `out.len() < N`. Cost: one unaligned store.
-    fn store(v: Self::F, out: &mut [f32]);
-    /// `u32` lanes from the first `N` entries of `s`. Panics if `s.len() < N`.
-    fn load_u(s: &[u32]) -> Self::U;
-    /// Write the `u32` lanes to the first `N` entries of `out`. Panics if `out.len() < N`.
-    fn store_u(v: Self::U, out: &mut [u32]);
 }
 
 /// The scalar reference backend: one sample per lane.
@@ -101,6 +98,23 @@ impl Lane for Scalar {
     type U = u32;
     type M = bool;
 
+    const N: usize = 1;
+    #[inline(always)]
+    fn load(x: &[f32]) -> f32 {
+        x[0]
+    }
+    #[inline(always)]
+    fn store(v: f32, out: &mut [f32]) {
+        out[0] = v;
+    }
+    #[inline(always)]
+    fn load_u(x: &[u32]) -> u32 {
+        x[0]
+    }
+    #[inline(always)]
+    fn store_u(v: u32, out: &mut [u32]) {
+        out[0] = v;
+    }
     #[inline(always)]
     fn splat(x: f32) -> f32 {
         x
@@ -184,23 +198,5 @@ impl Lane for Scalar {
     #[inline(always)]
     fn gather_f(table: &[f32], idx: u32) -> f32 {
         table[idx as usize]
-    }
-
-    const N: usize = 1;
-    #[inline(always)]
-    fn load(s: &[f32]) -> f32 {
-        s[0]
-    }
-    #[inline(always)]
-    fn store(v: f32, out: &mut [f32]) {
-        out[0] = v;
-    }
-    #[inline(always)]
-    fn load_u(s: &[u32]) -> u32 {
-        s[0]
-    }
-    #[inline(always)]
-    fn store_u(v: u32, out: &mut [u32]) {
-        out[0] = v;
     }
 }
