@@ -49,10 +49,11 @@ def best(ts: list[float]) -> str:
 
 
 def find_cli() -> str | None:
-    for p in (REPO / "target/release/noisefield", os.environ.get("NOISEFIELD_CLI", "")):
-        if p and Path(p).is_file():
-            return str(p)
-    return shutil.which("noisefield")
+    env = os.environ.get("NOISEFIELD_CLI")
+    if env:
+        return env
+    built = [p for p in (REPO / "target/release/noisefield",) if p.is_file()]
+    return str(built[0]) if built else shutil.which("noisefield")
 
 
 def main() -> None:

@@ -38,6 +38,10 @@ rm -f noisefield/_native*.so   # never ship a stray development build
 python -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps \
   --force-reinstall "$HERE"
 
+echo "== python: cargo fmt --check, clippy (the binding crate)"
+cargo fmt --manifest-path "$HERE/Cargo.toml" -- --check
+PYO3_PYTHON="$VENV/bin/python" cargo clippy -q --release --manifest-path "$HERE/Cargo.toml" -- -D warnings
+
 echo "== python: ruff"
 ruff check .
 ruff format --check .

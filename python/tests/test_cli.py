@@ -116,9 +116,13 @@ def _cli() -> str | None:
     env = os.environ.get("NOISEFIELD_CLI")
     if env:
         return env
-    for p in (REPO / "target/release/noisefield", REPO / "target/debug/noisefield"):
-        if p.is_file():
-            return str(p)
+    built = [
+        p
+        for p in (REPO / "target/release/noisefield", REPO / "target/debug/noisefield")
+        if p.is_file()
+    ]
+    if built:
+        return str(max(built, key=lambda p: p.stat().st_mtime))  # the freshest build
     return shutil.which("noisefield")
 
 
