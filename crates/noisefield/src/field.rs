@@ -6,7 +6,7 @@
 //!    each `w_a` an fBm field in [-1, 1] with its own seed.
 //! 2. **Octaves** i = 0..octaves: `u = x * frequency_i` (f64); for simplex the skew
 //!    `v = u + F * sum(u)`; each axis split into an integer cell and a float32 fraction, the
-//!    cell wrapped by `period_i` when tiling ([`split_axis`]); then the kind's kernel.
+//!    cell wrapped by `period_i` when tiling ([`split`], `words`); then the kind's kernel.
 //! 3. **Fractal** combination of the octave values (see [`crate::fractal`]).
 //! 4. **Range**: from the layer's native range to the recipe's `range`, then a clamp that only
 //!    ever removes the last rounding.
@@ -20,8 +20,8 @@ use crate::compat;
 use crate::error::Error;
 use crate::fractal::{self, FractalPlan};
 use crate::grid::Grid;
-use crate::hash::{Cell, Hasher, PrimeHash, SplitMix64, Stream, TableHash};
-use crate::lanes::Scalar;
+use crate::hash::{Cell, Hasher, LatticeHash, PrimeHash, SplitMix64, Stream, TableHash};
+use crate::lanes::{Lane, Scalar};
 use crate::lattice::{Axis, Gradients, corner_hashes};
 use crate::perlin;
 use crate::recipe::{
@@ -59,8 +59,11 @@ fn split(v: f64) -> Option<(i64, f32)> {
     if !(v.abs() < MAX_LATTICE) {
         return None;
     }
-    let fl = v.floor();
-    let mut c = fl as i64;
+    // floor(v) without a libm call: truncate, then step down if that rounded up (exact for
+    // |v| < 2^52, where every float is representable as i64 and vice versa).
+    let t = v as i64;
+    let mut c = if (t as f64) > v { t - 1 } else { t };
+    let fl = c as f64;
     let mut f = (v - fl) as f32;
     if f >= 1.0 {
         f = 0.0;
@@ -87,21 +90,6 @@ fn words(c: i64, period: u64, words: Words) -> Cell<Scalar> {
             hi: 0,
         },
     }
-}
-
-/// The split point a kernel receives: per axis the fraction and the words of the cells at
-/// offsets -1, 0, +1.
-#[inline(always)]
-fn split_axis(v: f64, period: u64, w: Words) -> Option<Axis<Scalar>> {
-    let (c, f) = split(v)?;
-    Some(Axis {
-        frac: f,
-        cells: [
-            words(c - 1, period, w),
-            words(c, period, w),
-            words(c + 1, period, w),
-        ],
-    })
 }
 
 /// The compiled kernel of a layer (shared by its octaves).
@@ -359,12 +347,7 @@ impl Field {
     /// `points[i * dims + a]`. Cost: one evaluation per point.
     pub fn fill_points(&self, points: &[f64], out: &mut [f32]) -> Result<(), Error> {
         let n = self.check_points(points, out.len())?;
-        dispatch!(self.dims, D => {
-            for i in 0..n {
-                let x: [f64; D] = core::array::from_fn(|a| points[i * D + a]);
-                out[i] = self.eval::<D, false>(&x).0;
-            }
-        });
+        dispatch!(self.dims, D => self.fill_points_d::<Scalar, 1, D, false>(&points[..n * D], out, &mut []));
         Ok(())
     }
 
@@ -378,15 +361,33 @@ impl Field {
         self.check_gradient()?;
         let n = self.check_points(points, out.len())?;
         check_len("grad", grad.len(), n * self.dims)?;
-        dispatch!(self.dims, D => {
-            for i in 0..n {
-                let x: [f64; D] = core::array::from_fn(|a| points[i * D + a]);
-                let (v, g) = self.eval::<D, true>(&x);
-                out[i] = v;
-                grad[i * D..i * D + D].copy_from_slice(&g);
-            }
-        });
+        dispatch!(self.dims, D => self.fill_points_d::<Scalar, 1, D, true>(points, out, grad));
         Ok(())
+    }
+
+    /// Points in batches of `L::N`.
+    fn fill_points_d<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
+        &self,
+        points: &[f64],
+        out: &mut [f32],
+        grad: &mut [f32],
+    ) {
+        let mut pts = [[0.0f64; D]; NL];
+        let mut g = [[0.0f32; D]; NL];
+        for (b, o) in out.chunks_mut(L::N).enumerate() {
+            let n = o.len();
+            for (i, p) in pts.iter_mut().enumerate().take(n) {
+                let s = (b * L::N + i) * D;
+                *p = core::array::from_fn(|a| points[s + a]);
+            }
+            self.eval_batch::<L, NL, D, GRAD>(&pts, n, o, &mut g);
+            if GRAD {
+                for (i, gi) in g.iter().enumerate().take(n) {
+                    let s = (b * L::N + i) * D;
+                    grad[s..s + D].copy_from_slice(gi);
+                }
+            }
+        }
     }
 
     /// Fill a grid (or a region of one) into `out`, row-major with x fastest:
@@ -395,7 +396,7 @@ impl Field {
     pub fn fill_grid(&self, grid: &Grid, out: &mut [f32]) -> Result<(), Error> {
         self.check_grid(grid)?;
         check_len("out", out.len(), grid.len())?;
-        dispatch!(self.dims, D => self.fill_grid_d::<D, false>(grid, out, &mut []));
+        dispatch!(self.dims, D => self.fill_grid_d::<Scalar, 1, D, false>(grid, out, &mut []));
         Ok(())
     }
 
@@ -410,11 +411,12 @@ impl Field {
         self.check_grid(grid)?;
         check_len("out", out.len(), grid.len())?;
         check_len("grad", grad.len(), grid.len() * self.dims)?;
-        dispatch!(self.dims, D => self.fill_grid_d::<D, true>(grid, out, grad));
+        dispatch!(self.dims, D => self.fill_grid_d::<Scalar, 1, D, true>(grid, out, grad));
         Ok(())
     }
 
-    fn fill_grid_d<const D: usize, const GRAD: bool>(
+    /// A grid row by row, each row in batches of `L::N` consecutive x samples.
+    fn fill_grid_d<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
         &self,
         grid: &Grid,
         out: &mut [f32],
@@ -427,6 +429,8 @@ impl Field {
         }
         let rows = out.len() / n0;
         let xs: Vec<f64> = (0..n0).map(|i| grid.coord(0, i)).collect();
+        let mut pts = [[0.0f64; D]; NL];
+        let mut g = [[0.0f32; D]; NL];
         for r in 0..rows {
             // Decompose the row index into the outer axes' sample indices.
             let mut x = [0.0f64; D];
@@ -436,13 +440,18 @@ impl Field {
                 rest /= shape[a];
             }
             let row = &mut out[r * n0..(r + 1) * n0];
-            for (i, o) in row.iter_mut().enumerate() {
-                x[0] = xs[i];
-                let (v, g) = self.eval::<D, GRAD>(&x);
-                *o = v;
+            for (b, o) in row.chunks_mut(L::N).enumerate() {
+                let n = o.len();
+                for (i, p) in pts.iter_mut().enumerate().take(n) {
+                    x[0] = xs[b * L::N + i];
+                    *p = x;
+                }
+                self.eval_batch::<L, NL, D, GRAD>(&pts, n, o, &mut g);
                 if GRAD {
-                    let s = (r * n0 + i) * D;
-                    grad[s..s + D].copy_from_slice(&g);
+                    for (i, gi) in g.iter().enumerate().take(n) {
+                        let s = (r * n0 + b * L::N + i) * D;
+                        grad[s..s + D].copy_from_slice(gi);
+                    }
                 }
             }
         }
@@ -493,38 +502,88 @@ impl Field {
         Ok(())
     }
 
-    /// Evaluate one point: warp, octaves, fractal, range. Gradient in input units when `GRAD`.
+    /// Evaluate one point with the scalar reference (a batch of one lane).
     #[inline]
     fn eval<const D: usize, const GRAD: bool>(&self, x: &[f64; D]) -> (f32, [f32; D]) {
-        let nan = (f32::NAN, [f32::NAN; D]);
-        let (xw, jac) = match &self.warp {
-            None => (*x, None),
-            Some(w) => match warp::<D, GRAD>(w, x) {
-                Some((xw, j)) => (xw, Some(j)),
-                None => return nan,
-            },
-        };
-        let Some((v, g)) = eval_layer::<D, GRAD>(&self.main, &xw) else {
-            return nan;
-        };
-        let (v, mut g) = to_range::<D, GRAD>(self.main.fractal.native, self.recipe.range, v, g);
+        let pts = [*x; 1];
+        let mut v = [0.0f32; 1];
+        let mut g = [[0.0f32; D]; 1];
+        self.eval_batch::<Scalar, 1, D, GRAD>(&pts, 1, &mut v, &mut g);
+        (v[0], g[0])
+    }
+
+    /// Evaluate `n <= L::N` points `x[..n]` at once: warp, octaves, fractal, range. Writes
+    /// `out[..n]` and, when `GRAD`, `grad[..n]` (d value / d x). Lanes beyond `n` compute
+    /// copies of the last point and are discarded.
+    #[inline]
+    pub(crate) fn eval_batch<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
+        &self,
+        x: &Pts<D, NL>,
+        n: usize,
+        out: &mut [f32],
+        grad: &mut [[f32; D]],
+    ) {
+        debug_assert_eq!(NL, L::N, "scratch width must equal the lane count");
+        let mut pts = *x;
+        for i in n..L::N {
+            pts[i] = pts[n - 1];
+        }
+        let mut nan = [false; NL];
+        let jac = self
+            .warp
+            .as_ref()
+            .map(|w| warp::<L, NL, D, GRAD>(w, &mut pts, &mut nan));
+        let (v, g) = eval_layer::<L, NL, D, GRAD>(&self.main, &pts, &mut nan);
+        let (v, mut g) = to_range::<L, D, GRAD>(self.main.fractal.native, self.recipe.range, v, g);
         if GRAD && let Some(j) = jac {
             // d f / d x = J^T (d f / d x'), J = d x' / d x.
             let gi = g;
             for (b, gb) in g.iter_mut().enumerate() {
-                let mut s = 0.0f32;
+                let mut s = L::splat(0.0);
                 for (a, &ga) in gi.iter().enumerate() {
                     s = s + j[a][b] * ga;
                 }
                 *gb = s;
             }
         }
-        let (lo, hi) = self.range();
-        if self.main.fractal.unbounded {
-            return (v, g);
+        let v = if self.main.fractal.unbounded {
+            v
+        } else {
+            let (lo, hi) = self.range();
+            clamp::<L>(v, lo, hi)
+        };
+        let mut vs = [0.0f32; NL];
+        L::store(v, &mut vs);
+        let mut gs = [[0.0f32; NL]; D];
+        if GRAD {
+            for a in 0..D {
+                L::store(g[a], &mut gs[a]);
+            }
         }
-        (v.clamp(lo, hi), g)
+        for i in 0..n {
+            out[i] = if nan[i] { f32::NAN } else { vs[i] };
+            if GRAD {
+                for a in 0..D {
+                    grad[i][a] = if nan[i] { f32::NAN } else { gs[a][i] };
+                }
+            }
+        }
     }
+}
+
+/// The most lanes a backend may have (AVX-512: 16 float32 lanes).
+pub const MAX_LANES: usize = 16;
+
+/// A batch of points, one per lane (only the first `L::N` are used).
+pub(crate) type Pts<const D: usize, const NL: usize> = [[f64; D]; NL];
+
+/// `f32::clamp` over lanes, written as its definition (`if v < lo { lo }`, then
+/// `if v > hi { hi }`) so that -0.0 and the order of tests match the scalar reference exactly.
+#[inline(always)]
+pub(crate) fn clamp<L: Lane>(v: L::F, lo: f32, hi: f32) -> L::F {
+    let (lo, hi) = (L::splat(lo), L::splat(hi));
+    let v = L::select(L::lt(v, lo), lo, v);
+    L::select(L::lt(hi, v), hi, v)
 }
 
 fn check_len(name: &str, got: usize, want: usize) -> Result<(), Error> {
@@ -714,87 +773,136 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
     })
 }
 
-/// One octave of a layer: (value in the kind's native range, gradient in input units).
+/// One octave of a layer over a batch: (value in the kind's native range, gradient in input
+/// units). Lanes whose coordinates cannot be split are flagged in `nan`.
 #[inline(always)]
-fn eval_octave<const D: usize, const GRAD: bool>(
+fn eval_octave<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
     kernel: &KernelPlan,
     o: &Octave,
-    x: &[f64; D],
-) -> Option<(f32, [f32; D])> {
-    let mut u: [f64; D] = core::array::from_fn(|a| x[a] * o.freq);
-    match kernel {
-        KernelPlan::Perlin2002 => return compat::perlin2002::<D, GRAD>(&u),
-        KernelPlan::Gustavson2005 => return compat::gustavson2005::<D>(&u),
-        _ => {}
-    }
-    if matches!(kernel, KernelPlan::Simplex { .. }) && o.skew != 0.0 {
-        let mut sum = 0.0f64;
-        for &ua in u.iter() {
-            sum += ua;
-        }
-        let s = sum * o.skew;
-        for ua in u.iter_mut() {
-            *ua += s;
-        }
-    }
-    let words = match (&o.hasher, kernel) {
+    x: &Pts<D, NL>,
+    nan: &mut [bool; NL],
+) -> (L::F, [L::F; D]) {
+    let zero = L::splat(0.0);
+    let words_mode = match (&o.hasher, kernel) {
         (_, KernelPlan::Sines) => Words::Prime,
         (Hasher::Table(t), _) => Words::Table(t.size()),
         (Hasher::Prime(_), _) => Words::Prime,
     };
     // A tiling simplex octave reduces whole vertices, not axes: split without wrapping.
     let axis_period = |a: usize| if o.canon.is_some() { 0 } else { o.period[a] };
-    let mut p = [split_axis(0.0, 0, Words::Prime)?; D];
-    for a in 0..D {
-        p[a] = split_axis(u[a], axis_period(a), words)?;
-    }
-    let (v, mut g) = match &o.hasher {
-        Hasher::Prime(h) => run_kernel::<_, D, GRAD>(kernel, o, h, &p, &u, words),
-        Hasher::Table(h) => run_kernel::<_, D, GRAD>(kernel, o, h.as_ref(), &p, &u, words),
-    };
-    if GRAD {
-        for ga in g.iter_mut() {
-            *ga = *ga * o.freq32;
+    let mut us = [[0.0f64; D]; NL];
+    let mut frac = [[0.0f32; NL]; D];
+    let mut lo = [[[0u32; NL]; 3]; D];
+    let mut hi = [[[0u32; NL]; 3]; D];
+    let mut compat_v = [0.0f32; NL];
+    for i in 0..L::N {
+        let mut u: [f64; D] = core::array::from_fn(|a| x[i][a] * o.freq);
+        match kernel {
+            KernelPlan::Perlin2002 | KernelPlan::Gustavson2005 => {
+                let r = if matches!(kernel, KernelPlan::Perlin2002) {
+                    compat::perlin2002::<D, false>(&u)
+                } else {
+                    compat::gustavson2005::<D>(&u)
+                };
+                match r {
+                    Some((v, _)) => compat_v[i] = v,
+                    None => nan[i] = true,
+                }
+                continue;
+            }
+            KernelPlan::Simplex { .. } if o.skew != 0.0 => {
+                let mut sum = 0.0f64;
+                for &ua in u.iter() {
+                    sum += ua;
+                }
+                let s = sum * o.skew;
+                for ua in u.iter_mut() {
+                    *ua += s;
+                }
+            }
+            _ => {}
+        }
+        us[i] = u;
+        for a in 0..D {
+            match split(u[a]) {
+                Some((c, f)) => {
+                    frac[a][i] = f;
+                    for k in 0..3 {
+                        let w = words(c + k as i64 - 1, axis_period(a), words_mode);
+                        lo[a][k][i] = w.lo;
+                        hi[a][k][i] = w.hi;
+                    }
+                }
+                None => nan[i] = true,
+            }
         }
     }
-    Some((v, g))
+    if matches!(kernel, KernelPlan::Perlin2002 | KernelPlan::Gustavson2005) {
+        return (L::load(&compat_v), [zero; D]);
+    }
+    let p: [Axis<L>; D] = core::array::from_fn(|a| Axis {
+        frac: L::load(&frac[a]),
+        cells: core::array::from_fn(|k| Cell {
+            lo: L::load_u(&lo[a][k]),
+            hi: L::load_u(&hi[a][k]),
+        }),
+    });
+    let (v, mut g) = match &o.hasher {
+        Hasher::Prime(h) => run_kernel::<L, _, NL, D, GRAD>(kernel, o, h, &p, &us, words_mode),
+        Hasher::Table(h) => run_kernel::<L, _, NL, D, GRAD>(kernel, o, h.as_ref(), &p, &us, words_mode),
+    };
+    if GRAD {
+        let f = L::splat(o.freq32);
+        for ga in g.iter_mut() {
+            *ga = *ga * f;
+        }
+    }
+    (v, g)
 }
 
 #[inline(always)]
-fn run_kernel<H: crate::hash::LatticeHash, const D: usize, const GRAD: bool>(
+fn run_kernel<L: Lane, H: LatticeHash, const NL: usize, const D: usize, const GRAD: bool>(
     kernel: &KernelPlan,
     o: &Octave,
     h: &H,
-    p: &[Axis<Scalar>; D],
-    u: &[f64; D],
+    p: &[Axis<L>; D],
+    us: &Pts<D, NL>,
     w: Words,
-) -> (f32, [f32; D]) {
+) -> (L::F, [L::F; D]) {
+    let zero = L::splat(0.0);
     match kernel {
-        KernelPlan::White => (white::eval::<Scalar, H, D>(h, p), [0.0; D]),
-        KernelPlan::Value(i) => value::eval::<Scalar, H, D, GRAD>(*i, h, p),
+        KernelPlan::White => (white::eval::<L, H, D>(h, p), [zero; D]),
+        KernelPlan::Value(i) => value::eval::<L, H, D, GRAD>(*i, h, p),
         KernelPlan::Perlin {
             interp,
             grads,
             scale,
-        } => perlin::eval::<Scalar, H, D, GRAD>(*interp, grads, *scale, h, p),
+        } => perlin::eval::<L, H, D, GRAD>(*interp, grads, *scale, h, p),
         KernelPlan::Simplex { sp, grads } => {
             let corners = match o.canon {
-                None => corner_hashes::<Scalar, H, D>(h, p),
-                Some((j, g)) => canonical_corner_hashes::<H, D>(h, u, j, g, &o.period, w),
+                None => corner_hashes::<L, H, D>(h, p),
+                Some((j, g)) => {
+                    let mut c = [[0u32; NL]; 16];
+                    for (i, u) in us.iter().enumerate().take(L::N) {
+                        let ci = canonical_corner_hashes::<H, D>(h, u, j, g, &o.period, w);
+                        for k in 0..(1 << D) {
+                            c[k][i] = ci[k];
+                        }
+                    }
+                    core::array::from_fn(|k| L::load_u(&c[k]))
+                }
             };
-            simplex::eval::<Scalar, H, D, GRAD>(sp, o.skew32, grads, h, &corners, p)
+            simplex::eval::<L, H, D, GRAD>(sp, o.skew32, grads, h, &corners, p)
         }
-        KernelPlan::Cellular(cp) => (cellular::eval::<Scalar, H, D>(cp, h, p), [0.0; D]),
-        KernelPlan::Sines => {
-            sines::eval::<Scalar, D, GRAD>(o.sines.as_ref().expect("sines plan"), p)
-        }
+        KernelPlan::Cellular(cp) => (cellular::eval::<L, H, D>(cp, h, p), [zero; D]),
+        KernelPlan::Sines => sines::eval::<L, D, GRAD>(o.sines.as_ref().expect("sines plan"), p),
         KernelPlan::Perlin2002 | KernelPlan::Gustavson2005 => unreachable!("handled before split"),
     }
 }
 
 /// Corner hashes of a tiling simplex cell: each corner reduced modulo the period lattice first
 /// ([`simplex::canonical_cell`]), then hashed innermost axis first.
-fn canonical_corner_hashes<H: crate::hash::LatticeHash, const D: usize>(
+fn canonical_corner_hashes<H: LatticeHash, const D: usize>(
     h: &H,
     v: &[f64; D],
     j: u64,
@@ -816,43 +924,47 @@ fn canonical_corner_hashes<H: crate::hash::LatticeHash, const D: usize>(
     out
 }
 
-/// All octaves of a layer, combined by its fractal, in the fractal's native range.
+/// All octaves of a layer over a batch, combined by its fractal, in the fractal's native range.
 #[inline]
-fn eval_layer<const D: usize, const GRAD: bool>(
+fn eval_layer<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
     l: &Layer,
-    x: &[f64; D],
-) -> Option<(f32, [f32; D])> {
-    let mut acc = fractal::Acc::<D>::new(&l.fractal);
+    x: &Pts<D, NL>,
+    nan: &mut [bool; NL],
+) -> (L::F, [L::F; D]) {
+    let mut acc = fractal::Acc::<L, D>::new();
     for o in &l.octaves {
-        let (v, g) = eval_octave::<D, GRAD>(&l.kernel, o, x)?;
+        let (v, g) = eval_octave::<L, NL, D, GRAD>(&l.kernel, o, x, nan);
         acc.add::<GRAD>(&l.fractal, l.kind_native, o.amp, v, g);
     }
-    Some(acc.finish::<GRAD>(&l.fractal))
+    acc.finish::<GRAD>(&l.fractal)
 }
 
-/// Apply the warp; returns the warped point and, when `GRAD`, the Jacobian d x' / d x.
-fn warp<const D: usize, const GRAD: bool>(
+/// Apply the warp to a batch in place; returns the Jacobian d x' / d x (identity when not
+/// `GRAD`).
+fn warp<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
     w: &WarpPlan,
-    x: &[f64; D],
-) -> Option<([f64; D], [[f32; D]; D])> {
-    let mut p = *x;
-    let mut jac = [[0.0f32; D]; D];
+    p: &mut Pts<D, NL>,
+    nan: &mut [bool; NL],
+) -> [[L::F; D]; D] {
+    let zero = L::splat(0.0);
+    let mut jac = [[zero; D]; D];
     if GRAD {
         for (a, row) in jac.iter_mut().enumerate() {
-            row[a] = 1.0;
+            row[a] = L::splat(1.0);
         }
     }
     for _ in 0..w.iterations {
-        let mut disp = [0.0f64; D];
-        let mut step_j = [[0.0f32; D]; D];
+        let mut disp = [[0.0f32; NL]; D];
+        let mut step_j = [[zero; D]; D];
         for a in 0..D {
             let l = &w.components[a];
-            let (v, g) = eval_layer::<D, GRAD>(l, &p)?;
-            let (v, g) = to_range::<D, GRAD>(l.fractal.native, OutputRange::Signed, v, g);
-            disp[a] = w.amplitude * v.clamp(-1.0, 1.0) as f64;
+            let (v, g) = eval_layer::<L, NL, D, GRAD>(l, p, nan);
+            let (v, g) = to_range::<L, D, GRAD>(l.fractal.native, OutputRange::Signed, v, g);
+            L::store(clamp::<L>(v, -1.0, 1.0), &mut disp[a]);
             if GRAD {
+                let amp = L::splat(w.amplitude32);
                 for b in 0..D {
-                    step_j[a][b] = w.amplitude32 * g[b];
+                    step_j[a][b] = amp * g[b];
                 }
             }
         }
@@ -869,41 +981,35 @@ fn warp<const D: usize, const GRAD: bool>(
                 }
             }
         }
-        for a in 0..D {
-            p[a] += disp[a];
+        for (i, pi) in p.iter_mut().enumerate().take(L::N) {
+            for a in 0..D {
+                pi[a] += w.amplitude * disp[a][i] as f64;
+            }
         }
     }
-    Some((p, jac))
+    jac
 }
 
 /// Map a value (and gradient) from one range to another: unit -> signed is `2v - 1`,
 /// signed -> unit is `0.5v + 0.5`.
 #[inline(always)]
-fn to_range<const D: usize, const GRAD: bool>(
+fn to_range<L: Lane, const D: usize, const GRAD: bool>(
     from: OutputRange,
     to: OutputRange,
-    v: f32,
-    mut g: [f32; D],
-) -> (f32, [f32; D]) {
-    match (from, to) {
-        (OutputRange::Unit, OutputRange::Signed) => {
-            if GRAD {
-                for x in g.iter_mut() {
-                    *x = *x * 2.0;
-                }
-            }
-            (v * 2.0 - 1.0, g)
+    v: L::F,
+    mut g: [L::F; D],
+) -> (L::F, [L::F; D]) {
+    let (k, c) = match (from, to) {
+        (OutputRange::Unit, OutputRange::Signed) => (2.0f32, -1.0f32),
+        (OutputRange::Signed, OutputRange::Unit) => (0.5, 0.5),
+        _ => return (v, g),
+    };
+    if GRAD {
+        for x in g.iter_mut() {
+            *x = *x * L::splat(k);
         }
-        (OutputRange::Signed, OutputRange::Unit) => {
-            if GRAD {
-                for x in g.iter_mut() {
-                    *x = *x * 0.5;
-                }
-            }
-            (v * 0.5 + 0.5, g)
-        }
-        _ => (v, g),
     }
+    (v * L::splat(k) + L::splat(c), g)
 }
 
 impl FractalKind {

@@ -23,6 +23,8 @@
 
 use crate::detmath;
 use crate::error::Error;
+use crate::field::clamp;
+use crate::lanes::Lane;
 use crate::recipe::{Fractal, FractalKind, OutputRange};
 
 /// The recipe name of a fractal type.
@@ -137,22 +139,28 @@ impl FractalPlan {
     }
 }
 
-/// The running state of a fractal sum for one point.
-pub struct Acc<const D: usize> {
-    sum: f32,
-    grad: [f32; D],
-    weight: f32,
+/// The running state of a fractal sum over a batch of lanes.
+pub struct Acc<L: Lane, const D: usize> {
+    sum: L::F,
+    grad: [L::F; D],
+    weight: L::F,
     first: bool,
 }
 
-impl<const D: usize> Acc<D> {
-    #[inline(always)]
+impl<L: Lane, const D: usize> Default for Acc<L, D> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<L: Lane, const D: usize> Acc<L, D> {
     /// An empty sum.
-    pub fn new(_p: &FractalPlan) -> Self {
+    #[inline(always)]
+    pub fn new() -> Self {
         Acc {
-            sum: 0.0,
-            grad: [0.0; D],
-            weight: 1.0,
+            sum: L::splat(0.0),
+            grad: [L::splat(0.0); D],
+            weight: L::splat(1.0),
             first: true,
         }
     }
@@ -164,8 +172,8 @@ impl<const D: usize> Acc<D> {
         p: &FractalPlan,
         kind_native: OutputRange,
         amp: f32,
-        v: f32,
-        g: [f32; D],
+        v: L::F,
+        g: [L::F; D],
     ) {
         let kind = match p.kind {
             None => {
@@ -175,48 +183,52 @@ impl<const D: usize> Acc<D> {
             }
             Some(k) => k,
         };
+        let a = L::splat(amp);
         if kind == FractalKind::Fbm {
-            self.sum = self.sum + amp * v;
+            self.sum = self.sum + a * v;
             if GRAD {
                 for (acc, &x) in self.grad.iter_mut().zip(g.iter()) {
-                    *acc = *acc + amp * x;
+                    *acc = *acc + a * x;
                 }
             }
             return;
         }
-        // Signed octave value s and its gradient.
+        // Signed octave value s and its gradient's factor.
         let (s, ds_scale) = match kind_native {
-            OutputRange::Unit => (v * 2.0 - 1.0, 2.0f32),
+            OutputRange::Unit => (v * L::splat(2.0) - L::splat(1.0), 2.0f32),
             OutputRange::Signed => (v, 1.0f32),
         };
-        let sign = if s < 0.0 { -1.0f32 } else { 1.0f32 };
+        let sign = L::select(L::lt(s, L::splat(0.0)), L::splat(-1.0), L::splat(1.0));
         match kind {
             FractalKind::Billow | FractalKind::Turbulence => {
                 let (term, k) = if kind == FractalKind::Billow {
-                    (s.abs() * 2.0 - 1.0, 2.0 * sign * ds_scale)
+                    (
+                        L::abs(s) * L::splat(2.0) - L::splat(1.0),
+                        L::splat(2.0) * sign * L::splat(ds_scale),
+                    )
                 } else {
-                    (s.abs(), sign * ds_scale)
+                    (L::abs(s), sign * L::splat(ds_scale))
                 };
-                self.sum = self.sum + amp * term;
+                self.sum = self.sum + a * term;
                 if GRAD {
                     for (acc, &x) in self.grad.iter_mut().zip(g.iter()) {
-                        *acc = *acc + amp * (k * x);
+                        *acc = *acc + a * (k * x);
                     }
                 }
             }
             FractalKind::Ridged => {
-                let r = p.offset - s.abs();
-                let r = r * r * p.inv_m2 * self.weight;
-                self.weight = (r * 2.0).clamp(0.0, 1.0);
-                self.sum = self.sum + amp * r;
+                let r = L::splat(p.offset) - L::abs(s);
+                let r = r * r * L::splat(p.inv_m2) * self.weight;
+                self.weight = clamp::<L>(r * L::splat(2.0), 0.0, 1.0);
+                self.sum = self.sum + a * r;
             }
             FractalKind::Hybrid => {
-                let x = (s + p.offset) * amp;
+                let x = (s + L::splat(p.offset)) * a;
                 if self.first {
                     self.sum = x;
                     self.weight = x;
                 } else {
-                    self.weight = self.weight.clamp(0.0, 1.0);
+                    self.weight = clamp::<L>(self.weight, 0.0, 1.0);
                     self.sum = self.sum + self.weight * x;
                     self.weight = self.weight * x;
                 }
@@ -226,20 +238,24 @@ impl<const D: usize> Acc<D> {
         self.first = false;
     }
 
-    #[inline(always)]
     /// The normalised result in the plan's native range, and its gradient.
-    pub fn finish<const GRAD: bool>(self, p: &FractalPlan) -> (f32, [f32; D]) {
+    #[inline(always)]
+    pub fn finish<const GRAD: bool>(self, p: &FractalPlan) -> (L::F, [L::F; D]) {
         match p.kind {
             None => (self.sum, self.grad),
-            Some(FractalKind::Hybrid) => ((self.sum - p.lo) * p.inv_span2 - 1.0, self.grad),
+            Some(FractalKind::Hybrid) => (
+                (self.sum - L::splat(p.lo)) * L::splat(p.inv_span2) - L::splat(1.0),
+                self.grad,
+            ),
             Some(_) => {
                 let mut g = self.grad;
+                let n = L::splat(p.norm);
                 if GRAD {
                     for x in g.iter_mut() {
-                        *x = *x * p.norm;
+                        *x = *x * n;
                     }
                 }
-                (self.sum * p.norm, g)
+                (self.sum * n, g)
             }
         }
     }
