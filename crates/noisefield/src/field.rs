@@ -849,7 +849,9 @@ fn eval_octave<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
     });
     let (v, mut g) = match &o.hasher {
         Hasher::Prime(h) => run_kernel::<L, _, NL, D, GRAD>(kernel, o, h, &p, &us, words_mode),
-        Hasher::Table(h) => run_kernel::<L, _, NL, D, GRAD>(kernel, o, h.as_ref(), &p, &us, words_mode),
+        Hasher::Table(h) => {
+            run_kernel::<L, _, NL, D, GRAD>(kernel, o, h.as_ref(), &p, &us, words_mode)
+        }
     };
     if GRAD {
         let f = L::splat(o.freq32);
