@@ -46,6 +46,9 @@ enum Section {
     Extra,
 }
 
+/// Makes one figure's file.
+type Maker = Box<dyn Fn(&Ctx) -> Result<(), CliError> + Send + Sync>;
+
 /// One figure: its file, title, caption and (when it is one command) the command.
 struct Fig {
     file: String,
@@ -53,7 +56,7 @@ struct Fig {
     caption: String,
     section: Section,
     command: Option<String>,
-    make: Box<dyn Fn(&Ctx) -> Result<(), CliError> + Send + Sync>,
+    make: Maker,
 }
 
 struct Ctx<'a> {
@@ -122,7 +125,7 @@ fn auto_y(series: &[&[f32]], pad: f64) -> (f64, f64) {
             hi = hi.max(v as f64);
         }
     }
-    if !(lo < hi) {
+    if lo >= hi || !lo.is_finite() || !hi.is_finite() {
         return (-1.0, 1.0);
     }
     let m = (hi - lo) * pad;
@@ -243,7 +246,7 @@ fn sines_figure(ctx: &Ctx, file: &str, exponent: f64, name: &str) -> Result<(), 
         auto_y(&refs, 0.08),
     );
     for (j, p) in parts.iter().enumerate() {
-        a = a.add(Series::line(&format!("wave {j}"), pts(&x, p), PALETTE[j % 8]).with_width(1));
+        a = a.with(Series::line(&format!("wave {j}"), pts(&x, p), PALETTE[j % 8]).with_width(1));
     }
     let b = Panel::new(
         &format!("{name}: their sum"),
@@ -252,7 +255,7 @@ fn sines_figure(ctx: &Ctx, file: &str, exponent: f64, name: &str) -> Result<(), 
         (0.0, 2.0),
         auto_y(&[&sum], 0.08),
     )
-    .add(Series::line("sum", pts(&x, &sum), PALETTE[3]));
+    .with(Series::line("sum", pts(&x, &sum), PALETTE[3]));
     save_plot(ctx, file, &[a, b], 2, 1)
 }
 
@@ -281,9 +284,9 @@ fn lattice_1d(ctx: &Ctx, file: &str, interp: Option<&str>) -> Result<(), CliErro
         let x = xs(0.0, 16.0, if ctx.quick { 256 } else { 1024 });
         let f = field(lecture_1d("value", i, 1.0))?;
         let v = sample1d(ctx, &f, &x)?;
-        p = p.add(Series::line(&format!("{i}Noise"), pts(&x, &v), PALETTE[0]));
+        p = p.with(Series::line(&format!("{i}Noise"), pts(&x, &v), PALETTE[0]));
     }
-    p = p.add(Series::dots(
+    p = p.with(Series::dots(
         "latticeNoise at the integers",
         pts(&ints, &lv),
         PALETTE[3],
@@ -304,7 +307,7 @@ fn s_curve(ctx: &Ctx, file: &str) -> Result<(), CliError> {
         .map(|&t| curve::<Scalar>(noisefield::Interp::Smerp, t as f32).0)
         .collect();
     let a = Panel::new("1 - x²: zero at ±1", "x", "y", (-1.0, 1.0), (-0.05, 1.1))
-        .add(Series::line("1 - x²", pts(&x, &d), PALETTE[0]));
+        .with(Series::line("1 - x²", pts(&x, &d), PALETTE[0]));
     let b = Panel::new(
         "x - x³/3: its integral, flat at ±1",
         "x",
@@ -312,7 +315,7 @@ fn s_curve(ctx: &Ctx, file: &str) -> Result<(), CliError> {
         (-1.0, 1.0),
         (-0.75, 0.75),
     )
-    .add(Series::line("x - x³/3", pts(&x, &i), PALETTE[1]));
+    .with(Series::line("x - x³/3", pts(&x, &i), PALETTE[1]));
     let mut c = Panel::new(
         "smerp: x = 2t - 1, 0.5 + 0.75x - 0.25x³ (= 3t² - 2t³)",
         "t (pct)",
@@ -320,12 +323,12 @@ fn s_curve(ctx: &Ctx, file: &str) -> Result<(), CliError> {
         (0.0, 1.0),
         (-0.05, 1.05),
     )
-    .add(Series::line(
+    .with(Series::line(
         "smerp (the core's curve)",
         pts(&t, &s),
         PALETTE[2],
     ))
-    .add(
+    .with(
         Series::line(
             "lerp",
             vec![(0.0, 0.0), (1.0, 1.0)],
@@ -366,7 +369,7 @@ fn pink_components_fig(ctx: &Ctx, file: &str) -> Result<(), CliError> {
         (-0.03, 1.05),
     );
     for (i, v) in c.iter().enumerate() {
-        p = p.add(Series::line(&format!("i = {i}"), pts(&x, v), PALETTE[i]).with_width(1));
+        p = p.with(Series::line(&format!("i = {i}"), pts(&x, v), PALETTE[i]).with_width(1));
     }
     p.legend = true;
     save_plot(ctx, file, &[p], 1, 1)
@@ -392,7 +395,7 @@ fn pink_sum_fig(
             "pink noise without repeats: each octave's wavelength rescaled a little (jitter 0.15)"
         }
     };
-    let mut p = Panel::new(title, "x", "value", (0.0, x1), (-0.03, 1.05)).add(Series::line(
+    let mut p = Panel::new(title, "x", "value", (0.0, x1), (-0.03, 1.05)).with(Series::line(
         "fbm (core)",
         pts(&x, &v),
         PALETTE[0],
@@ -402,7 +405,7 @@ fn pink_sum_fig(
         let half: Vec<f32> = (0..x.len())
             .map(|i| c.iter().map(|v| v[i]).sum::<f32>() / 2.0)
             .collect();
-        p = p.add(
+        p = p.with(
             Series::line(
                 "Σ smerpNoise(x·2^i)/2^i, divided by 2",
                 pts(&x, &half),
@@ -440,7 +443,7 @@ fn jitter_components_fig(ctx: &Ctx, file: &str) -> Result<(), CliError> {
         let comp: Vec<f32> = (0..x.len())
             .map(|i| (v[i] as f64 * ak - prev.as_ref().map_or(0.0, |pv| pv[i] as f64 * ap)) as f32)
             .collect();
-        p = p.add(
+        p = p.with(
             Series::line(
                 &format!("i = {}", k - 1),
                 pts(&x, &comp),
@@ -483,7 +486,7 @@ fn lattice_screen(ctx: &Ctx, file: &str) -> Result<(), CliError> {
     for (k, val) in v.iter().enumerate() {
         let (i, j) = (lattice[2 * k], lattice[2 * k + 1]);
         let g = (40.0 + 200.0 * val) as u8;
-        p = p.add(Series {
+        p = p.with(Series {
             label: String::new(),
             points: vec![(i * wl, j * wl)],
             color: RGBColor(g, g / 2, 255 - g),

@@ -137,7 +137,7 @@ pub fn parse_memory(s: &str) -> Result<u64, String> {
         u => return Err(format!("unit `{u}` is not one of B, KiB, MiB, GiB, TiB")),
     };
     let v = n * mul;
-    if !(v.is_finite() && v >= 1.0 && v < 1.8e19) {
+    if !(v.is_finite() && (1.0..1.8e19).contains(&v)) {
         return Err(format!("`{s}` is out of range; allowed 1 byte to 16 EiB"));
     }
     Ok(v as u64)

@@ -103,7 +103,7 @@ impl Panel {
             legend: false,
         }
     }
-    pub fn add(mut self, s: Series) -> Self {
+    pub fn with(mut self, s: Series) -> Self {
         self.series.push(s);
         self
     }
