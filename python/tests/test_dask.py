@@ -112,6 +112,7 @@ def test_worker_killed_mid_computation(cluster) -> None:
     victim = max(set(holders), key=holders.count)
     pids = client.run(os.getpid)
     os.kill(pids[victim], signal.SIGKILL)
+    print(f"killed {victim} after {done_before} of {len(futs)} chunks")
     got = persisted.compute()
     assert np.array_equal(bits(got), bits(ref))
     client.wait_for_workers(2, timeout=60)  # the nanny restarts it

@@ -319,3 +319,16 @@ def test_lock_is_released_during_fills() -> None:
     assert len(during) > 1000
     gaps = np.diff(np.array([t0, *during, t1]))
     assert gaps.max() < max(once * 0.8, 0.05), (gaps.max(), once)
+
+
+def test_empty_and_4d_grids() -> None:
+    f = nf.Field()
+    assert f.grid((0, 5)).shape == (0, 5)
+    assert f.grid((5, 0), threads=4).shape == (5, 0)
+    assert f.sample(np.zeros((0, 2))).shape == (0,)
+    v, g = f.gradient((0, 3))
+    assert v.shape == (0, 3) and g.shape == (0, 3, 2)
+    f4 = nf.Field(kind="simplex", dims=4, frequency=0.3, octaves=2)
+    a = f4.grid((2, 3, 4, 5), threads=3)
+    assert np.array_equal(bits(a), bits(f4.grid((2, 3, 4, 5))))
+    assert bits(f4.sample([[4, 3, 2, 1]]))[0] == bits(a)[1, 2, 3, 4]
