@@ -28,6 +28,7 @@ use crate::recipe::{
     CellularOptions, Compat, FractalKind, HashMode, Interp, Kind, OutputRange, Recipe,
     SinesOptions, TableOptions,
 };
+use crate::simd::{Backend, LaneFn};
 use crate::simplex::{self, SimplexPlan};
 use crate::sines::{self, SinesPlan};
 use crate::value;
@@ -346,8 +347,24 @@ impl Field {
     /// Fill `out[i]` with the value at point `i`, points given row-major as
     /// `points[i * dims + a]`. Cost: one evaluation per point.
     pub fn fill_points(&self, points: &[f64], out: &mut [f32]) -> Result<(), Error> {
-        let n = self.check_points(points, out.len())?;
-        dispatch!(self.dims, D => self.fill_points_d::<Scalar, 1, D, false>(&points[..n * D], out, &mut []));
+        self.fill_points_with(Backend::detect(), points, out)
+    }
+
+    /// [`Field::fill_points`] on a chosen backend (the result is the same on every backend).
+    pub fn fill_points_with(
+        &self,
+        backend: Backend,
+        points: &[f64],
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        self.check_backend(backend)?;
+        self.check_points(points, out.len())?;
+        backend.run(PointsJob::<false> {
+            field: self,
+            points,
+            out,
+            grad: &mut [],
+        });
         Ok(())
     }
 
@@ -358,31 +375,49 @@ impl Field {
         out: &mut [f32],
         grad: &mut [f32],
     ) -> Result<(), Error> {
+        self.fill_points_gradient_with(Backend::detect(), points, out, grad)
+    }
+
+    /// [`Field::fill_points_gradient`] on a chosen backend.
+    pub fn fill_points_gradient_with(
+        &self,
+        backend: Backend,
+        points: &[f64],
+        out: &mut [f32],
+        grad: &mut [f32],
+    ) -> Result<(), Error> {
+        self.check_backend(backend)?;
         self.check_gradient()?;
         let n = self.check_points(points, out.len())?;
         check_len("grad", grad.len(), n * self.dims)?;
-        dispatch!(self.dims, D => self.fill_points_d::<Scalar, 1, D, true>(points, out, grad));
+        backend.run(PointsJob::<true> {
+            field: self,
+            points,
+            out,
+            grad,
+        });
         Ok(())
     }
 
     /// Points in batches of `L::N`.
-    fn fill_points_d<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
+    #[inline(always)]
+    fn fill_points_d<L: Lane, const D: usize, const GRAD: bool>(
         &self,
         points: &[f64],
         out: &mut [f32],
         grad: &mut [f32],
     ) {
-        let mut pts = [[0.0f64; D]; NL];
-        let mut g = [[0.0f32; D]; NL];
+        let mut pts = L::scratch([0.0f64; D]);
+        let mut g = L::scratch([0.0f32; D]);
         for (b, o) in out.chunks_mut(L::N).enumerate() {
             let n = o.len();
-            for (i, p) in pts.iter_mut().enumerate().take(n) {
+            for (i, p) in pts.as_mut().iter_mut().enumerate().take(n) {
                 let s = (b * L::N + i) * D;
                 *p = core::array::from_fn(|a| points[s + a]);
             }
-            self.eval_batch::<L, NL, D, GRAD>(&pts, n, o, &mut g);
+            self.eval_batch::<L, D, GRAD>(&pts, n, o, g.as_mut());
             if GRAD {
-                for (i, gi) in g.iter().enumerate().take(n) {
+                for (i, gi) in g.as_ref().iter().enumerate().take(n) {
                     let s = (b * L::N + i) * D;
                     grad[s..s + D].copy_from_slice(gi);
                 }
@@ -394,9 +429,25 @@ impl Field {
     /// `out[((i3 * n2 + i2) * n1 + i1) * n0 + i0]`. `out.len()` must equal `grid.len()`, and
     /// the grid must have as many axes as the field (use a count of 1 to take a slice).
     pub fn fill_grid(&self, grid: &Grid, out: &mut [f32]) -> Result<(), Error> {
+        self.fill_grid_with(Backend::detect(), grid, out)
+    }
+
+    /// [`Field::fill_grid`] on a chosen backend (the result is the same on every backend).
+    pub fn fill_grid_with(
+        &self,
+        backend: Backend,
+        grid: &Grid,
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        self.check_backend(backend)?;
         self.check_grid(grid)?;
         check_len("out", out.len(), grid.len())?;
-        dispatch!(self.dims, D => self.fill_grid_d::<Scalar, 1, D, false>(grid, out, &mut []));
+        backend.run(GridJob::<false> {
+            field: self,
+            grid,
+            out,
+            grad: &mut [],
+        });
         Ok(())
     }
 
@@ -407,16 +458,51 @@ impl Field {
         out: &mut [f32],
         grad: &mut [f32],
     ) -> Result<(), Error> {
+        self.fill_grid_gradient_with(Backend::detect(), grid, out, grad)
+    }
+
+    /// [`Field::fill_grid_gradient`] on a chosen backend.
+    pub fn fill_grid_gradient_with(
+        &self,
+        backend: Backend,
+        grid: &Grid,
+        out: &mut [f32],
+        grad: &mut [f32],
+    ) -> Result<(), Error> {
+        self.check_backend(backend)?;
         self.check_gradient()?;
         self.check_grid(grid)?;
         check_len("out", out.len(), grid.len())?;
         check_len("grad", grad.len(), grid.len() * self.dims)?;
-        dispatch!(self.dims, D => self.fill_grid_d::<Scalar, 1, D, true>(grid, out, grad));
+        backend.run(GridJob::<true> {
+            field: self,
+            grid,
+            out,
+            grad,
+        });
+        Ok(())
+    }
+
+    fn check_backend(&self, backend: Backend) -> Result<(), Error> {
+        if !backend.is_available() {
+            return Err(Error::argument(
+                "backend",
+                format!(
+                    "is {backend}, which this CPU does not offer; available: {}",
+                    Backend::available()
+                        .iter()
+                        .map(|b| b.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        }
         Ok(())
     }
 
     /// A grid row by row, each row in batches of `L::N` consecutive x samples.
-    fn fill_grid_d<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
+    #[inline(always)]
+    fn fill_grid_d<L: Lane, const D: usize, const GRAD: bool>(
         &self,
         grid: &Grid,
         out: &mut [f32],
@@ -429,8 +515,8 @@ impl Field {
         }
         let rows = out.len() / n0;
         let xs: Vec<f64> = (0..n0).map(|i| grid.coord(0, i)).collect();
-        let mut pts = [[0.0f64; D]; NL];
-        let mut g = [[0.0f32; D]; NL];
+        let mut pts = L::scratch([0.0f64; D]);
+        let mut g = L::scratch([0.0f32; D]);
         for r in 0..rows {
             // Decompose the row index into the outer axes' sample indices.
             let mut x = [0.0f64; D];
@@ -442,13 +528,13 @@ impl Field {
             let row = &mut out[r * n0..(r + 1) * n0];
             for (b, o) in row.chunks_mut(L::N).enumerate() {
                 let n = o.len();
-                for (i, p) in pts.iter_mut().enumerate().take(n) {
+                for (i, p) in pts.as_mut().iter_mut().enumerate().take(n) {
                     x[0] = xs[b * L::N + i];
                     *p = x;
                 }
-                self.eval_batch::<L, NL, D, GRAD>(&pts, n, o, &mut g);
+                self.eval_batch::<L, D, GRAD>(&pts, n, o, g.as_mut());
                 if GRAD {
-                    for (i, gi) in g.iter().enumerate().take(n) {
+                    for (i, gi) in g.as_ref().iter().enumerate().take(n) {
                         let s = (r * n0 + b * L::N + i) * D;
                         grad[s..s + D].copy_from_slice(gi);
                     }
@@ -508,32 +594,32 @@ impl Field {
         let pts = [*x; 1];
         let mut v = [0.0f32; 1];
         let mut g = [[0.0f32; D]; 1];
-        self.eval_batch::<Scalar, 1, D, GRAD>(&pts, 1, &mut v, &mut g);
+        self.eval_batch::<Scalar, D, GRAD>(&pts, 1, &mut v, &mut g);
         (v[0], g[0])
     }
 
     /// Evaluate `n <= L::N` points `x[..n]` at once: warp, octaves, fractal, range. Writes
     /// `out[..n]` and, when `GRAD`, `grad[..n]` (d value / d x). Lanes beyond `n` compute
     /// copies of the last point and are discarded.
-    #[inline]
-    pub(crate) fn eval_batch<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
+    #[inline(always)]
+    pub(crate) fn eval_batch<L: Lane, const D: usize, const GRAD: bool>(
         &self,
-        x: &Pts<D, NL>,
+        x: &L::Scratch<[f64; D]>,
         n: usize,
         out: &mut [f32],
         grad: &mut [[f32; D]],
     ) {
-        debug_assert_eq!(NL, L::N, "scratch width must equal the lane count");
         let mut pts = *x;
+        let ps = pts.as_mut();
         for i in n..L::N {
-            pts[i] = pts[n - 1];
+            ps[i] = ps[n - 1];
         }
-        let mut nan = [false; NL];
+        let mut nan = L::scratch(false);
         let jac = self
             .warp
             .as_ref()
-            .map(|w| warp::<L, NL, D, GRAD>(w, &mut pts, &mut nan));
-        let (v, g) = eval_layer::<L, NL, D, GRAD>(&self.main, &pts, &mut nan);
+            .map(|w| warp::<L, D, GRAD>(w, &mut pts, &mut nan));
+        let (v, g) = eval_layer::<L, D, GRAD>(&self.main, &pts, &mut nan);
         let (v, mut g) = to_range::<L, D, GRAD>(self.main.fractal.native, self.recipe.range, v, g);
         if GRAD && let Some(j) = jac {
             // d f / d x = J^T (d f / d x'), J = d x' / d x.
@@ -552,30 +638,59 @@ impl Field {
             let (lo, hi) = self.range();
             clamp::<L>(v, lo, hi)
         };
-        let mut vs = [0.0f32; NL];
-        L::store(v, &mut vs);
-        let mut gs = [[0.0f32; NL]; D];
+        let mut vs = L::scratch(0.0f32);
+        L::store(v, vs.as_mut());
+        let mut gs = [L::scratch(0.0f32); D];
         if GRAD {
             for a in 0..D {
-                L::store(g[a], &mut gs[a]);
+                L::store(g[a], gs[a].as_mut());
             }
         }
+        let (nan, vs) = (nan.as_ref(), vs.as_ref());
         for i in 0..n {
             out[i] = if nan[i] { f32::NAN } else { vs[i] };
             if GRAD {
                 for a in 0..D {
-                    grad[i][a] = if nan[i] { f32::NAN } else { gs[a][i] };
+                    grad[i][a] = if nan[i] { f32::NAN } else { gs[a].as_ref()[i] };
                 }
             }
         }
     }
 }
 
-/// The most lanes a backend may have (AVX-512: 16 float32 lanes).
-pub const MAX_LANES: usize = 16;
+/// A grid fill as generic code for [`Backend::run`].
+struct GridJob<'a, const GRAD: bool> {
+    field: &'a Field,
+    grid: &'a Grid,
+    out: &'a mut [f32],
+    grad: &'a mut [f32],
+}
 
-/// A batch of points, one per lane (only the first `L::N` are used).
-pub(crate) type Pts<const D: usize, const NL: usize> = [[f64; D]; NL];
+impl<const GRAD: bool> LaneFn for GridJob<'_, GRAD> {
+    type Output = ();
+    #[inline(always)]
+    fn call<L: Lane>(self) {
+        let f = self.field;
+        dispatch!(f.dims, D => f.fill_grid_d::<L, D, GRAD>(self.grid, self.out, self.grad));
+    }
+}
+
+/// A point fill as generic code for [`Backend::run`].
+struct PointsJob<'a, const GRAD: bool> {
+    field: &'a Field,
+    points: &'a [f64],
+    out: &'a mut [f32],
+    grad: &'a mut [f32],
+}
+
+impl<const GRAD: bool> LaneFn for PointsJob<'_, GRAD> {
+    type Output = ();
+    #[inline(always)]
+    fn call<L: Lane>(self) {
+        let f = self.field;
+        dispatch!(f.dims, D => f.fill_points_d::<L, D, GRAD>(self.points, self.out, self.grad));
+    }
+}
 
 /// `f32::clamp` over lanes, written as its definition (`if v < lo { lo }`, then
 /// `if v > hi { hi }`) so that -0.0 and the order of tests match the scalar reference exactly.
@@ -776,11 +891,11 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
 /// One octave of a layer over a batch: (value in the kind's native range, gradient in input
 /// units). Lanes whose coordinates cannot be split are flagged in `nan`.
 #[inline(always)]
-fn eval_octave<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
+fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
     kernel: &KernelPlan,
     o: &Octave,
-    x: &Pts<D, NL>,
-    nan: &mut [bool; NL],
+    x: &L::Scratch<[f64; D]>,
+    nan: &mut L::Scratch<bool>,
 ) -> (L::F, [L::F; D]) {
     let zero = L::splat(0.0);
     let words_mode = match (&o.hasher, kernel) {
@@ -790,13 +905,13 @@ fn eval_octave<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
     };
     // A tiling simplex octave reduces whole vertices, not axes: split without wrapping.
     let axis_period = |a: usize| if o.canon.is_some() { 0 } else { o.period[a] };
-    let mut us = [[0.0f64; D]; NL];
-    let mut frac = [[0.0f32; NL]; D];
-    let mut lo = [[[0u32; NL]; 3]; D];
-    let mut hi = [[[0u32; NL]; 3]; D];
-    let mut compat_v = [0.0f32; NL];
+    let mut us = L::scratch([0.0f64; D]);
+    let mut frac = [L::scratch(0.0f32); D];
+    let mut lo = [[L::scratch(0u32); 3]; D];
+    let mut hi = [[L::scratch(0u32); 3]; D];
+    let mut compat_v = L::scratch(0.0f32);
     for i in 0..L::N {
-        let mut u: [f64; D] = core::array::from_fn(|a| x[i][a] * o.freq);
+        let mut u: [f64; D] = core::array::from_fn(|a| x.as_ref()[i][a] * o.freq);
         match kernel {
             KernelPlan::Perlin2002 | KernelPlan::Gustavson2005 => {
                 let r = if matches!(kernel, KernelPlan::Perlin2002) {
@@ -805,8 +920,8 @@ fn eval_octave<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
                     compat::gustavson2005::<D>(&u)
                 };
                 match r {
-                    Some((v, _)) => compat_v[i] = v,
-                    None => nan[i] = true,
+                    Some((v, _)) => compat_v.as_mut()[i] = v,
+                    None => nan.as_mut()[i] = true,
                 }
                 continue;
             }
@@ -822,36 +937,34 @@ fn eval_octave<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
             }
             _ => {}
         }
-        us[i] = u;
+        us.as_mut()[i] = u;
         for a in 0..D {
             match split(u[a]) {
                 Some((c, f)) => {
-                    frac[a][i] = f;
+                    frac[a].as_mut()[i] = f;
                     for k in 0..3 {
                         let w = words(c + k as i64 - 1, axis_period(a), words_mode);
-                        lo[a][k][i] = w.lo;
-                        hi[a][k][i] = w.hi;
+                        lo[a][k].as_mut()[i] = w.lo;
+                        hi[a][k].as_mut()[i] = w.hi;
                     }
                 }
-                None => nan[i] = true,
+                None => nan.as_mut()[i] = true,
             }
         }
     }
     if matches!(kernel, KernelPlan::Perlin2002 | KernelPlan::Gustavson2005) {
-        return (L::load(&compat_v), [zero; D]);
+        return (L::load(compat_v.as_ref()), [zero; D]);
     }
     let p: [Axis<L>; D] = core::array::from_fn(|a| Axis {
-        frac: L::load(&frac[a]),
+        frac: L::load(frac[a].as_ref()),
         cells: core::array::from_fn(|k| Cell {
-            lo: L::load_u(&lo[a][k]),
-            hi: L::load_u(&hi[a][k]),
+            lo: L::load_u(lo[a][k].as_ref()),
+            hi: L::load_u(hi[a][k].as_ref()),
         }),
     });
     let (v, mut g) = match &o.hasher {
-        Hasher::Prime(h) => run_kernel::<L, _, NL, D, GRAD>(kernel, o, h, &p, &us, words_mode),
-        Hasher::Table(h) => {
-            run_kernel::<L, _, NL, D, GRAD>(kernel, o, h.as_ref(), &p, &us, words_mode)
-        }
+        Hasher::Prime(h) => run_kernel::<L, _, D, GRAD>(kernel, o, h, &p, &us, words_mode),
+        Hasher::Table(h) => run_kernel::<L, _, D, GRAD>(kernel, o, h.as_ref(), &p, &us, words_mode),
     };
     if GRAD {
         let f = L::splat(o.freq32);
@@ -863,12 +976,12 @@ fn eval_octave<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
 }
 
 #[inline(always)]
-fn run_kernel<L: Lane, H: LatticeHash, const NL: usize, const D: usize, const GRAD: bool>(
+fn run_kernel<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     kernel: &KernelPlan,
     o: &Octave,
     h: &H,
     p: &[Axis<L>; D],
-    us: &Pts<D, NL>,
+    us: &L::Scratch<[f64; D]>,
     w: Words,
 ) -> (L::F, [L::F; D]) {
     let zero = L::splat(0.0);
@@ -884,14 +997,14 @@ fn run_kernel<L: Lane, H: LatticeHash, const NL: usize, const D: usize, const GR
             let corners = match o.canon {
                 None => corner_hashes::<L, H, D>(h, p),
                 Some((j, g)) => {
-                    let mut c = [[0u32; NL]; 16];
-                    for (i, u) in us.iter().enumerate().take(L::N) {
+                    let mut c = [L::scratch(0u32); 16];
+                    for (i, u) in us.as_ref().iter().enumerate().take(L::N) {
                         let ci = canonical_corner_hashes::<H, D>(h, u, j, g, &o.period, w);
                         for k in 0..(1 << D) {
-                            c[k][i] = ci[k];
+                            c[k].as_mut()[i] = ci[k];
                         }
                     }
-                    core::array::from_fn(|k| L::load_u(&c[k]))
+                    core::array::from_fn(|k| L::load_u(c[k].as_ref()))
                 }
             };
             simplex::eval::<L, H, D, GRAD>(sp, o.skew32, grads, h, &corners, p)
@@ -927,15 +1040,15 @@ fn canonical_corner_hashes<H: LatticeHash, const D: usize>(
 }
 
 /// All octaves of a layer over a batch, combined by its fractal, in the fractal's native range.
-#[inline]
-fn eval_layer<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
+#[inline(always)]
+fn eval_layer<L: Lane, const D: usize, const GRAD: bool>(
     l: &Layer,
-    x: &Pts<D, NL>,
-    nan: &mut [bool; NL],
+    x: &L::Scratch<[f64; D]>,
+    nan: &mut L::Scratch<bool>,
 ) -> (L::F, [L::F; D]) {
     let mut acc = fractal::Acc::<L, D>::new();
     for o in &l.octaves {
-        let (v, g) = eval_octave::<L, NL, D, GRAD>(&l.kernel, o, x, nan);
+        let (v, g) = eval_octave::<L, D, GRAD>(&l.kernel, o, x, nan);
         acc.add::<GRAD>(&l.fractal, l.kind_native, o.amp, v, g);
     }
     acc.finish::<GRAD>(&l.fractal)
@@ -943,10 +1056,11 @@ fn eval_layer<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
 
 /// Apply the warp to a batch in place; returns the Jacobian d x' / d x (identity when not
 /// `GRAD`).
-fn warp<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
+#[inline(always)]
+fn warp<L: Lane, const D: usize, const GRAD: bool>(
     w: &WarpPlan,
-    p: &mut Pts<D, NL>,
-    nan: &mut [bool; NL],
+    p: &mut L::Scratch<[f64; D]>,
+    nan: &mut L::Scratch<bool>,
 ) -> [[L::F; D]; D] {
     let zero = L::splat(0.0);
     let mut jac = [[zero; D]; D];
@@ -956,13 +1070,13 @@ fn warp<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
         }
     }
     for _ in 0..w.iterations {
-        let mut disp = [[0.0f32; NL]; D];
+        let mut disp = [L::scratch(0.0f32); D];
         let mut step_j = [[zero; D]; D];
         for a in 0..D {
             let l = &w.components[a];
-            let (v, g) = eval_layer::<L, NL, D, GRAD>(l, p, nan);
+            let (v, g) = eval_layer::<L, D, GRAD>(l, p, nan);
             let (v, g) = to_range::<L, D, GRAD>(l.fractal.native, OutputRange::Signed, v, g);
-            L::store(clamp::<L>(v, -1.0, 1.0), &mut disp[a]);
+            L::store(clamp::<L>(v, -1.0, 1.0), disp[a].as_mut());
             if GRAD {
                 let amp = L::splat(w.amplitude32);
                 for b in 0..D {
@@ -983,9 +1097,9 @@ fn warp<L: Lane, const NL: usize, const D: usize, const GRAD: bool>(
                 }
             }
         }
-        for (i, pi) in p.iter_mut().enumerate().take(L::N) {
+        for (i, pi) in p.as_mut().iter_mut().enumerate().take(L::N) {
             for a in 0..D {
-                pi[a] += w.amplitude * disp[a][i] as f64;
+                pi[a] += w.amplitude * disp[a].as_ref()[i] as f64;
             }
         }
     }

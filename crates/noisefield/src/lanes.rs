@@ -28,6 +28,11 @@ pub trait Lane: Copy + 'static {
 
     /// Number of lanes.
     const N: usize;
+    /// `N` values of `T` (`[T; N]`): per-lane scratch for drivers, which split coordinates and
+    /// gather hash words lane by lane before loading them into lanes.
+    type Scratch<T: Copy>: Copy + AsRef<[T]> + AsMut<[T]>;
+    /// Scratch with every entry `fill`.
+    fn scratch<T: Copy>(fill: T) -> Self::Scratch<T>;
     /// Lanes from the first `N` floats of `x`.
     fn load(x: &[f32]) -> Self::F;
     /// Write the lanes to the first `N` entries of `out`.
@@ -99,6 +104,11 @@ impl Lane for Scalar {
     type M = bool;
 
     const N: usize = 1;
+    type Scratch<T: Copy> = [T; 1];
+    #[inline(always)]
+    fn scratch<T: Copy>(fill: T) -> [T; 1] {
+        [fill]
+    }
     #[inline(always)]
     fn load(x: &[f32]) -> f32 {
         x[0]

@@ -128,6 +128,22 @@ unsafe fn mulhi_u32(a: __m256i, m: __m256i) -> __m256i {
     }
 }
 
+/// Lanes `0..k` of a table register read from `p` (the others 0): `vmaskloadps` never touches
+/// the masked-off memory. (A function, not a closure: a closure would not be compiled with AVX2
+/// and its intrinsics would not inline.)
+///
+/// # Safety
+///
+/// AVX2 must be available; `p` must point to `min(k, 8)` readable 32-bit values.
+#[inline(always)]
+unsafe fn part(p: *const f32, k: usize) -> __m256 {
+    unsafe {
+        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(k.min(8) as i32), lane);
+        _mm256_maskload_ps(p, mask)
+    }
+}
+
 /// `table[idx[i]]` per lane, moving the 32-bit patterns (never rounding).
 ///
 /// Tables of at most 8, 16 or 32 entries are held in one, two or four registers and read with
@@ -143,12 +159,6 @@ unsafe fn mulhi_u32(a: __m256i, m: __m256i) -> __m256i {
 #[inline(always)]
 unsafe fn lookup(ptr: *const f32, len: usize, idx: __m256i) -> __m256 {
     unsafe {
-        // Lanes 0..k of a partial register: mask lanes whose number is below k.
-        let part = |p: *const f32, k: usize| {
-            let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-            let mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(k.min(8) as i32), lane);
-            _mm256_maskload_ps(p, mask)
-        };
         if len <= 8 {
             return _mm256_permutevar8x32_ps(part(ptr, len), idx);
         }
@@ -310,6 +320,11 @@ impl Lane for Avx2 {
     }
 
     const N: usize = 8;
+    type Scratch<T: Copy> = [T; 8];
+    #[inline(always)]
+    fn scratch<T: Copy>(fill: T) -> [T; 8] {
+        [fill; 8]
+    }
     #[inline(always)]
     fn load(s: &[f32]) -> F32x8 {
         let s = &s[..8];
