@@ -8,6 +8,8 @@ echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
+echo "== cargo doc (warnings are errors)"
+RUSTDOCFLAGS="-D warnings" cargo doc -q -p noisefield --no-deps
 echo "== cargo test"
 cargo test --workspace
 echo "== spec vectors are up to date (noisefield-vectors --check)"
