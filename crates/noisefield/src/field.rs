@@ -151,8 +151,18 @@ struct WarpPlan {
 
 /// A compiled recipe: evaluate points, fill grids and point arrays, with or without gradients.
 ///
+/// * **Output range**: [-1, 1] (`range: "signed"`) or [0, 1] (`"unit"`), guaranteed for every
+///   kind, fractal and warp ([`Field::range`]); the compat modes keep their references' range.
+/// * **Domain**: any finite f64 coordinates in input units whose lattice position
+///   `x * frequency * lacunarity^i` stays below 2^52 in magnitude; other inputs give NaN.
+/// * **Period**: none with the prime hash; the table size with the table hash; `period` cells
+///   (at the base frequency) per axis when the recipe tiles.
+/// * **Cost** per sample: the kind's kernel cost (see its module) times the octave count, plus
+///   `dims * iterations` warp layers; fills run on the best SIMD backend of the CPU
+///   ([`crate::simd::Backend::detect`]).
+///
 /// A `Field` is immutable and `Send + Sync`: share it between threads and fill disjoint regions
-/// concurrently; the result never depends on how the work is split.
+/// concurrently; the result never depends on how the work is split, nor on the backend.
 #[derive(Clone, Debug)]
 pub struct Field {
     recipe: Recipe,
