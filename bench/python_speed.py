@@ -9,8 +9,9 @@ Measures, interleaved so that both see the same machine load, the best of `reps`
 * **rust**: `Field::fill_grid` on `Grid::new(&[size, size])` into a preallocated `Vec<f32>`,
   timed inside Rust (no Python involved; same compiled core, same recipe; single-threaded,
   so compare it with `--threads 1`);
-* **cli** (if a built `noisefield` binary renders .npy): the whole command, process start and
-  file write included, for reference only.
+* **cli** (if a built `noisefield` binary renders .npy; `NOISEFIELD_CLI` or
+  target/release/noisefield): the whole `noisefield render --threads T` command, process start
+  and file write included, and whether its .npy is bit-identical to the Python fill.
 
 Prints each time and the ratio python / rust (the issue's target: within 5%, i.e. <= 1.05).
 Needs the package installed (`pip install ./python`).
@@ -29,9 +30,8 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 import noisefield as nf
+import numpy as np
 from noisefield import _native
 
 REPO = Path(__file__).resolve().parents[1]
@@ -91,17 +91,35 @@ def main() -> None:
             for _ in range(3):
                 t = time.perf_counter()
                 r = subprocess.run(
-                    [cli, "render", str(rp), "--size", f"{n}x{n}", "-o", str(o)],
+                    [
+                        cli,
+                        "render",
+                        str(rp),
+                        "--size",
+                        f"{n}x{n}",
+                        "-o",
+                        str(o),
+                        "-q",
+                        "--threads",
+                        str(a.threads),
+                    ],
                     capture_output=True,
+                    check=False,
                 )
                 ts.append(time.perf_counter() - t)
             if r.returncode == 0 and o.is_file():
                 same = np.array_equal(np.load(o).view(np.uint32), out.view(np.uint32))
-                print(f"cli (whole)  {best(ts)}  bit-identical to python: {same}")
+                print(
+                    f"cli (whole)  {best(ts)}  (--threads {a.threads}; process start and .npy "
+                    f"write included) bit-identical to python: {same}"
+                )
+                print(f"ratio python / cli = {min(py) / min(ts):.3f}")
             else:
                 print("cli          (could not render .npy; skipped)")
     ratio = min(py) / min(rs)
-    print(f"ratio python / rust = {ratio:.3f}  (python out= / rust = {min(py_out) / min(rs):.3f})")
+    print(
+        f"ratio python / rust = {ratio:.3f}  (python out= / rust = {min(py_out) / min(rs):.3f})"
+    )
     sys.exit(0)
 
 
