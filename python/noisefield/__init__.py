@@ -26,6 +26,7 @@ import json
 import math
 import operator
 import os
+import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, Final, Literal, Never, TypeAlias
@@ -100,7 +101,13 @@ def _dumps(recipe: Mapping[str, Any]) -> str:
     for k, v in recipe.items():
         if not isinstance(k, str):
             raise TypeError(f"recipe keys must be strings; got {k!r}")
-        parts[k] = json.dumps(v, default=_json_default(k), allow_nan=True)
+        try:
+            parts[k] = json.dumps(v, default=_json_default(k), allow_nan=False)
+        except ValueError:
+            raise ValueError(
+                f"recipe key `{k}` holds {v!r}; NaN and infinity are not allowed in a recipe "
+                "(allowed finite numbers)"
+            ) from None
     return "{" + ", ".join(f"{json.dumps(k)}: {v}" for k, v in parts.items()) + "}"
 
 
@@ -384,7 +391,11 @@ class Field:
                     )
                 fr[k] = v
             recipe["fractal"] = fr
-        self._set(_dumps(recipe))
+        try:
+            self._set(_dumps(recipe))
+        except ValueError as e:
+            # The JSON is ours, not the caller's: its line and column say nothing to them.
+            raise ValueError(re.sub(r" at line \d+ column \d+$", "", str(e))) from None
 
     def _set(self, text: str) -> None:
         native = _native.NativeField(text)

@@ -19,7 +19,8 @@ import math
 import os
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+import uuid
+from collections.abc import Iterator, Sequence
 from typing import Any, TextIO
 
 import numpy as np
@@ -111,9 +112,7 @@ class _Bar:
         self.out.flush()
 
 
-def _run_local(
-    jobs: list[tuple[Any, ...]], workers: int, bar: _Bar, check: Callable[[], None]
-) -> None:
+def _run_local(jobs: list[tuple[Any, ...]], workers: int, bar: _Bar) -> None:
     with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as ex:
         futs = [ex.submit(_write_chunk, *j) for j in jobs]
         try:
@@ -124,15 +123,15 @@ def _run_local(
             for f in futs:
                 f.cancel()
             raise
-    check()
 
 
 def _run_distributed(address: str, jobs: list[tuple[Any, ...]], bar: _Bar) -> None:
     from distributed import Client, as_completed
 
+    run = uuid.uuid4().hex[:12]
     with Client(address) as client:
         futs = [
-            client.submit(_write_chunk, *j, key=f"noisefield-zarr-{i}-{abs(hash(j))}", pure=False)
+            client.submit(_write_chunk, *j, key=f"noisefield-zarr-{run}-{i}", pure=False)
             for i, j in enumerate(jobs)
         ]
         for f in as_completed(futs):
@@ -214,7 +213,7 @@ def zarr_command(argv: Sequence[str] | None = None, stderr: TextIO = sys.stderr)
         if a.scheduler:
             _run_distributed(a.scheduler, jobs, bar)
         else:
-            _run_local(jobs, a.workers, bar, lambda: None)
+            _run_local(jobs, a.workers, bar)
     except KeyboardInterrupt:
         stderr.write("\nnoisefield zarr: interrupted; the output is incomplete\n")
         return 130

@@ -219,8 +219,11 @@ def test_bad_recipe_values_name_key_and_range() -> None:
         nf.Field(dims=5)
     with pytest.raises(ValueError, match="kind"):
         nf.Field(kind="plasma")
-    with pytest.raises(ValueError, match="seed"):
+    with pytest.raises(ValueError, match="seed") as e:
         nf.Field(seed=-1)
+    assert "line 1" not in str(e.value)
+    with pytest.raises(ValueError, match=r"`frequency`.*nan.*finite"):
+        nf.Field(frequency=float("nan"))
     with pytest.raises(TypeError, match="period"):
         nf.Field(period=[object(), 1])  # type: ignore[list-item]
     with pytest.raises(ValueError, match="octaves"):
