@@ -16,6 +16,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct AnimateArgs {
     #[command(flatten)]
     pub recipe: RecipeFlags,
@@ -184,7 +185,16 @@ pub fn animate(a: &AnimateArgs, c: &Common) -> Result<(), CliError> {
     } else {
         a.time_step.unwrap_or(0.125 / f0)
     };
-    let built = a.recipe.build_with(m, random)?;
+    let chosen = m.get("period").cloned();
+    let built = a.recipe.build_with(m, random).map_err(|e| {
+        CliError::usage(format!(
+            "{} (--loop set `period` to {}: --cycle lattice cells on the time axis and, unless the \
+             recipe tiles already, a period wider than the frame on the others; give the recipe a \
+             `period` that suits its warp)",
+            e.message,
+            chosen.map_or("none".to_string(), |p| p.to_string())
+        ))
+    })?;
     report_seed(c, built.random_seed);
     let field = &built.field;
     let mut origin = vec![0.0; dims];

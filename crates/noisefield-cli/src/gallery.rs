@@ -527,7 +527,7 @@ fn octave_row(ctx: &Ctx, file: &str) -> Result<(), CliError> {
     let t = ctx.px(224);
     let mut tiles = Vec::new();
     for i in 0..5 {
-        let wl = t as f64 / 1.5 / (1u32 << i) as f64;
+        let wl = ctx.px(128) as f64 / (1u32 << i) as f64;
         let f = field(
             json!({"kind": "value", "interp": "smerp", "hash": "table", "seed": 4 + i,
             "range": "unit", "wavelength": wl}),
@@ -612,11 +612,11 @@ fn side_by_side(
 
 fn tileable(ctx: &Ctx, file: &str) -> Result<(), CliError> {
     let t = ctx.px(192);
-    let wl = t as f64 / 4.0;
+    let wl = t as f64 / 3.0;
     // The field itself is rendered over 3 x 3 periods: no copying, the core tiles.
     let f = field(
-        json!({"kind": "perlin", "seed": 8, "wavelength": wl, "period": [4, 4],
-        "fractal": {"type": "fbm", "octaves": 5}}),
+        json!({"kind": "perlin", "seed": 8, "wavelength": wl, "period": [3, 3],
+        "fractal": {"type": "fbm", "octaves": 4}}),
     )?;
     let v = image(ctx, &f, 3 * t, 3 * t)?;
     let (lo, hi) = output::value_range(&v, output::RangeMode::Auto);
@@ -806,10 +806,10 @@ fn figures(quick: bool) -> Vec<Fig> {
         Lecture,
         "17-pink-2d.png",
         "Pink noise in 2D: the sum",
-        "The pink-noise sum of the above, amplitude diminishing with wavelength (fractal fbm, 5 octaves).",
+        "The pink-noise sum of the above, amplitude diminishing with wavelength: fractal fbm, 5 octaves from wavelength 128 with octave i seeded 4 + i, i.e. exactly the five fields above, added with amplitudes 1, 1/2, ..., 1/16 and divided by their sum.",
         format!(
             "render --kind value --interp smerp --hash table --value-range unit --wavelength {} --octaves 5 --seed 4 -s {1}x{1}",
-            q(149) as f64,
+            q(128),
             q(384)
         )
     );
@@ -848,7 +848,7 @@ fn figures(quick: bool) -> Vec<Fig> {
         Lecture,
         "21-tileable.png",
         "Tileable noise",
-        "A field with period [4, 4] lattice cells (one tile = 4 cells), rendered over 3 x 3 periods: no seams. The core wraps every octave's lattice, so the tile repeats to the last bit.",
+        "A field with period [3, 3] lattice cells (one tile = 3 cells), rendered over 3 x 3 periods: no seams. The core wraps every octave's lattice, so the tile repeats to the last bit.",
         |c: &Ctx| tileable(c, "21-tileable.png")
     );
     fig!(
@@ -998,9 +998,9 @@ fn figures(quick: bool) -> Vec<Fig> {
         "Hillshaded terrain",
         "Terrain coloured by height and lit from the north-west with the field's analytic gradient (--shade); --normal-map writes the matching normal map (next figure).",
         format!(
-            "render --kind perlin --wavelength {} --octaves 8 --seed 7 --color terrain --shade --relief {} --normal-map {{DIR}}36-normal-map.png -s {}x{}",
+            "render --kind perlin --wavelength {} --octaves 8 --gain 0.45 --seed 7 --color terrain --shade --relief {} --normal-map {{DIR}}36-normal-map.png -s {}x{}",
             q(256),
-            if quick { 8 } else { 24 },
+            if quick { 30 } else { 120 },
             q(768),
             q(384)
         )

@@ -120,6 +120,7 @@ impl Look {
 }
 
 #[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct RenderArgs {
     #[command(flatten)]
     pub recipe: RecipeFlags,
@@ -339,6 +340,11 @@ pub fn render(a: &RenderArgs, c: &Common) -> Result<(), CliError> {
         );
     }
     let shape = numpy_shape(&a.size);
+    if png8 && dims == 1 && a.look.color.is_none() && !a.flip_y {
+        // A 1D field as a PNG is a plot with axes, not a one-pixel-high strip.
+        let xs: Vec<f64> = (0..w).map(|i| grid.coord(0, i)).collect();
+        return plot_1d(&a.output, &xs, &values, field);
+    }
     if png8 {
         if !image2d {
             return Err(CliError::usage(format!(
@@ -380,6 +386,47 @@ pub fn render(a: &RenderArgs, c: &Common) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Plot a 1D field's values against x (plotters, with axes and labels).
+fn plot_1d(out: &Path, xs: &[f64], v: &[f32], field: &Field) -> Result<(), CliError> {
+    use crate::plot::{PALETTE, Panel, Series, draw, to_pixels};
+    let (lo, hi) = field.range();
+    let x0 = xs.first().copied().unwrap_or(0.0);
+    let x1 = xs.last().copied().unwrap_or(1.0);
+    let (x0, x1) = if x1 > x0 {
+        (x0, x1)
+    } else {
+        (x0 - 0.5, x0 + 0.5)
+    };
+    let r = field.recipe();
+    let title = format!(
+        "{} noise, 1D, seed {}{}",
+        r.kind.name(),
+        r.seed,
+        r.fractal
+            .as_ref()
+            .map_or(String::new(), |f| format!(", {} octaves", f.octaves))
+    );
+    let pad = 0.05 * (hi - lo) as f64;
+    let p = Panel::new(
+        &title,
+        "x",
+        "value",
+        (x0, x1),
+        (lo as f64 - pad, hi as f64 + pad),
+    )
+    .with(Series::line(
+        "",
+        xs.iter().zip(v).map(|(&x, &y)| (x, y as f64)).collect(),
+        PALETTE[0],
+    ));
+    let (w, h) = (900u32, 360u32);
+    let buf = draw(&[p], 1, 1, w, h).map_err(CliError::runtime)?;
+    Ok(output::write_bytes(
+        out,
+        &output::png_rgb8(&to_pixels(&buf), w as usize, h as usize)?,
+    )?)
+}
+
 pub fn size_str(s: &[usize]) -> String {
     s.iter()
         .map(|x| x.to_string())
@@ -388,6 +435,7 @@ pub fn size_str(s: &[usize]) -> String {
 }
 
 #[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct SampleArgs {
     #[command(flatten)]
     pub recipe: RecipeFlags,

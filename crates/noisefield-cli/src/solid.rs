@@ -17,6 +17,7 @@ pub enum Shape {
 }
 
 #[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct SolidArgs {
     #[command(flatten)]
     pub recipe: RecipeFlags,
