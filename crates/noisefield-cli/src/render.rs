@@ -546,6 +546,13 @@ pub struct InfoArgs {
 pub const SCHEMA: &str = include_str!(concat!(env!("OUT_DIR"), "/recipe.schema.json"));
 
 pub fn info(a: &InfoArgs, _c: &Common) -> Result<(), CliError> {
+    use std::fmt::Write as _;
+    let mut o = String::new();
+    macro_rules! outln {
+        ($o:expr, $($t:tt)*) => {
+            let _ = writeln!($o, $($t)*);
+        };
+    }
     let have_schema = !SCHEMA.trim().is_empty();
     if a.schema {
         if !have_schema {
@@ -553,46 +560,86 @@ pub fn info(a: &InfoArgs, _c: &Common) -> Result<(), CliError> {
                 "this build has no recipe schema (spec/recipe.schema.json was absent when it was built)",
             ));
         }
-        println!("{}", SCHEMA.trim_end());
-        return Ok(());
+        outln!(o, "{}", SCHEMA.trim_end());
+        return print_out(&o);
     }
-    println!(
+    outln!(
+        o,
         "noisefield {} (core {})",
         env!("CARGO_PKG_VERSION"),
         noisefield::VERSION
     );
-    println!("SIMD level: scalar (reference)");
-    println!(
+    {
+        use noisefield::simd::Backend;
+        let best = Backend::detect();
+        let avail: Vec<String> = Backend::available()
+            .into_iter()
+            .map(|b| match b {
+                Backend::Scalar => "scalar (reference)".to_string(),
+                b => format!("{} ({} lanes)", b.name(), b.lanes()),
+            })
+            .collect();
+        outln!(
+            o,
+            "SIMD level: {} (detected at run time; {}=1 forces scalar); available: {}",
+            best.name(),
+            noisefield::simd::FORCE_SCALAR_ENV,
+            avail.join(", ")
+        );
+    }
+    outln!(
+        o,
         "threads: {} available",
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
-    println!(
+    outln!(
+        o,
         "kinds: {}",
         noisefield::Kind::ALL.map(|k| k.name()).join(", ")
     );
-    println!("dims: 1 to 4");
-    println!("fractals: fbm, ridged, billow, turbulence, hybrid");
-    println!("interpolation: lerp, smerp, quintic, cosine");
-    println!("hash: prime (default, aperiodic), table (the lecture's permutation tables)");
-    println!("colour presets: {}", color::PRESETS.join(", "));
-    println!("effects: marble, wood");
-    println!(
+    outln!(o, "dims: 1 to 4");
+    outln!(o, "fractals: fbm, ridged, billow, turbulence, hybrid");
+    outln!(o, "interpolation: lerp, smerp, quintic, cosine");
+    outln!(
+        o,
+        "hash: prime (default, aperiodic), table (the lecture's permutation tables)"
+    );
+    outln!(o, "colour presets: {}", color::PRESETS.join(", "));
+    outln!(o, "effects: marble, wood");
+    outln!(
+        o,
         "formats: {}; animations .gif, .apng, .mp4 (ffmpeg), .npy",
         output::EXTENSIONS
     );
     if have_schema {
-        println!(
+        outln!(
+            o,
             "recipe schema (spec/recipe.schema.json; `noisefield info --schema` prints it alone):"
         );
-        println!("{}", SCHEMA.trim_end());
+        outln!(o, "{}", SCHEMA.trim_end());
     } else {
-        println!("recipe schema: not in this build (spec/recipe.schema.json absent at build time)");
+        outln!(
+            o,
+            "recipe schema: not in this build (spec/recipe.schema.json absent at build time)"
+        );
         let example = noisefield::Recipe::from_json(
             r#"{"kind":"perlin","dims":2,"seed":7,"wavelength":64,"fractal":{"type":"fbm","octaves":6}}"#,
         )
         .map(|r| r.to_json())
         .unwrap_or_default();
-        println!("example recipe:\n{example}");
+        outln!(o, "example recipe:\n{example}");
     }
-    Ok(())
+    print_out(&o)
+}
+
+/// Write text to stdout; a closed pipe (`| head`) is not an error.
+fn print_out(text: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(CliError::runtime(format!("writing to stdout: {e}")))
+        }
+        _ => Ok(()),
+    }
 }

@@ -976,3 +976,57 @@ fn bad_inputs_exit_2_and_name_the_problem() {
         assert!(out.stdout.is_empty(), "{args:?} wrote to stdout");
     }
 }
+
+/// With an `ffmpeg` on PATH, the raw RGB frames are piped to it (a stand-in records them).
+#[test]
+fn mp4_pipes_frames_to_ffmpeg() {
+    let d = tmp("mp4fake");
+    let bin = d.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let fake = bin.join("ffmpeg");
+    // The last argument is the output file; stdin carries the frames.
+    std::fs::write(
+        &fake,
+        "#!/bin/sh\nfor a in \"$@\"; do out=\"$a\"; done\ncat > \"$out\"\n",
+    )
+    .unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    let out = d.join("a.mp4");
+    let path = format!("{}:{}", p(&bin), std::env::var("PATH").unwrap_or_default());
+    let o = Command::new(BIN)
+        .args([
+            "animate",
+            "--seed",
+            "1",
+            "--frames",
+            "3",
+            "-s",
+            "10x6",
+            "-o",
+            p(&out),
+        ])
+        .env("PATH", path)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read(&out).unwrap().len(), 3 * 10 * 6 * 3);
+}
+
+#[test]
+fn gallery_does_not_depend_on_the_thread_count() {
+    let d = tmp("gallery-threads");
+    let (a, b) = (d.join("a"), d.join("b"));
+    ok(&["gallery", p(&a), "--quick", "-q", "--threads", "1"]);
+    ok(&["gallery", p(&b), "--quick", "-q", "--threads", "3"]);
+    for f in noisefield_cli::gallery::figure_files() {
+        assert_eq!(
+            std::fs::read(a.join(&f)).unwrap(),
+            std::fs::read(b.join(&f)).unwrap(),
+            "{f} differs between 1 and 3 threads"
+        );
+    }
+}
