@@ -1030,3 +1030,36 @@ fn gallery_does_not_depend_on_the_thread_count() {
         );
     }
 }
+
+/// --shade and --normal-map use the core's analytic gradient through `noisefield::color`.
+#[test]
+fn shading_and_normal_maps_come_from_the_analytic_gradient() {
+    use noisefield::color;
+    let d = tmp("shade");
+    let (img, nm) = (d.join("s.png"), d.join("n.png"));
+    let mut args = vec!["render"];
+    args.extend_from_slice(FLAGS);
+    args.extend_from_slice(&[
+        "-s", "48x20", "--color", "terrain", "--shade", "--relief", "20",
+    ]);
+    args.extend_from_slice(&["--normal-map", p(&nm), "-o", p(&img)]);
+    ok(&args);
+    let f = Field::from_json(RECIPE).unwrap();
+    let g = Grid::new(&[48, 20]).unwrap();
+    let mut v = vec![0.0; g.len()];
+    let mut grad = vec![0.0; g.len() * 2];
+    f.fill_grid_gradient(&g, &mut v, &mut grad).unwrap();
+    let (lo, hi) = minmax(&v);
+    let rgb = color::colorize(&v, lo, hi, &color::Gradient::preset("terrain").unwrap());
+    let shade = color::hillshade(&grad, 2, 20.0, color::DEFAULT_LIGHT);
+    let want: Vec<u8> = color::shade_rgb(&rgb, &shade, 0.35)
+        .into_iter()
+        .flatten()
+        .collect();
+    assert_eq!(decode_png(&img).1, want);
+    let want: Vec<u8> = color::normal_map(&grad, 2, 20.0)
+        .into_iter()
+        .flatten()
+        .collect();
+    assert_eq!(decode_png(&nm).1, want);
+}
