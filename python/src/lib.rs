@@ -32,8 +32,12 @@ fn arg_err(name: &str, msg: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(format!("argument `{name}` {msg}"))
 }
 
-/// One rayon pool per thread count, built on first use and kept.
+/// One rayon pool per thread count, built on first use and kept. Pools never have more than
+/// twice the machine's cores (more threads than that only cost memory); the work is still split
+/// into `threads` pieces, so the result is the same either way.
 fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = threads.min(2 * cores).max(1);
     static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
     let pools = POOLS.get_or_init(|| Mutex::new(HashMap::new()));
     let mut map = pools.lock().unwrap_or_else(|p| p.into_inner());
