@@ -30,8 +30,9 @@ import tempfile
 import time
 from pathlib import Path
 
-import noisefield as nf
 import numpy as np
+
+import noisefield as nf
 from noisefield import _native
 
 REPO = Path(__file__).resolve().parents[1]
@@ -117,9 +118,7 @@ def main() -> None:
             else:
                 print("cli          (could not render .npy; skipped)")
     ratio = min(py) / min(rs)
-    print(
-        f"ratio python / rust = {ratio:.3f}  (python out= / rust = {min(py_out) / min(rs):.3f})"
-    )
+    print(f"ratio python / rust = {ratio:.3f}  (python out= / rust = {min(py_out) / min(rs):.3f})")
     sys.exit(0)
 
 

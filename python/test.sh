@@ -43,8 +43,10 @@ cargo fmt --manifest-path "$HERE/Cargo.toml" -- --check
 PYO3_PYTHON="$VENV/bin/python" cargo clippy -q --release --manifest-path "$HERE/Cargo.toml" -- -D warnings
 
 echo "== python: ruff"
-ruff check . ../bench/python_speed.py
-ruff format --check . ../bench/python_speed.py
+ruff check .
+ruff format --check .
+ruff check --config pyproject.toml ../bench/python_speed.py
+ruff format --check --config pyproject.toml ../bench/python_speed.py
 
 echo "== python: mypy --strict"
 mypy --strict noisefield tests/typecheck/usage_ok.py
