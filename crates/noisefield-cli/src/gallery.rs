@@ -976,7 +976,7 @@ fn figures(quick: bool) -> Vec<Fig> {
         "Marble",
         "Perlin's marble: sin(x f + turbulence) through the marble gradient (--effect marble).",
         format!(
-            "render --kind perlin --wavelength {} --fractal turbulence --octaves 6 --seed 5 --effect marble --effect-frequency 0.5 --effect-strength 2.5 --color marble -s {1}x{1}",
+            "render --kind perlin --wavelength {} --fractal turbulence --octaves 6 --seed 5 --effect marble --effect-frequency 1.2 --effect-strength 1 --color marble -s {1}x{1}",
             q(128),
             q(384)
         )

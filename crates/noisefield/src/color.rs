@@ -99,8 +99,8 @@ fn preset_stops(name: &str) -> Option<&'static [(f32, [u8; 3])]> {
         "marble" => {
             const S: &[(f32, [u8; 3])] = &[
                 (0.0, rgb(0x2a2a38)),
-                (0.25, rgb(0x8a8a98)),
-                (0.6, rgb(0xe4e2dc)),
+                (0.12, rgb(0x6a6a7c)),
+                (0.35, rgb(0xd2d0ca)),
                 (1.0, rgb(0xfcfaf4)),
             ];
             S
