@@ -11,10 +11,14 @@ fn recipes() -> Vec<Value> {
     for kind in ["white", "value", "perlin", "simplex", "cellular", "sines"] {
         for dims in 1..=4 {
             v.push(json!({"kind": kind, "dims": dims, "seed": 5, "wavelength": 6.5}));
-            v.push(json!({"kind": kind, "dims": dims, "hash": "table", "wavelength": 3.0,
-                          "table": {"size": 32, "noise_size": 20}, "range": "unit"}));
-            v.push(json!({"kind": kind, "dims": dims, "wavelength": 8, "period": vec![3; dims],
-                          "fractal": {"type": "fbm", "octaves": 3}}));
+            v.push(
+                json!({"kind": kind, "dims": dims, "hash": "table", "wavelength": 3.0,
+                          "table": {"size": 32, "noise_size": 20}, "range": "unit"}),
+            );
+            v.push(
+                json!({"kind": kind, "dims": dims, "wavelength": 8, "period": vec![3; dims],
+                          "fractal": {"type": "fbm", "octaves": 3}}),
+            );
         }
         for fr in ["fbm", "ridged", "billow", "turbulence", "hybrid"] {
             v.push(json!({"kind": kind, "dims": 2, "wavelength": 11,
@@ -33,8 +37,10 @@ fn recipes() -> Vec<Value> {
     }
     v.push(json!({"kind": "simplex", "dims": 2, "wavelength": 20,
                   "warp": {"amplitude": 7, "octaves": 3, "iterations": 2}}));
-    v.push(json!({"kind": "value", "dims": 3, "wavelength": 8, "period": [2, 2, 2],
-                  "warp": {"amplitude": 3, "kind": "perlin"}}));
+    v.push(
+        json!({"kind": "value", "dims": 3, "wavelength": 8, "period": [2, 2, 2],
+                  "warp": {"amplitude": 3, "kind": "perlin"}}),
+    );
     v.push(json!({"kind": "perlin", "dims": 3, "compat": "perlin2002", "frequency": 0.11}));
     v.push(json!({"kind": "simplex", "dims": 2, "compat": "gustavson2005", "frequency": 0.13}));
     v
@@ -79,7 +85,8 @@ fn every_backend_matches_the_scalar_reference() {
         pts.extend(vec![f64::NAN; d]);
         pts.extend(vec![1e11 + 0.5; d]);
         let mut want_pts = vec![0.0f32; n + 2];
-        f.fill_points_with(Backend::Scalar, &pts, &mut want_pts).unwrap();
+        f.fill_points_with(Backend::Scalar, &pts, &mut want_pts)
+            .unwrap();
         assert!(want_pts[n].is_nan());
         for &b in &backends[1..] {
             let mut got = vec![0.0f32; n];
@@ -90,7 +97,11 @@ fn every_backend_matches_the_scalar_reference() {
             let mut got_pts = vec![0.0f32; n + 2];
             f.fill_points_with(b, &pts, &mut got_pts).unwrap();
             for i in 0..n + 2 {
-                assert_eq!(got_pts[i].to_bits(), want_pts[i].to_bits(), "{b} {r} point {i}");
+                assert_eq!(
+                    got_pts[i].to_bits(),
+                    want_pts[i].to_bits(),
+                    "{b} {r} point {i}"
+                );
             }
             if f.has_gradient() {
                 let mut got_grad = vec![0.0f32; n * d];
