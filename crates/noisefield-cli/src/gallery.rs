@@ -57,6 +57,8 @@ struct Fig {
     section: Section,
     command: Option<String>,
     make: Maker,
+    /// The recipes the figure compiled, filled in when it is made.
+    recipes: Vec<String>,
 }
 
 struct Ctx<'a> {
@@ -64,9 +66,22 @@ struct Ctx<'a> {
     quick: bool,
     pool: &'a rayon::ThreadPool,
     threads: Option<u16>,
+    /// The recipes the figure compiled (shown under its caption).
+    recipes: std::sync::Mutex<Vec<String>>,
 }
 
 impl Ctx<'_> {
+    /// Compile a recipe, and remember it for the figure's caption.
+    fn field(&self, v: Value) -> Result<Field, CliError> {
+        let text = v.to_string();
+        if let Ok(mut r) = self.recipes.lock()
+            && !r.contains(&text)
+        {
+            r.push(text.clone());
+        }
+        Field::from_json(&text).map_err(|e| CliError::runtime(format!("gallery recipe: {e}")))
+    }
+
     /// Scale a full-size pixel count for quick mode.
     fn px(&self, full: usize) -> usize {
         if self.quick { (full / 4).max(16) } else { full }
@@ -81,10 +96,6 @@ impl Ctx<'_> {
             (900, 330 * rows)
         }
     }
-}
-
-fn field(v: Value) -> Result<Field, CliError> {
-    Field::from_json(&v.to_string()).map_err(|e| CliError::runtime(format!("gallery recipe: {e}")))
 }
 
 fn run_err(e: noisefield::Error) -> CliError {
@@ -210,7 +221,7 @@ fn sine_parts(
     let mut parts = Vec::new();
     let mut sum = Vec::new();
     for k in 1..=waves {
-        let f = field(
+        let f = ctx.field(
             json!({"kind": "sines", "dims": 1, "seed": 11, "frequency": 1.0,
             "sines": {"waves": k, "per_octave": 1, "exponent": exponent}}),
         )?;
@@ -262,7 +273,7 @@ fn sines_figure(ctx: &Ctx, file: &str, exponent: f64, name: &str) -> Result<(), 
 /// The lecture's 1D lattice figures: latticeNoise (dots), lerpNoise, smerpNoise.
 fn lattice_1d(ctx: &Ctx, file: &str, interp: Option<&str>) -> Result<(), CliError> {
     let ints: Vec<f64> = (0..=16).map(|i| i as f64).collect();
-    let white = field(lecture_1d("white", "lerp", 1.0))?;
+    let white = ctx.field(lecture_1d("white", "lerp", 1.0))?;
     let lv = sample1d(ctx, &white, &ints)?;
     let (title, mut p) = match interp {
         None => (
@@ -282,7 +293,7 @@ fn lattice_1d(ctx: &Ctx, file: &str, interp: Option<&str>) -> Result<(), CliErro
     p.vlines = vec![8.0, 16.0];
     if let Some(i) = interp {
         let x = xs(0.0, 16.0, if ctx.quick { 256 } else { 1024 });
-        let f = field(lecture_1d("value", i, 1.0))?;
+        let f = ctx.field(lecture_1d("value", i, 1.0))?;
         let v = sample1d(ctx, &f, &x)?;
         p = p.with(Series::line(&format!("{i}Noise"), pts(&x, &v), PALETTE[0]));
     }
@@ -344,7 +355,7 @@ fn s_curve(ctx: &Ctx, file: &str) -> Result<(), CliError> {
 fn pink_components(ctx: &Ctx, x: &[f64]) -> Result<Vec<Vec<f32>>, CliError> {
     let mut out = Vec::new();
     for i in 0..6 {
-        let f = field(lecture_1d("value", "smerp", (1u32 << i) as f64))?;
+        let f = ctx.field(lecture_1d("value", "smerp", (1u32 << i) as f64))?;
         let v = sample1d(ctx, &f, x)?;
         out.push(v.iter().map(|&v| v / (1u32 << i) as f32).collect());
     }
@@ -384,7 +395,7 @@ fn pink_sum_fig(
 ) -> Result<(), CliError> {
     let n = if ctx.quick { 100 } else { 400 } * x1 as usize / 8;
     let x = xs(0.0, x1, n);
-    let f = field(pink_fbm(jitter))?;
+    let f = ctx.field(pink_fbm(jitter))?;
     let v = sample1d(ctx, &f, &x)?;
     let title = match (jitter > 0.0, x1 > 8.0) {
         (false, false) => {
@@ -437,7 +448,7 @@ fn jitter_components_fig(ctx: &Ctx, file: &str) -> Result<(), CliError> {
     for k in 1..=6u32 {
         let mut r = pink_fbm(0.15);
         r["fractal"]["octaves"] = json!(k);
-        let v = sample1d(ctx, &field(r)?, &x)?;
+        let v = sample1d(ctx, &ctx.field(r)?, &x)?;
         let ak: f64 = (0..k).map(|i| 0.5f64.powi(i as i32)).sum();
         let ap: f64 = (0..k - 1).map(|i| 0.5f64.powi(i as i32)).sum();
         let comp: Vec<f32> = (0..x.len())
@@ -469,7 +480,7 @@ fn lattice_screen(ctx: &Ctx, file: &str) -> Result<(), CliError> {
     p.solid_lines = true;
     p.vlines = (0..=8).map(|i| i as f64 * wl).collect();
     p.hlines = (0..=5).map(|i| i as f64 * wl).collect();
-    let f = field(
+    let f = ctx.field(
         json!({"kind": "white", "dims": 2, "hash": "table", "seed": 3, "range": "unit",
         "table": {"size": 8}}),
     )?;
@@ -504,8 +515,8 @@ fn lattice_screen(ctx: &Ctx, file: &str) -> Result<(), CliError> {
 
 fn white_vs_smooth(ctx: &Ctx, file: &str) -> Result<(), CliError> {
     let t = ctx.px(320);
-    let white = field(json!({"kind": "white", "seed": 1, "range": "unit", "wavelength": 2}))?;
-    let smooth = field(
+    let white = ctx.field(json!({"kind": "white", "seed": 1, "range": "unit", "wavelength": 2}))?;
+    let smooth = ctx.field(
         json!({"kind": "perlin", "seed": 1, "wavelength": t as f64 / 3.0,
         "fractal": {"type": "fbm", "octaves": 6}}),
     )?;
@@ -528,7 +539,7 @@ fn octave_row(ctx: &Ctx, file: &str) -> Result<(), CliError> {
     let mut tiles = Vec::new();
     for i in 0..5 {
         let wl = ctx.px(128) as f64 / (1u32 << i) as f64;
-        let f = field(
+        let f = ctx.field(
             json!({"kind": "value", "interp": "smerp", "hash": "table", "seed": 4 + i,
             "range": "unit", "wavelength": wl}),
         )?;
@@ -572,7 +583,7 @@ fn wavelength_octaves(ctx: &Ctx, file: &str) -> Result<(), CliError> {
         )
         .map_err(CliError::runtime)?;
         for (c, &o) in octs.iter().enumerate() {
-            let f = field(json!({"kind": "perlin", "seed": 21, "wavelength": wl,
+            let f = ctx.field(json!({"kind": "perlin", "seed": 21, "wavelength": wl,
                 "fractal": {"type": "fbm", "octaves": o}}))?;
             let v = image(ctx, &f, t, t)?;
             let rgb = color::colorize(
@@ -599,7 +610,7 @@ fn side_by_side(
         if r.get("wavelength").is_none() {
             r["wavelength"] = json!(t as f64 / 4.0);
         }
-        let f = field(r)?;
+        let f = ctx.field(r)?;
         let v = image(ctx, &f, t, t)?;
         let (lo, hi) = output::value_range(&v, output::RangeMode::Auto);
         tiles.push((
@@ -614,7 +625,7 @@ fn tileable(ctx: &Ctx, file: &str) -> Result<(), CliError> {
     let t = ctx.px(192);
     let wl = t as f64 / 3.0;
     // The field itself is rendered over 3 x 3 periods: no copying, the core tiles.
-    let f = field(
+    let f = ctx.field(
         json!({"kind": "perlin", "seed": 8, "wavelength": wl, "period": [3, 3],
         "fractal": {"type": "fbm", "octaves": 4}}),
     )?;
@@ -634,7 +645,7 @@ fn solid_ball(
     preset: &str,
 ) -> Result<(), CliError> {
     let s = ctx.px(320);
-    let f = field(recipe)?;
+    let f = ctx.field(recipe)?;
     let g = Gradient::preset(preset).expect("preset");
     let radius = 3.0 / f.recipe().base_frequency();
     let img = crate::solid::render_solid(&f, shape, s, radius, 30.0, 25.0, &look, &g, ctx.pool)?;
@@ -664,6 +675,7 @@ fn figures(quick: bool) -> Vec<Fig> {
                 section: $sec,
                 command: None,
                 make: Box::new($f),
+                recipes: Vec::new(),
             })
         };
     }
@@ -681,6 +693,7 @@ fn figures(quick: bool) -> Vec<Fig> {
                     let out = ctx.path(&file);
                     command(ctx, &format!("{line} -o {}", out.display()))
                 }),
+                recipes: Vec::new(),
             })
         }};
     }
@@ -1012,6 +1025,7 @@ fn figures(quick: bool) -> Vec<Fig> {
         section: Extra,
         command: None,
         make: Box::new(|_c: &Ctx| Ok(())),
+        recipes: Vec::new(),
     });
     v
 }
@@ -1051,6 +1065,14 @@ fn index_html(figs: &[Fig], quick: bool, secs: f64) -> String {
                     html_escape(&c.replace("{DIR}", ""))
                 ));
             }
+            if !f.recipes.is_empty() {
+                h.push_str(&format!(
+                    "<details><summary>{} recipe{}</summary><pre>{}</pre></details>",
+                    f.recipes.len(),
+                    if f.recipes.len() > 1 { "s" } else { "" },
+                    html_escape(&f.recipes.join("\n"))
+                ));
+            }
             h.push_str("</figcaption></figure>\n");
         }
     }
@@ -1063,12 +1085,14 @@ pub fn gallery(a: &GalleryArgs, c: &Common) -> Result<(), CliError> {
     std::fs::create_dir_all(&a.out_dir)
         .map_err(|e| CliError::runtime(format!("cannot create `{}`: {e}", a.out_dir.display())))?;
     let pool = c.pool()?;
-    let ctx = Ctx {
+    let new_ctx = || Ctx {
         dir: a.out_dir.clone(),
         quick: a.quick,
         pool: &pool,
         threads: c.threads,
+        recipes: std::sync::Mutex::new(Vec::new()),
     };
+    let ctx = new_ctx();
     let mut figs = figures(a.quick);
     // Commands that name a second output write it into the gallery folder.
     let dir_prefix = format!("{}/", a.out_dir.display());
@@ -1089,15 +1113,17 @@ pub fn gallery(a: &GalleryArgs, c: &Common) -> Result<(), CliError> {
         }
     }
     let pb = fill::progress(c.quiet, figs.len() as u64, 2, "gallery");
-    let results: Vec<(usize, Result<(), CliError>)> = pool.install(|| {
+    let results: Vec<(usize, Result<Vec<String>, CliError>)> = pool.install(|| {
         figs.par_iter()
             .enumerate()
             .map(|(i, f)| {
-                let r = (f.make)(&ctx);
+                let fctx = new_ctx();
+                let r = (f.make)(&fctx);
                 if let Some(pb) = &pb {
                     pb.inc(1);
                 }
-                (i, r)
+                let recipes = fctx.recipes.into_inner().unwrap_or_default();
+                (i, r.map(|_| recipes))
             })
             .collect()
     });
@@ -1105,11 +1131,14 @@ pub fn gallery(a: &GalleryArgs, c: &Common) -> Result<(), CliError> {
         pb.finish_and_clear();
     }
     for (i, r) in results {
-        if let Err(e) = r {
-            return Err(CliError::runtime(format!(
-                "gallery figure `{}`: {}",
-                figs[i].file, e.message
-            )));
+        match r {
+            Err(e) => {
+                return Err(CliError::runtime(format!(
+                    "gallery figure `{}`: {}",
+                    figs[i].file, e.message
+                )));
+            }
+            Ok(recipes) => figs[i].recipes = recipes,
         }
     }
     for f in &figs {
