@@ -795,7 +795,10 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
     // Explicit tables are the same for every octave; seeded tables follow the octave's seed.
     let explicit_tables = match s.table {
         Some(t) if t.hash_table.is_some() || t.noise_table.is_some() => {
-            let m = t.hash_table.as_ref().map_or(t.size as usize, |h| h.len());
+            let m = t
+                .hash_table
+                .as_ref()
+                .map_or(t.size.unwrap_or(256) as usize, |h| h.len());
             let hash_table = t
                 .hash_table
                 .clone()
@@ -824,7 +827,7 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
                 Some(t) => Hasher::Table(t.clone()),
                 None => {
                     let t = s.table.cloned().unwrap_or_default();
-                    let m = t.size as usize;
+                    let m = t.size.unwrap_or(256) as usize;
                     let n = t.noise_size.map_or(m, |n| n as usize);
                     Hasher::Table(Arc::new(TableHash::from_seed(seed, m, n)?))
                 }

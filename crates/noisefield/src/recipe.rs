@@ -64,9 +64,10 @@ pub enum HashMode {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TableOptions {
-    /// Size `m` of the permutation `hashTable` (2 to 65536). Default 256.
-    #[serde(default = "default_table_size")]
-    pub size: u32,
+    /// Size `m` of the permutation `hashTable` (2 to 65536). Default: the length of
+    /// `hash_table` when given, else 256.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size: Option<u32>,
     /// Size `n` of `noiseTable` (2 to 65536). Default: the same as `size`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_size: Option<u32>,
@@ -78,14 +79,10 @@ pub struct TableOptions {
     pub noise_table: Option<Vec<f32>>,
 }
 
-fn default_table_size() -> u32 {
-    256
-}
-
 impl Default for TableOptions {
     fn default() -> Self {
         TableOptions {
-            size: 256,
+            size: None,
             noise_size: None,
             hash_table: None,
             noise_table: None,
@@ -443,10 +440,34 @@ impl Recipe {
                     "is given but `hash` is not \"table\"; set \"hash\": \"table\" or drop `table`",
                 ));
             }
-            if !(2..=65536).contains(&t.size) {
+            if let Some(m) = t.size
+                && !(2..=65536).contains(&m)
+            {
                 return Err(Error::recipe(
                     "table.size",
-                    format!("is {}; allowed 2 to 65536", t.size),
+                    format!("is {m}; allowed 2 to 65536"),
+                ));
+            }
+            if let (Some(m), Some(h)) = (t.size, &t.hash_table)
+                && m as usize != h.len()
+            {
+                return Err(Error::recipe(
+                    "table.size",
+                    format!(
+                        "is {m} but `table.hash_table` has {} entries; give one or make them agree",
+                        h.len()
+                    ),
+                ));
+            }
+            if let (Some(n), Some(v)) = (t.noise_size, &t.noise_table)
+                && n as usize != v.len()
+            {
+                return Err(Error::recipe(
+                    "table.noise_size",
+                    format!(
+                        "is {n} but `table.noise_table` has {} entries; give one or make them agree",
+                        v.len()
+                    ),
                 ));
             }
             if let Some(n) = t.noise_size

@@ -713,6 +713,17 @@ fn bad_recipes_name_key_value_and_range() {
 }
 
 #[test]
+fn explicit_tables_serialise_without_a_default_size() {
+    let r = Recipe::from_json(
+        r#"{"kind":"white","hash":"table","table":{"hash_table":[5,2,7,1,0,3,4,6]}}"#,
+    )
+    .unwrap();
+    let j = r.to_json();
+    assert!(!j.contains("\"size\""), "{j}");
+    assert_eq!(Recipe::from_json(&j).unwrap(), r);
+}
+
+#[test]
 fn recipes_round_trip_through_json() {
     let r = Recipe::from_json(
         r#"{"kind":"cellular","dims":3,"seed":77,"wavelength":12.5,

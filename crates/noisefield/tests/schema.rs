@@ -20,7 +20,7 @@ fn schema_and_type_have_the_same_keys() {
     // A recipe with every optional part present serialises every key the type knows.
     let full = Recipe::from_json(
         r#"{"kind":"cellular","dims":2,"seed":1,"hash":"table",
-            "table":{"size":8,"noise_size":8,"hash_table":[0,1,2,3,4,5,6,7],"noise_table":[0,1]},
+            "table":{"size":8,"noise_size":2,"hash_table":[0,1,2,3,4,5,6,7],"noise_table":[0,1]},
             "interp":"smerp","frequency":0.5,"range":"unit",
             "fractal":{"type":"fbm","octaves":2,"gain":0.5,"offset":1},
             "warp":{"amplitude":1,"frequency":0.5,"kind":"perlin"},
