@@ -514,7 +514,7 @@ fn lattice_screen(ctx: &Ctx, file: &str) -> Result<(), CliError> {
 }
 
 fn white_vs_smooth(ctx: &Ctx, file: &str) -> Result<(), CliError> {
-    let t = ctx.px(320);
+    let t = ctx.px(384);
     let white = ctx.field(json!({"kind": "white", "seed": 1, "range": "unit", "wavelength": 2}))?;
     let smooth = ctx.field(
         json!({"kind": "perlin", "seed": 1, "wavelength": t as f64 / 3.0,
@@ -644,7 +644,7 @@ fn solid_ball(
     look: Look,
     preset: &str,
 ) -> Result<(), CliError> {
-    let s = ctx.px(320);
+    let s = ctx.px(400);
     let f = ctx.field(recipe)?;
     let g = Gradient::preset(preset).expect("preset");
     let radius = 3.0 / f.recipe().base_frequency();
@@ -795,7 +795,7 @@ fn figures(quick: bool) -> Vec<Fig> {
         "One lookup into the same 1D noise table for both axes: latticeNoise(x, y) = noiseTable[hashTable[(x + hashTable[y % n]) % n]] (hash table, n = 256, 16 px cells).",
         format!(
             "render --kind white --hash table --value-range unit --wavelength 16 --seed 2 -s {0}x{0} --range fixed",
-            q(384)
+            q(512)
         )
     );
     cmd!(
@@ -805,7 +805,7 @@ fn figures(quick: bool) -> Vec<Fig> {
         "smerpNoise2: smerp along x on the two rows of lattice values, then along y (kind value, interp smerp, hash table).",
         format!(
             "render --kind value --interp smerp --hash table --value-range unit --wavelength 32 --seed 2 -s {0}x{0} --range fixed",
-            q(384)
+            q(512)
         )
     );
     fig!(
@@ -823,7 +823,7 @@ fn figures(quick: bool) -> Vec<Fig> {
         format!(
             "render --kind value --interp smerp --hash table --value-range unit --wavelength {} --octaves 5 --seed 4 -s {1}x{1}",
             q(128),
-            q(384)
+            q(512)
         )
     );
     cmd!(
@@ -834,8 +834,8 @@ fn figures(quick: bool) -> Vec<Fig> {
         format!(
             "render --kind perlin --wavelength {} --octaves 7 --seed 12 -s {}x{} --color sky",
             q(256),
-            q(768),
-            q(384)
+            q(1024),
+            q(512)
         )
     );
     cmd!(
@@ -846,8 +846,8 @@ fn figures(quick: bool) -> Vec<Fig> {
         format!(
             "render --kind perlin --wavelength {} --octaves 8 --seed 7 -s {}x{} --color terrain",
             q(256),
-            q(768),
-            q(384)
+            q(1024),
+            q(512)
         )
     );
     fig!(
@@ -890,7 +890,7 @@ fn figures(quick: bool) -> Vec<Fig> {
         "A cube cut from a block of wood: rings around the vertical axis, bent by 3D noise.",
         format!(
             "solid --kind perlin --dims 3 --seed 9 --wavelength 1 --octaves 3 --shape cube --effect wood --effect-frequency 3 --effect-strength 0.35 --color wood -s {}",
-            q(320)
+            q(400)
         )
     );
     cmd!(
@@ -900,7 +900,7 @@ fn figures(quick: bool) -> Vec<Fig> {
         "3D fBm on a sphere through the sky gradient: a cloudy planet, seamless because the noise is sampled in 3D, not wrapped.",
         format!(
             "solid --kind simplex --dims 3 --seed 3 --wavelength 1 --octaves 7 --color sky -s {}",
-            q(320)
+            q(400)
         )
     );
     cmd!(
@@ -910,10 +910,10 @@ fn figures(quick: bool) -> Vec<Fig> {
         "2D slices moving through 3D noise; --loop makes time periodic (2 lattice cells per loop), so the last frame flows into the first.",
         format!(
             "animate --kind perlin --dims 3 --seed 6 --wavelength {} --octaves 5 --color sky --loop --frames {} --fps 20 -s {}x{}",
-            q(64),
-            if quick { 8 } else { 40 },
-            q(192),
-            q(192)
+            q(80),
+            if quick { 8 } else { 48 },
+            q(256),
+            q(256)
         )
     );
     // Extras.
