@@ -23,6 +23,9 @@ pub struct AnimateArgs {
     /// Output: .gif, .apng (or .png: animated), .mp4 (needs ffmpeg on PATH), .npy (frames, H, W).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Force the format: gif, apng, mp4, npy (needed with `-o -`).
+    #[arg(long)]
+    pub format: Option<String>,
     /// Number of frames, 1 to 10000.
     #[arg(long, short = 'n', default_value_t = 48)]
     pub frames: u32,
@@ -68,12 +71,16 @@ enum AnimFormat {
     Npy,
 }
 
-fn anim_format(p: &Path) -> Result<AnimFormat, CliError> {
-    let ext = p
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
+fn anim_format(p: &Path, forced: Option<&str>) -> Result<AnimFormat, CliError> {
+    let ext = match forced {
+        Some(f) => f.trim_start_matches('.').to_ascii_lowercase(),
+        None if p == Path::new("-") => "gif".to_string(),
+        None => p
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase(),
+    };
     Ok(match ext.as_str() {
         "gif" => AnimFormat::Gif,
         "apng" | "png" => AnimFormat::Apng,
@@ -81,7 +88,7 @@ fn anim_format(p: &Path) -> Result<AnimFormat, CliError> {
         "npy" => AnimFormat::Npy,
         _ => {
             return Err(CliError::usage(format!(
-                "--output `{}`: unknown animation extension; allowed .gif, .apng (or .png), .mp4, .npy",
+                "--output `{}`: unknown animation format `{ext}`; allowed .gif, .apng (or .png), .mp4, .npy",
                 p.display()
             )));
         }
@@ -96,7 +103,12 @@ pub struct Frames {
 }
 
 pub fn animate(a: &AnimateArgs, c: &Common) -> Result<(), CliError> {
-    let fmt = anim_format(&a.output)?;
+    let fmt = anim_format(&a.output, a.format.as_deref())?;
+    if fmt == AnimFormat::Mp4 && a.output == Path::new("-") {
+        return Err(CliError::usage(
+            "-o -: .mp4 cannot go to stdout (ffmpeg needs a seekable file); write a file, or use --format gif",
+        ));
+    }
     a.look.check()?;
     let gradient = a.look.gradient()?;
     if !(1..=10000).contains(&a.frames) {
