@@ -1,0 +1,291 @@
+"""Side-by-side benchmark: noisefield against its peers, in one run (see bench/README.md).
+
+Run through `bash bench/peers.sh`, which installs the peers first. This script:
+
+* runs noisefield's `bench_fields` example (Field::fill_grid_with, scalar and AVX2) and the Rust
+  peers' binary (`noisefield-peers`: noise-rs, fastnoise-lite, simdnoise), both printing JSON
+  lines;
+* times the Python peers here: pyfastnoisesimd (FastNoiseSIMD), pyfastnoiselite, opensimplex;
+* prints one table: ns/sample per library and path, 1 and 2 threads, and noisefield/peer
+  ratios (of ns/sample, so below 1 means noisefield is faster; the issue's target is <= 0.5
+  against the fastest peer), and writes every measurement to bench/.cache/results.jsonl.
+
+Every workload: float32 out, frequency 0.01 cycles per sample, seed 1, one octave unless fbm8
+(8 octaves, lacunarity 2, gain 0.5); 2D grids 2048 x 2048, 3D grids 256^3 (`--quick`: 512^2
+and 64^3, for checking the harness only). Each figure: one warm-up, then `--runs` (default 5)
+timed fills, the median. A peer that is not installed, or lacks a workload, is listed as such.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+WORKLOADS = [
+    "value2d",
+    "perlin2d",
+    "simplex2d",
+    "cellular2d",
+    "fbm8-perlin2d",
+    "fbm8-simplex2d",
+    "perlin3d",
+    "simplex3d",
+]
+FREQ = 0.01
+
+
+def shape_of(workload: str, quick: bool) -> tuple[int, ...]:
+    if workload.endswith("3d"):
+        n = 64 if quick else 256
+        return (n, n, n)
+    n = 512 if quick else 2048
+    return (n, n)
+
+
+def timed(fn, runs: int) -> list[float]:
+    fn()  # warm-up
+    out = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t)
+    return out
+
+
+def record(lib, path, workload, threads, samples, secs, note=None):
+    ns = [s * 1e9 / samples for s in secs]
+    r = {
+        "lib": lib,
+        "path": path,
+        "workload": workload,
+        "threads": threads,
+        "samples": samples,
+        "ns": statistics.median(ns),
+        "runs": [round(x, 3) for x in ns],
+    }
+    if note:
+        r["note"] = note
+    return r
+
+
+def py_fastnoisesimd(workloads, quick, runs):
+    try:
+        import numpy as np
+
+        if not hasattr(np, "product"):
+            np.product = np.prod  # removed in numpy 2, still called by pyfastnoisesimd
+        import pyfastnoisesimd as fns
+    except Exception as e:  # noqa: BLE001 - report whatever stops the import
+        return [{"lib": "pyfastnoisesimd", "unavailable": f"import failed: {e!r}"}]
+    level = fns.extension.SIMD_LEVEL if hasattr(fns.extension, "SIMD_LEVEL") else "?"
+    nt = fns.NoiseType
+    kinds = {
+        "value2d": nt.Value,
+        "perlin2d": nt.Perlin,
+        "simplex2d": nt.Simplex,
+        "cellular2d": nt.Cellular,
+        "fbm8-perlin2d": nt.PerlinFractal,
+        "fbm8-simplex2d": nt.SimplexFractal,
+        "perlin3d": nt.Perlin,
+        "simplex3d": nt.Simplex,
+    }
+    res = []
+    for w in workloads:
+        shape = shape_of(w, quick)
+        grid = shape[::-1] if len(shape) == 3 else (1, shape[1], shape[0])
+        samples = 1
+        for s in shape:
+            samples *= s
+        for threads in (1, 2):
+            n = fns.Noise(seed=1, numWorkers=threads)
+            n.frequency = FREQ
+            n.noiseType = kinds[w]
+            if w.startswith("fbm8"):
+                n.fractal.fractalType = fns.FractalType.FBM
+                n.fractal.octaves = 8
+                n.fractal.lacunarity = 2.0
+                n.fractal.gain = 0.5
+            secs = timed(lambda: n.genAsGrid(shape=list(grid)), runs)
+            note = "2D as 3D noise on a plane (FastNoiseSIMD has no 2D); cellular is 3D"
+            res.append(
+                record(
+                    "pyfastnoisesimd",
+                    f"FastNoiseSIMD {level} genAsGrid (allocates)",
+                    w,
+                    threads,
+                    samples,
+                    secs,
+                    note if w.endswith("2d") else None,
+                )
+            )
+    return res
+
+
+def py_fastnoiselite(workloads, quick, runs):
+    try:
+        import numpy as np
+        from pyfastnoiselite.pyfastnoiselite import FastNoiseLite, FractalType, NoiseType
+    except Exception as e:  # noqa: BLE001
+        return [{"lib": "pyfastnoiselite", "unavailable": f"import failed: {e!r}"}]
+    kinds = {
+        "value2d": NoiseType.NoiseType_Value,
+        "perlin2d": NoiseType.NoiseType_Perlin,
+        "simplex2d": NoiseType.NoiseType_OpenSimplex2,
+        "cellular2d": NoiseType.NoiseType_Cellular,
+        "fbm8-perlin2d": NoiseType.NoiseType_Perlin,
+        "fbm8-simplex2d": NoiseType.NoiseType_OpenSimplex2,
+        "perlin3d": NoiseType.NoiseType_Perlin,
+        "simplex3d": NoiseType.NoiseType_OpenSimplex2,
+    }
+    res = []
+    for w in workloads:
+        shape = shape_of(w, quick)
+        axes = [np.arange(s, dtype=np.float32) for s in shape]
+        mesh = np.meshgrid(*axes[::-1], indexing="ij")[::-1]  # x fastest
+        coords = np.ascontiguousarray(np.stack([m.ravel() for m in mesh]), dtype=np.float32)
+        n = FastNoiseLite(1)
+        n.noise_type = kinds[w]
+        n.frequency = FREQ
+        if w.startswith("fbm8"):
+            n.fractal_type = FractalType.FractalType_FBm
+            n.fractal_octaves = 8
+            n.fractal_lacunarity = 2.0
+            n.fractal_gain = 0.5
+        secs = timed(lambda: n.gen_from_coords(coords), runs)
+        res.append(
+            record(
+                "pyfastnoiselite",
+                "gen_from_coords (coordinates prebuilt, not timed)",
+                w,
+                1,
+                coords.shape[1],
+                secs,
+            )
+        )
+        res.append({"lib": "pyfastnoiselite", "workload": w, "threads": 2, "unsupported": "no threads option"})
+    return res
+
+
+def py_opensimplex(workloads, quick, runs):
+    try:
+        import numpy as np
+        import opensimplex
+    except Exception as e:  # noqa: BLE001
+        return [{"lib": "opensimplex", "unavailable": f"import failed: {e!r}"}]
+    jit = "numba" in sys.modules  # opensimplex.internals imports it when installed
+    res = []
+    for w in workloads:
+        if w not in ("simplex2d", "simplex3d"):
+            res.append({"lib": "opensimplex", "workload": w, "unsupported": "simplex only"})
+            continue
+        shape = shape_of(w, quick)
+        # Without numba the arrays run in pure Python: time a corner of the grid.
+        sub = shape if jit else tuple(min(s, 96 if len(shape) == 2 else 24) for s in shape)
+        opensimplex.seed(1)
+        ax = [np.arange(s, dtype=np.float64) * FREQ for s in sub]
+        if len(sub) == 2:
+            fn = lambda: opensimplex.noise2array(ax[0], ax[1])  # noqa: E731
+        else:
+            fn = lambda: opensimplex.noise3array(ax[0], ax[1], ax[2])  # noqa: E731
+        samples = 1
+        for s in sub:
+            samples *= s
+        secs = timed(fn, runs if jit else 1)
+        path = "noise2array/noise3array" + (" (numba)" if jit else " (no numba: pure Python)")
+        note = None if sub == shape else f"timed on a {sub} corner of the grid"
+        res.append(record("opensimplex", path, w, 1, samples, secs, note))
+    return res
+
+
+def run_jsonl(cmd):
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    except OSError as e:
+        return [], f"{cmd[0]}: {e}"
+    rows = [json.loads(line) for line in p.stdout.splitlines() if line.startswith("{")]
+    err = None if p.returncode == 0 else f"{Path(cmd[0]).name} exited {p.returncode}: {p.stderr[-400:]}"
+    return rows, err
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--bin", default=str(Path(__file__).parent / ".cache/target/release"))
+    ap.add_argument("--status", default=None, help="install.tsv written by peers.sh")
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("workloads", nargs="*", default=WORKLOADS)
+    a = ap.parse_args()
+    for w in a.workloads:
+        if w not in WORKLOADS:
+            ap.error(f"unknown workload {w}; choose from {WORKLOADS}")
+    common = (["--quick"] if a.quick else []) + ["--runs", str(a.runs)] + a.workloads
+    rows, problems = [], []
+    status = {}
+    if a.status and os.path.exists(a.status):
+        for line in open(a.status):
+            name, _, st = line.rstrip("\n").partition("\t")
+            status[name] = st
+            if st != "ok":
+                problems.append(f"{name}: {st}")
+    print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {os.cpu_count()} CPUs", flush=True)
+    for cmd in ([f"{a.bin}/examples/bench_fields", *common], [f"{a.bin}/noisefield-peers", *common]):
+        print(f"# running {' '.join(cmd)}", flush=True)
+        r, err = run_jsonl(cmd)
+        rows += r
+        if err:
+            problems.append(err)
+    for f in (py_fastnoisesimd, py_fastnoiselite, py_opensimplex):
+        print(f"# timing {f.__name__}", flush=True)
+        rows += f(a.workloads, a.quick, a.runs)
+    out = Path(__file__).parent / ".cache/results.jsonl"
+    out.parent.mkdir(exist_ok=True)
+    with open(out, "w") as fh:
+        for r in rows:
+            fh.write(json.dumps(r) + "\n")
+    for r in rows:
+        if "unavailable" in r:
+            problems.append(f"{r['lib']}: {r['unavailable']}")
+    report(rows, a.workloads)
+    if problems:
+        print("\nNot measured (install or run failures):")
+        for p in problems:
+            print(f"  - {p}")
+    print(f"\nAll runs: {out}")
+    return 0
+
+
+def report(rows, workloads):
+    timed_rows = [r for r in rows if "ns" in r]
+    for threads in (1, 2):
+        print(f"\n## {threads} thread{'s' if threads > 1 else ''}: ns/sample (median), ratio = noisefield / peer")
+        print(f"{'workload':<16} {'library / path':<58} {'ns/sample':>10} {'ratio':>7}")
+        for w in workloads:
+            here = [r for r in timed_rows if r["workload"] == w and r["threads"] == threads]
+            nf = [r for r in here if r["lib"] == "noisefield"]
+            best_nf = min(nf, key=lambda r: r["ns"]) if nf else None
+            peers = [r for r in here if r["lib"] != "noisefield"]
+            for r in sorted(nf, key=lambda r: r["ns"]) + sorted(peers, key=lambda r: r["ns"]):
+                ratio = ""
+                if best_nf and r["lib"] != "noisefield":
+                    ratio = f"{best_nf['ns'] / r['ns']:.2f}"
+                label = f"{r['lib']}: {r['path']}"[:58]
+                print(f"{w:<16} {label:<58} {r['ns']:>10.2f} {ratio:>7}")
+            if best_nf and peers:
+                fastest = min(peers, key=lambda r: r["ns"])
+                print(
+                    f"{w:<16} {'=> fastest peer ' + fastest['lib']:<58} {fastest['ns']:>10.2f} "
+                    f"{best_nf['ns'] / fastest['ns']:>7.2f}"
+                )
+            for r in rows:
+                if r.get("workload") == w and "unsupported" in r and r.get("threads", threads) == threads:
+                    print(f"{w:<16} {r['lib'] + ': ' + r['unsupported']:<58} {'-':>10} {'':>7}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
