@@ -21,7 +21,8 @@ pub struct RecipeFlags {
     /// Dimensions of the field, 1 to 4 (default: the number of --size axes).
     #[arg(long, help_heading = "Recipe")]
     pub dims: Option<u32>,
-    /// Seed (0 to 2^64-1); chosen at random, and printed, when neither flag nor file gives one.
+    /// Seed (0 to 2^64-1). Without it and without a recipe file, one is chosen at random and
+    /// printed; a recipe file without `seed` means seed 0, as everywhere else.
     #[arg(long, help_heading = "Recipe")]
     pub seed: Option<u64>,
     /// Lattice hash: prime (aperiodic, default) or table (the lecture's permutation table).
@@ -250,7 +251,9 @@ impl RecipeFlags {
         if let Some(s) = self.seed {
             m.insert("seed".into(), json!(s));
         }
-        if !m.contains_key("seed") {
+        // With a recipe file its seed (or the recipe default, 0) holds, so a file means the
+        // same field here as in every other front end; only a bare command line draws one.
+        if !m.contains_key("seed") && self.recipe.is_none() {
             let s = random_seed();
             random = Some(s);
             m.insert("seed".into(), json!(s));

@@ -1063,3 +1063,21 @@ fn shading_and_normal_maps_come_from_the_analytic_gradient() {
         .collect();
     assert_eq!(decode_png(&nm).1, want);
 }
+
+/// A recipe file without `seed` means the recipe default (0), as in every other front end.
+#[test]
+fn recipe_file_without_seed_is_seed_0() {
+    let d = tmp("seed0");
+    let r = d.join("r.json");
+    std::fs::write(&r, r#"{"kind": "value", "wavelength": 8}"#).unwrap();
+    let out = d.join("a.npy");
+    let o = ok(&["render", p(&r), "-s", "16x8", "-o", p(&out)]);
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let want = core_fill(r#"{"kind": "value", "dims": 2, "wavelength": 8}"#, &[16, 8]);
+    let (v, _) = read_npy(&out);
+    assert!(v.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()));
+}
