@@ -61,7 +61,7 @@ pub enum HashMode {
 }
 
 /// Options of the table hash (used when `hash = "table"`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TableOptions {
     /// Size `m` of the permutation `hashTable` (2 to 65536). Default: the length of
@@ -79,16 +79,6 @@ pub struct TableOptions {
     pub noise_table: Option<Vec<f32>>,
 }
 
-impl Default for TableOptions {
-    fn default() -> Self {
-        TableOptions {
-            size: None,
-            noise_size: None,
-            hash_table: None,
-            noise_table: None,
-        }
-    }
-}
 
 /// Interpolation between lattice points (see [`crate::interp`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
