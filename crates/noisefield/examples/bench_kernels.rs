@@ -51,10 +51,10 @@ fn points<const D: usize>(table: Option<u32>) -> Pts<D> {
     let origin: Vec<f64> = (0..D).map(|_| rng.unit_f64() * 1000.0).collect();
     for i in 0..M {
         let mut rest = i;
-        for a in 0..D {
+        for (a, &o0) in origin.iter().enumerate() {
             let k = rest % side;
             rest /= side;
-            let u = origin[a] + k as f64 * 0.37;
+            let u = o0 + k as f64 * 0.37;
             let c = u.floor();
             p.frac[a][i] = (u - c) as f32;
             for o in 0..3 {
