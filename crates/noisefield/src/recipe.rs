@@ -79,7 +79,6 @@ pub struct TableOptions {
     pub noise_table: Option<Vec<f32>>,
 }
 
-
 /// Interpolation between lattice points (see [`crate::interp`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
