@@ -567,6 +567,15 @@ fn backend_names_and_detection() {
     assert_eq!(Backend::Avx2.name(), "avx2");
     assert_eq!(Backend::Avx2.lanes(), 8);
     assert_eq!(Backend::Scalar.lanes(), 1);
+    for b in Backend::ALL {
+        assert_eq!(b.name().parse::<Backend>(), Ok(b));
+    }
+    assert!(
+        "avx9"
+            .parse::<Backend>()
+            .unwrap_err()
+            .contains("scalar, avx2")
+    );
     assert!(Backend::available().contains(&Backend::detect()));
     assert_eq!(Backend::available()[0], Backend::Scalar);
     let forced = std::env::var_os("NOISEFIELD_FORCE_SCALAR")

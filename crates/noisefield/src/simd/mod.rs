@@ -52,6 +52,10 @@
 //! `#[inline(always)]`**, and so must every function it calls that touches lane values (all the
 //! kernels, hashes, curves and `detmath::sin_turns` are). A function in between that is not
 //! inlined still computes the right bits, only slowly (each intrinsic becomes a call).
+//! **Closures count:** a closure handed to library code, e.g. `core::array::from_fn(|a| ...)`,
+//! may be compiled as its own function without AVX2, and then every lane operation inside it is
+//! a call; measured, this makes perlin 2D 5x and perlin 3D 10x slower (docs/PERFORMANCE.md).
+//! Fill lane arrays with plain loops instead.
 //!
 //! **The driver's tail.** A batch whose length is not a multiple of `L::N` can finish its last
 //! samples with the same generic code at `L = Scalar` (call `f.call::<Scalar>()`-style code on
@@ -183,6 +187,21 @@ impl Backend {
                 unreachable!("AVX2 is never available off x86_64")
             }
         }
+    }
+}
+
+impl core::str::FromStr for Backend {
+    type Err = String;
+    /// Parse a backend name as printed by [`Backend::name`] (`"scalar"`, `"avx2"`), for
+    /// command-line flags. Does not check availability ([`Backend::is_available`]).
+    fn from_str(s: &str) -> Result<Backend, String> {
+        Backend::ALL
+            .into_iter()
+            .find(|b| b.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Backend::ALL.iter().map(|b| b.name()).collect();
+                format!("unknown backend {s:?}; allowed: {}", names.join(", "))
+            })
     }
 }
 
