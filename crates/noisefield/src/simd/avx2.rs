@@ -17,7 +17,7 @@
 //! | `ge_u(a, b)` | `max_epu32(a, b) == a` | unsigned `a >= b` exactly when the unsigned max is `a` |
 //! | `u_to_f` | `vcvtdq2ps` | exact for every integer below 2^24, the trait's contract |
 //! | `rem_u(a, d)` | mask for powers of two; else Granlund-Montgomery multiply-high | exact quotient for every u32 `a` (see [`rem_u`](#method.rem_u)) |
-//! | `gather_*` | `vpermps` for tables of at most 32 entries, else bounds-checked `vgatherdps` | a lookup moves bits, it never rounds |
+//! | `gather_*` | `vpermps` for tables of at most 32 entries, else bounds-checked scalar loads | a lookup moves bits, it never rounds |
 //!
 //! Nothing here is FMA, `rcpps` or `rsqrtps`, and the `fma` target feature is never enabled, so
 //! LLVM cannot contract a multiply and an add on its own either.
@@ -150,8 +150,9 @@ unsafe fn part(p: *const f32, k: usize) -> __m256 {
 /// `vpermps` (selecting by index bits 0-2) and `vblendvps` on bits 3 and 4: a few cycles instead
 /// of a microcoded gather, and no memory access depends on an index, so an index out of range
 /// cannot read outside the table (it returns some entry or 0, where the scalar reference would
-/// panic; kernels never produce one). Larger tables use `vgatherdps` after checking every index
-/// against the length (a panic, like the scalar reference, instead of an out-of-bounds read).
+/// panic; kernels never produce one). Larger tables are read with eight scalar loads after
+/// checking every index against the length (a panic, like the scalar reference, instead of an
+/// out-of-bounds read).
 ///
 /// # Safety
 ///
@@ -189,7 +190,22 @@ unsafe fn lookup(ptr: *const f32, len: usize, idx: __m256i) -> __m256 {
             _mm256_storeu_si256(i.as_mut_ptr().cast(), idx);
             panic!("noisefield: lane table index out of range: {i:?} for length {len}");
         }
-        _mm256_i32gather_ps::<4>(ptr, idx)
+        // Eight scalar loads assembled with `vpinsrd`: on this project's Zen 2 machine that is
+        // 5-20% faster than `vpgatherdd` (microcoded there) on the table-hash kernels
+        // (docs/PERFORMANCE.md). Every index was checked just above, so each read is in the
+        // table.
+        let mut i = [0u32; 8];
+        _mm256_storeu_si256(i.as_mut_ptr().cast(), idx);
+        let p = ptr.cast::<i32>();
+        let lo = _mm_cvtsi32_si128(*p.add(i[0] as usize));
+        let lo = _mm_insert_epi32::<1>(lo, *p.add(i[1] as usize));
+        let lo = _mm_insert_epi32::<2>(lo, *p.add(i[2] as usize));
+        let lo = _mm_insert_epi32::<3>(lo, *p.add(i[3] as usize));
+        let hi = _mm_cvtsi32_si128(*p.add(i[4] as usize));
+        let hi = _mm_insert_epi32::<1>(hi, *p.add(i[5] as usize));
+        let hi = _mm_insert_epi32::<2>(hi, *p.add(i[6] as usize));
+        let hi = _mm_insert_epi32::<3>(hi, *p.add(i[7] as usize));
+        _mm256_castsi256_ps(_mm256_inserti128_si256::<1>(_mm256_castsi128_si256(lo), hi))
     }
 }
 
@@ -366,6 +382,51 @@ mod tests {
                 let a = L::load_u(&self.a[i..]);
                 L::store_u(L::rem_u(a, self.d), &mut self.out[i..]);
             }
+        }
+    }
+
+    /// `gather_f` on a table of the given length at indices `idx`, on the AVX2 lanes.
+    struct Gather<'a> {
+        table: &'a [f32],
+        idx: [u32; 8],
+    }
+    impl LaneFn for Gather<'_> {
+        type Output = [f32; 8];
+        #[inline(always)]
+        fn call<L: Lane>(self) -> [f32; 8] {
+            let mut out = [0.0; 8];
+            for i in (0..8).step_by(L::N) {
+                let v = L::gather_f(self.table, L::load_u(&self.idx[i..]));
+                L::store(v, &mut out[i..]);
+            }
+            out
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "index out of range")]
+    fn large_table_index_out_of_range_panics_like_scalar() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            panic!("index out of range (skipped: no AVX2 on this CPU)");
+        }
+        let table: Vec<f32> = (0..100).map(|i| i as f32).collect();
+        let mut idx = [99u32; 8];
+        idx[5] = 100;
+        unsafe { run(Gather { table: &table, idx }) };
+    }
+
+    #[test]
+    fn large_table_lookup_matches_scalar() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("skipped: no AVX2 on this CPU");
+            return;
+        }
+        for len in [33usize, 64, 100, 257, 4096] {
+            let table: Vec<f32> = (0..len).map(|i| (i * 7 % len) as f32 - 0.5).collect();
+            let idx: [u32; 8] = core::array::from_fn(|l| ((l * 131 + len / 3) % len) as u32);
+            let got = unsafe { run(Gather { table: &table, idx }) };
+            let want = Gather { table: &table, idx }.call::<Scalar>();
+            assert_eq!(got, want, "table of {len}");
         }
     }
 
