@@ -111,7 +111,7 @@ def py_fastnoisesimd(workloads, quick, runs):
                 n.fractal.octaves = 8
                 n.fractal.lacunarity = 2.0
                 n.fractal.gain = 0.5
-            secs = timed(lambda: n.genAsGrid(shape=list(grid)), runs)
+            secs = timed(lambda n=n, grid=grid: n.genAsGrid(shape=list(grid)), runs)
             note = "2D as 3D noise on a plane (FastNoiseSIMD has no 2D); cellular is 3D"
             res.append(
                 record(
@@ -130,7 +130,11 @@ def py_fastnoisesimd(workloads, quick, runs):
 def py_fastnoiselite(workloads, quick, runs):
     try:
         import numpy as np
-        from pyfastnoiselite.pyfastnoiselite import FastNoiseLite, FractalType, NoiseType
+        from pyfastnoiselite.pyfastnoiselite import (
+            FastNoiseLite,
+            FractalType,
+            NoiseType,
+        )
     except Exception as e:  # noqa: BLE001
         return [{"lib": "pyfastnoiselite", "unavailable": f"import failed: {e!r}"}]
     kinds = {
@@ -148,7 +152,9 @@ def py_fastnoiselite(workloads, quick, runs):
         shape = shape_of(w, quick)
         axes = [np.arange(s, dtype=np.float32) for s in shape]
         mesh = np.meshgrid(*axes[::-1], indexing="ij")[::-1]  # x fastest
-        coords = np.ascontiguousarray(np.stack([m.ravel() for m in mesh]), dtype=np.float32)
+        coords = np.ascontiguousarray(
+            np.stack([m.ravel() for m in mesh]), dtype=np.float32
+        )
         n = FastNoiseLite(1)
         n.noise_type = kinds[w]
         n.frequency = FREQ
@@ -157,7 +163,7 @@ def py_fastnoiselite(workloads, quick, runs):
             n.fractal_octaves = 8
             n.fractal_lacunarity = 2.0
             n.fractal_gain = 0.5
-        secs = timed(lambda: n.gen_from_coords(coords), runs)
+        secs = timed(lambda n=n, coords=coords: n.gen_from_coords(coords), runs)
         res.append(
             record(
                 "pyfastnoiselite",
@@ -168,7 +174,14 @@ def py_fastnoiselite(workloads, quick, runs):
                 secs,
             )
         )
-        res.append({"lib": "pyfastnoiselite", "workload": w, "threads": 2, "unsupported": "no threads option"})
+        res.append(
+            {
+                "lib": "pyfastnoiselite",
+                "workload": w,
+                "threads": 2,
+                "unsupported": "no threads option",
+            }
+        )
     return res
 
 
@@ -182,22 +195,30 @@ def py_opensimplex(workloads, quick, runs):
     res = []
     for w in workloads:
         if w not in ("simplex2d", "simplex3d"):
-            res.append({"lib": "opensimplex", "workload": w, "unsupported": "simplex only"})
+            res.append(
+                {"lib": "opensimplex", "workload": w, "unsupported": "simplex only"}
+            )
             continue
         shape = shape_of(w, quick)
         # Without numba the arrays run in pure Python: time a corner of the grid.
-        sub = shape if jit else tuple(min(s, 96 if len(shape) == 2 else 24) for s in shape)
+        sub = (
+            shape
+            if jit
+            else tuple(min(s, 96 if len(shape) == 2 else 24) for s in shape)
+        )
         opensimplex.seed(1)
         ax = [np.arange(s, dtype=np.float64) * FREQ for s in sub]
         if len(sub) == 2:
-            fn = lambda: opensimplex.noise2array(ax[0], ax[1])  # noqa: E731
+            fn = lambda ax=ax: opensimplex.noise2array(ax[0], ax[1])
         else:
-            fn = lambda: opensimplex.noise3array(ax[0], ax[1], ax[2])  # noqa: E731
+            fn = lambda ax=ax: opensimplex.noise3array(ax[0], ax[1], ax[2])
         samples = 1
         for s in sub:
             samples *= s
         secs = timed(fn, runs if jit else 1)
-        path = "noise2array/noise3array" + (" (numba)" if jit else " (no numba: pure Python)")
+        path = "noise2array/noise3array" + (
+            " (numba)" if jit else " (no numba: pure Python)"
+        )
         note = None if sub == shape else f"timed on a {sub} corner of the grid"
         res.append(record("opensimplex", path, w, 1, samples, secs, note))
     return res
@@ -209,13 +230,19 @@ def run_jsonl(cmd):
     except OSError as e:
         return [], f"{cmd[0]}: {e}"
     rows = [json.loads(line) for line in p.stdout.splitlines() if line.startswith("{")]
-    err = None if p.returncode == 0 else f"{Path(cmd[0]).name} exited {p.returncode}: {p.stderr[-400:]}"
+    err = (
+        None
+        if p.returncode == 0
+        else f"{Path(cmd[0]).name} exited {p.returncode}: {p.stderr[-400:]}"
+    )
     return rows, err
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--bin", default=str(Path(__file__).parent / ".cache/target/release"))
+    ap.add_argument(
+        "--bin", default=str(Path(__file__).parent / ".cache/target/release")
+    )
     ap.add_argument("--status", default=None, help="install.tsv written by peers.sh")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--runs", type=int, default=5)
@@ -228,13 +255,20 @@ def main() -> int:
     rows, problems = [], []
     status = {}
     if a.status and os.path.exists(a.status):
-        for line in open(a.status):
-            name, _, st = line.rstrip("\n").partition("\t")
-            status[name] = st
-            if st != "ok":
-                problems.append(f"{name}: {st}")
-    print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {os.cpu_count()} CPUs", flush=True)
-    for cmd in ([f"{a.bin}/examples/bench_fields", *common], [f"{a.bin}/noisefield-peers", *common]):
+        with open(a.status) as fh:
+            for line in fh:
+                name, _, st = line.rstrip("\n").partition("\t")
+                status[name] = st
+                if st != "ok":
+                    problems.append(f"{name}: {st}")
+    print(
+        f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {os.cpu_count()} CPUs",
+        flush=True,
+    )
+    for cmd in (
+        [f"{a.bin}/examples/bench_fields", *common],
+        [f"{a.bin}/noisefield-peers", *common],
+    ):
         print(f"# running {' '.join(cmd)}", flush=True)
         r, err = run_jsonl(cmd)
         rows += r
@@ -263,14 +297,20 @@ def main() -> int:
 def report(rows, workloads):
     timed_rows = [r for r in rows if "ns" in r]
     for threads in (1, 2):
-        print(f"\n## {threads} thread{'s' if threads > 1 else ''}: ns/sample (median), ratio = noisefield / peer")
+        print(
+            f"\n## {threads} thread{'s' if threads > 1 else ''}: ns/sample (median), ratio = noisefield / peer"
+        )
         print(f"{'workload':<16} {'library / path':<58} {'ns/sample':>10} {'ratio':>7}")
         for w in workloads:
-            here = [r for r in timed_rows if r["workload"] == w and r["threads"] == threads]
+            here = [
+                r for r in timed_rows if r["workload"] == w and r["threads"] == threads
+            ]
             nf = [r for r in here if r["lib"] == "noisefield"]
             best_nf = min(nf, key=lambda r: r["ns"]) if nf else None
             peers = [r for r in here if r["lib"] != "noisefield"]
-            for r in sorted(nf, key=lambda r: r["ns"]) + sorted(peers, key=lambda r: r["ns"]):
+            for r in sorted(nf, key=lambda r: r["ns"]) + sorted(
+                peers, key=lambda r: r["ns"]
+            ):
                 ratio = ""
                 if best_nf and r["lib"] != "noisefield":
                     ratio = f"{best_nf['ns'] / r['ns']:.2f}"
@@ -283,8 +323,14 @@ def report(rows, workloads):
                     f"{best_nf['ns'] / fastest['ns']:>7.2f}"
                 )
             for r in rows:
-                if r.get("workload") == w and "unsupported" in r and r.get("threads", threads) == threads:
-                    print(f"{w:<16} {r['lib'] + ': ' + r['unsupported']:<58} {'-':>10} {'':>7}")
+                if (
+                    r.get("workload") == w
+                    and "unsupported" in r
+                    and r.get("threads", threads) == threads
+                ):
+                    print(
+                        f"{w:<16} {r['lib'] + ': ' + r['unsupported']:<58} {'-':>10} {'':>7}"
+                    )
 
 
 if __name__ == "__main__":
