@@ -968,13 +968,25 @@ fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
     if matches!(kernel, KernelPlan::Perlin2002 | KernelPlan::Gustavson2005) {
         return (L::load(compat_v.as_ref()), [zero; D]);
     }
-    let p: [Axis<L>; D] = core::array::from_fn(|a| Axis {
-        frac: L::load(frac[a].as_ref()),
-        cells: core::array::from_fn(|k| Cell {
-            lo: L::load_u(lo[a][k].as_ref()),
-            hi: L::load_u(hi[a][k].as_ref()),
-        }),
-    });
+    // Loops, not `array::from_fn` closures: a closure is compiled outside the backend's
+    // target-feature context and its lane loads would become calls.
+    let zero_cell = Cell {
+        lo: L::splat_u(0),
+        hi: L::splat_u(0),
+    };
+    let mut p = [Axis {
+        frac: zero,
+        cells: [zero_cell; 3],
+    }; D];
+    for (a, pa) in p.iter_mut().enumerate() {
+        pa.frac = L::load(frac[a].as_ref());
+        for k in 0..3 {
+            pa.cells[k] = Cell {
+                lo: L::load_u(lo[a][k].as_ref()),
+                hi: L::load_u(hi[a][k].as_ref()),
+            };
+        }
+    }
     let (v, mut g) = match &o.hasher {
         Hasher::Prime(h) => run_kernel::<L, _, D, GRAD>(kernel, o, h, &p, &us, words_mode),
         Hasher::Table(h) => run_kernel::<L, _, D, GRAD>(kernel, o, h.as_ref(), &p, &us, words_mode),
@@ -1017,7 +1029,11 @@ fn run_kernel<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
                             c[k].as_mut()[i] = ci[k];
                         }
                     }
-                    core::array::from_fn(|k| L::load_u(c[k].as_ref()))
+                    let mut lanes = [L::splat_u(0); 16];
+                    for (l, ck) in lanes.iter_mut().zip(c.iter()) {
+                        *l = L::load_u(ck.as_ref());
+                    }
+                    lanes
                 }
             };
             simplex::eval::<L, H, D, GRAD>(sp, o.skew32, grads, h, &corners, p)

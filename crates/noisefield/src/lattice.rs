@@ -154,7 +154,13 @@ impl Gradients {
     #[inline(always)]
     pub fn pick<L: Lane, const D: usize>(&self, bits: L::U) -> [L::F; D] {
         let i = L::rem_u(bits, self.count);
-        core::array::from_fn(|a| L::gather_f(&self.comp[a], i))
+        // A loop, not `array::from_fn`: a closure handed to library code is compiled outside
+        // the SIMD backend's target-feature context, and every lane operation in it becomes a call.
+        let mut g = [L::splat(0.0); D];
+        for (a, ga) in g.iter_mut().enumerate() {
+            *ga = L::gather_f(&self.comp[a], i);
+        }
+        g
     }
 }
 

@@ -113,13 +113,21 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     let zero = L::splat(0.0);
     let one = L::splat(1.0);
     let g = L::splat(sp.g);
-    let fv: [L::F; D] = core::array::from_fn(|a| p[a].frac);
+    // Loops rather than `array::from_fn` closures, which would be compiled outside a SIMD
+    // backend's target-feature context (see `Gradients::pick`).
+    let mut fv = [zero; D];
+    for (x, pa) in fv.iter_mut().zip(p.iter()) {
+        *x = pa.frac;
+    }
     let mut sum = zero;
     for &x in fv.iter() {
         sum = sum + x;
     }
     let gs = g * sum;
-    let d0: [L::F; D] = core::array::from_fn(|a| fv[a] - gs);
+    let mut d0 = [zero; D];
+    for (x, &f) in d0.iter_mut().zip(fv.iter()) {
+        *x = f - gs;
+    }
     // rank[a]: how many axes step before axis a (larger fraction first, ties by lower index).
     let mut rank = [zero; D];
     for a in 0..D {

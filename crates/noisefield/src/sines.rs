@@ -121,7 +121,11 @@ pub fn eval<L: Lane, const D: usize, const GRAD: bool>(
     p: &[Axis<L>; D],
 ) -> (L::F, [L::F; D]) {
     let zero = L::splat(0.0);
-    let cmod: [L::U; D] = core::array::from_fn(|a| p[a].cell(0).lo & L::splat_u(sp.mask));
+    // A loop, not an `array::from_fn` closure (see `Gradients::pick`).
+    let mut cmod = [L::splat_u(0); D];
+    for (c, pa) in cmod.iter_mut().zip(p.iter()) {
+        *c = pa.cell(0).lo & L::splat_u(sp.mask);
+    }
     let mut value = zero;
     let mut grad = [zero; D];
     for w in &sp.waves {
