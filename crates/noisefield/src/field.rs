@@ -918,6 +918,12 @@ fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
     };
     // A tiling simplex octave reduces whole vertices, not axes: split without wrapping.
     let axis_period = |a: usize| if o.canon.is_some() { 0 } else { o.period[a] };
+    // Only the cellular kernel reads the cells at offset -1.
+    let first_offset = if matches!(kernel, KernelPlan::Cellular(_)) {
+        0
+    } else {
+        1
+    };
     let mut us = L::scratch([0.0f64; D]);
     let mut frac = [L::scratch(0.0f32); D];
     let mut lo = [[L::scratch(0u32); 3]; D];
@@ -955,7 +961,7 @@ fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
             match split(u[a]) {
                 Some((c, f)) => {
                     frac[a].as_mut()[i] = f;
-                    for k in 0..3 {
+                    for k in first_offset..3 {
                         let w = words(c + k as i64 - 1, axis_period(a), words_mode);
                         lo[a][k].as_mut()[i] = w.lo;
                         hi[a][k].as_mut()[i] = w.hi;
