@@ -924,58 +924,47 @@ fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
     } else {
         1
     };
+    // 1. Lattice coordinates per lane (the compat references are evaluated right here).
     let mut us = L::scratch([0.0f64; D]);
-    let mut frac = [L::scratch(0.0f32); D];
-    let mut lo = [[L::scratch(0u32); 3]; D];
-    let mut hi = [[L::scratch(0u32); 3]; D];
     let mut compat_v = L::scratch(0.0f32);
+    let compat = matches!(kernel, KernelPlan::Perlin2002 | KernelPlan::Gustavson2005);
     for i in 0..L::N {
-        let mut u: [f64; D] = core::array::from_fn(|a| x.as_ref()[i][a] * o.freq);
-        match kernel {
-            KernelPlan::Perlin2002 | KernelPlan::Gustavson2005 => {
-                let r = if matches!(kernel, KernelPlan::Perlin2002) {
-                    compat::perlin2002::<D, false>(&u)
-                } else {
-                    compat::gustavson2005::<D>(&u)
-                };
-                match r {
-                    Some((v, _)) => compat_v.as_mut()[i] = v,
-                    None => nan.as_mut()[i] = true,
-                }
-                continue;
-            }
-            KernelPlan::Simplex { .. } if o.skew != 0.0 => {
-                let mut sum = 0.0f64;
-                for &ua in u.iter() {
-                    sum += ua;
-                }
-                let s = sum * o.skew;
-                for ua in u.iter_mut() {
-                    *ua += s;
-                }
-            }
-            _ => {}
-        }
-        us.as_mut()[i] = u;
+        let xi = x.as_ref()[i];
+        let mut u = [0.0f64; D];
         for a in 0..D {
-            match split(u[a]) {
-                Some((c, f)) => {
-                    frac[a].as_mut()[i] = f;
-                    for k in first_offset..3 {
-                        let w = words(c + k as i64 - 1, axis_period(a), words_mode);
-                        lo[a][k].as_mut()[i] = w.lo;
-                        hi[a][k].as_mut()[i] = w.hi;
-                    }
-                }
+            u[a] = xi[a] * o.freq;
+        }
+        if compat {
+            let r = if matches!(kernel, KernelPlan::Perlin2002) {
+                compat::perlin2002::<D, false>(&u)
+            } else {
+                compat::gustavson2005::<D>(&u)
+            };
+            match r {
+                Some((v, _)) => compat_v.as_mut()[i] = v,
                 None => nan.as_mut()[i] = true,
             }
+            continue;
         }
+        if matches!(kernel, KernelPlan::Simplex { .. }) && o.skew != 0.0 {
+            let mut sum = 0.0f64;
+            for &ua in u.iter() {
+                sum += ua;
+            }
+            let s = sum * o.skew;
+            for ua in u.iter_mut() {
+                *ua += s;
+            }
+        }
+        us.as_mut()[i] = u;
     }
-    if matches!(kernel, KernelPlan::Perlin2002 | KernelPlan::Gustavson2005) {
+    if compat {
         return (L::load(compat_v.as_ref()), [zero; D]);
     }
+    // 2. Split axis by axis. Where every lane has the same coordinate (the outer axes along a
+    // grid row) the split is done once and broadcast: the same numbers, computed once.
     // Loops, not `array::from_fn` closures: a closure is compiled outside the backend's
-    // target-feature context and its lane loads would become calls.
+    // target-feature context and its lane operations would become calls.
     let zero_cell = Cell {
         lo: L::splat_u(0),
         hi: L::splat_u(0),
@@ -984,12 +973,54 @@ fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
         frac: zero,
         cells: [zero_cell; 3],
     }; D];
+    let usr = us.as_ref();
     for (a, pa) in p.iter_mut().enumerate() {
-        pa.frac = L::load(frac[a].as_ref());
-        for k in 0..3 {
+        let u0 = usr[0][a];
+        let mut uniform = true;
+        for u in usr.iter() {
+            uniform &= u[a] == u0;
+        }
+        if uniform {
+            match split(u0) {
+                Some((c, f)) => {
+                    pa.frac = L::splat(f);
+                    for k in first_offset..3 {
+                        let w = words(c + k as i64 - 1, axis_period(a), words_mode);
+                        pa.cells[k] = Cell {
+                            lo: L::splat_u(w.lo),
+                            hi: L::splat_u(w.hi),
+                        };
+                    }
+                }
+                None => {
+                    for n in nan.as_mut().iter_mut() {
+                        *n = true;
+                    }
+                }
+            }
+            continue;
+        }
+        let mut frac = L::scratch(0.0f32);
+        let mut lo = [L::scratch(0u32); 3];
+        let mut hi = [L::scratch(0u32); 3];
+        for (i, u) in usr.iter().enumerate() {
+            match split(u[a]) {
+                Some((c, f)) => {
+                    frac.as_mut()[i] = f;
+                    for k in first_offset..3 {
+                        let w = words(c + k as i64 - 1, axis_period(a), words_mode);
+                        lo[k].as_mut()[i] = w.lo;
+                        hi[k].as_mut()[i] = w.hi;
+                    }
+                }
+                None => nan.as_mut()[i] = true,
+            }
+        }
+        pa.frac = L::load(frac.as_ref());
+        for k in first_offset..3 {
             pa.cells[k] = Cell {
-                lo: L::load_u(lo[a][k].as_ref()),
-                hi: L::load_u(hi[a][k].as_ref()),
+                lo: L::load_u(lo[k].as_ref()),
+                hi: L::load_u(hi[k].as_ref()),
             };
         }
     }
