@@ -567,6 +567,8 @@ fn backend_names_and_detection() {
     assert_eq!(Backend::Avx2.name(), "avx2");
     assert_eq!(Backend::Avx2.lanes(), 8);
     assert_eq!(Backend::Scalar.lanes(), 1);
+    assert_eq!(Backend::Avx512.name(), "avx512");
+    assert_eq!(Backend::Avx512.lanes(), 16);
     for b in Backend::ALL {
         assert_eq!(b.name().parse::<Backend>(), Ok(b));
     }
@@ -574,7 +576,7 @@ fn backend_names_and_detection() {
         "avx9"
             .parse::<Backend>()
             .unwrap_err()
-            .contains("scalar, avx2")
+            .contains("scalar, avx2, avx512")
     );
     assert!(Backend::available().contains(&Backend::detect()));
     assert_eq!(Backend::available()[0], Backend::Scalar);

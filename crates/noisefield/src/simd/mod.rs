@@ -11,6 +11,21 @@
 //!   No FMA (the feature is not enabled, so LLVM cannot contract `a * b + c`), no `rcpps`, no
 //!   `rsqrtps`. So each lane computes the same roundings as [`Scalar`], in the same order, and the
 //!   outputs are bit-identical (`tests/simd.rs` checks every kernel, 1D to 4D, both hashes).
+//! * [`Backend::Avx512`]: sixteen samples per lane value (`__m512` / `__m512i`, comparison
+//!   results in `k` mask registers), x86_64 CPUs with AVX-512F. **Opt-in, not yet verified on
+//!   hardware.** It is written to the same exactness rules as the AVX2 backend (its module,
+//!   `simd/avx512.rs`, has the instruction table: `vminps`/`vmaxps` keep the `a < b ? a : b`
+//!   operand order, `vrndscaleps` floors, `vcvtudq2ps` converts, the remainder is the same
+//!   multiply-high, tables of up to 16 / 32 entries are read with `vpermps` / `vpermt2ps`; no
+//!   FMA, no `vrcp14ps`/`vrsqrt14ps`), it compiles and is clippy-clean, and its tests compare
+//!   every primitive with [`Scalar`]; but the machine it was written on (AMD Zen 2) has no
+//!   AVX-512, so none of it has been *run*. Hence [`Backend::is_available`] offers it only when
+//!   the CPU has AVX-512F **and** the environment variable `NOISEFIELD_AVX512` ([`AVX512_ENV`])
+//!   is `1`. Once `NOISEFIELD_AVX512=1 cargo test -p noisefield` passes on an AVX-512 machine
+//!   the opt-in should be removed (then [`Backend::detect`] picks it by default). (The one
+//!   deviation from the AVX2 rules: rustc's `avx512f` feature implies `fma`, so FMA cannot be
+//!   left disabled; Rust never marks float operations contractable, so LLVM still does not fuse
+//!   `a * b + c`.)
 //!
 //! # How a driver uses it
 //!
@@ -43,15 +58,17 @@
 //! assert_eq!(out[20], 41.0);
 //! ```
 //!
-//! [`Backend::detect`] is computed once per process: AVX2 when the CPU has it, unless the
-//! environment variable `NOISEFIELD_FORCE_SCALAR` is set to anything but `0` or the empty string
-//! (CI sets it to run the reference path). [`Backend::run`] on AVX2 enters a function compiled
-//! with `#[target_feature(enable = "avx2")]` and calls `f.call::<Avx2>()` from there. Because the
-//! AVX2 lane methods are `#[inline(always)]` wrappers around intrinsics, they only become single
-//! instructions once they are inlined into that AVX2 function; so **`LaneFn::call` must be
-//! `#[inline(always)]`**, and so must every function it calls that touches lane values (all the
-//! kernels, hashes, curves and `detmath::sin_turns` are). A function in between that is not
-//! inlined still computes the right bits, only slowly (each intrinsic becomes a call).
+//! [`Backend::detect`] is computed once per process: the best of [`Backend::available`]
+//! (AVX-512 when opted in and present, else AVX2 when the CPU has it), unless the environment
+//! variable `NOISEFIELD_FORCE_SCALAR` is set to anything but `0` or the empty string (CI sets it
+//! to run the reference path). [`Backend::run`] on AVX2 enters a function compiled with
+//! `#[target_feature(enable = "avx2")]` and calls `f.call::<Avx2>()` from there (AVX-512 the
+//! same with `avx512f`). Because the lane methods are `#[inline(always)]` wrappers around
+//! intrinsics, they only become single instructions once they are inlined into that function;
+//! so **`LaneFn::call` must be `#[inline(always)]`**, and so must every function it calls that
+//! touches lane values (all the kernels, hashes, curves and `detmath::sin_turns` are). A
+//! function in between that is not inlined still computes the right bits, only slowly (each
+//! intrinsic becomes a call).
 //! **Closures count:** a closure handed to library code, e.g. `core::array::from_fn(|a| ...)`,
 //! may be compiled as its own function without AVX2, and then every lane operation inside it is
 //! a call; measured, this makes perlin 2D 5x and perlin 3D 10x slower (docs/PERFORMANCE.md).
@@ -61,22 +78,30 @@
 //! samples with the same generic code at `L = Scalar` (call `f.call::<Scalar>()`-style code on
 //! the rest, or pad the inputs): the bits do not depend on which lane type computed a sample.
 //!
-//! **Why the AVX2 lane type is not public.** [`Lane`]'s methods are safe functions, and the AVX2
-//! ones execute AVX2 instructions; if code could name the type it could call them on a CPU
-//! without AVX2. Inside `crate::simd` the type is only ever instantiated by [`Backend::run`] after
-//! the feature check, which keeps the public API sound. (Inside the crate it is
-//! `crate::simd::avx2::Avx2` on x86_64.)
+//! **Why the SIMD lane types are not public.** [`Lane`]'s methods are safe functions, and the
+//! AVX2 ones execute AVX2 instructions; if code could name the type it could call them on a CPU
+//! without AVX2. Inside `crate::simd` the types are only ever instantiated by [`Backend::run`]
+//! after the feature check, which keeps the public API sound. (Inside the crate they are
+//! `crate::simd::avx2::Avx2` and `crate::simd::avx512::Avx512` on x86_64.)
 //!
 //! # Not done yet
 //!
-//! AVX-512 (16 lanes), NEON/WASM SIMD128, and the driver's batching (the core's `field.rs` still
-//! evaluates one sample at a time with [`Scalar`]).
+//! AVX-512 is opt-in and unverified (above): it has not been run on AVX-512 hardware. NEON
+//! (aarch64) and WASM SIMD128 backends do not exist yet; those targets run [`Scalar`]. (The
+//! driver does batch: `field.rs` fills points and grids through [`Backend::run`], `L::N` samples
+//! at a time.)
 
 use crate::lanes::{Lane, Scalar};
 use std::sync::OnceLock;
 
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2;
+// AVX-512 intrinsics and the `avx512f` target feature are stable since Rust 1.89: this module's
+// real minimum. Without the attribute clippy's `incompatible_msrv` flags every intrinsic against
+// the workspace's declared rust-version, which must be raised to 1.89 for this module.
+#[cfg(target_arch = "x86_64")]
+#[clippy::msrv = "1.89"]
+pub(crate) mod avx512;
 
 /// Generic code to run on a lane type chosen at run time (see the module documentation).
 ///
@@ -98,14 +123,23 @@ pub enum Backend {
     Scalar,
     /// Eight samples per lane value with AVX2 (x86_64 only).
     Avx2,
+    /// Sixteen samples per lane value with AVX-512F (x86_64 only). Opt-in until verified on
+    /// hardware: available only when the CPU has AVX-512F and `NOISEFIELD_AVX512=1`
+    /// ([`AVX512_ENV`]); see the module documentation.
+    Avx512,
 }
 
 /// The environment variable that forces [`Backend::detect`] to [`Backend::Scalar`].
 pub const FORCE_SCALAR_ENV: &str = "NOISEFIELD_FORCE_SCALAR";
 
+/// The environment variable that opts in to [`Backend::Avx512`]: the backend is available only
+/// when it is exactly `1` (and the CPU has AVX-512F). Read once per process. To be removed once
+/// the backend has passed the test suite on AVX-512 hardware (module documentation).
+pub const AVX512_ENV: &str = "NOISEFIELD_AVX512";
+
 impl Backend {
     /// Every backend, best last.
-    pub const ALL: [Backend; 2] = [Backend::Scalar, Backend::Avx2];
+    pub const ALL: [Backend; 3] = [Backend::Scalar, Backend::Avx2, Backend::Avx512];
 
     /// The best backend this CPU offers, or [`Backend::Scalar`] when `NOISEFIELD_FORCE_SCALAR`
     /// is set (to anything but `""` or `"0"`). Computed once per process (the environment is
@@ -123,13 +157,14 @@ impl Backend {
         })
     }
 
-    /// The best backend the CPU offers, ignoring `NOISEFIELD_FORCE_SCALAR`.
+    /// The best backend the CPU offers, ignoring `NOISEFIELD_FORCE_SCALAR`: the last available
+    /// one of [`Backend::ALL`] (AVX-512 only when opted in, see [`AVX512_ENV`]).
     pub fn best_available() -> Backend {
-        if Backend::Avx2.is_available() {
-            Backend::Avx2
-        } else {
-            Backend::Scalar
-        }
+        Self::ALL
+            .into_iter()
+            .rev()
+            .find(|b| b.is_available())
+            .unwrap_or(Backend::Scalar)
     }
 
     /// Every backend this CPU can run, reference first (tests compare each to the first).
@@ -137,30 +172,43 @@ impl Backend {
         Self::ALL.into_iter().filter(|b| b.is_available()).collect()
     }
 
-    /// Whether this CPU can run the backend (a cached CPUID check).
+    /// Whether this CPU can run the backend (a cached CPUID check). For [`Backend::Avx512`]
+    /// also the opt-in: true only when the CPU (and OS) support AVX-512F **and**
+    /// `NOISEFIELD_AVX512` is `1` (read once per process).
     pub fn is_available(self) -> bool {
         match self {
             Backend::Scalar => true,
             #[cfg(target_arch = "x86_64")]
             Backend::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            Backend::Avx512 => {
+                static OPTED_IN: OnceLock<bool> = OnceLock::new();
+                *OPTED_IN.get_or_init(|| {
+                    std::env::var_os(AVX512_ENV).is_some_and(|v| v == "1")
+                        && std::arch::is_x86_feature_detected!("avx512f")
+                })
+            }
             #[cfg(not(target_arch = "x86_64"))]
-            Backend::Avx2 => false,
+            Backend::Avx2 | Backend::Avx512 => false,
         }
     }
 
-    /// A short name for `noisefield info` and benchmark labels: `"scalar"`, `"avx2"`.
+    /// A short name for `noisefield info` and benchmark labels: `"scalar"`, `"avx2"`,
+    /// `"avx512"`.
     pub fn name(self) -> &'static str {
         match self {
             Backend::Scalar => "scalar",
             Backend::Avx2 => "avx2",
+            Backend::Avx512 => "avx512",
         }
     }
 
-    /// Samples per lane value (`Lane::N` of the backend's lane type): 1 or 8.
+    /// Samples per lane value (`Lane::N` of the backend's lane type): 1, 8 or 16.
     pub fn lanes(self) -> usize {
         match self {
             Backend::Scalar => Scalar::N,
             Backend::Avx2 => 8,
+            Backend::Avx512 => 16,
         }
     }
 
@@ -186,14 +234,29 @@ impl Backend {
                 #[cfg(not(target_arch = "x86_64"))]
                 unreachable!("AVX2 is never available off x86_64")
             }
+            Backend::Avx512 => {
+                assert!(
+                    self.is_available(),
+                    "noisefield: the AVX-512 backend was asked for on a CPU without AVX-512F, or \
+                     without opting in ({AVX512_ENV}=1)"
+                );
+                #[cfg(target_arch = "x86_64")]
+                {
+                    // SAFETY: the CPU and OS support AVX-512F (checked just above).
+                    unsafe { avx512::run(f) }
+                }
+                #[cfg(not(target_arch = "x86_64"))]
+                unreachable!("AVX-512 is never available off x86_64")
+            }
         }
     }
 }
 
 impl core::str::FromStr for Backend {
     type Err = String;
-    /// Parse a backend name as printed by [`Backend::name`] (`"scalar"`, `"avx2"`), for
-    /// command-line flags. Does not check availability ([`Backend::is_available`]).
+    /// Parse a backend name as printed by [`Backend::name`] (`"scalar"`, `"avx2"`,
+    /// `"avx512"`), for command-line flags. Does not check availability
+    /// ([`Backend::is_available`]).
     fn from_str(s: &str) -> Result<Backend, String> {
         Backend::ALL
             .into_iter()
