@@ -13,7 +13,11 @@
 //! * Native range: unit [0, 1].
 //! * Domain: any finite point. Period: none (prime hash); `m` (table hash); `period` if set
 //!   (neighbour cells are wrapped before hashing; the geometry is not).
-//! * Cost: 3^D cells, each D hash steps and D extra hash draws.
+//! * Cost: 3^D cells, each D hash steps and D extra hash draws. Along a grid row the feature
+//!   points are shared by every sample of a cell ([`feature_outer`]), leaving 3^D distance
+//!   updates per sample.
+//! * Order of operations: the metric accumulates axes 1, 2, ... first and axis 0 last; the
+//!   3^D cells are visited with the offset on axis 0 varying fastest.
 //! * Gradient: not offered.
 
 use crate::hash::LatticeHash;
@@ -52,6 +56,106 @@ impl CellularPlan {
     }
 }
 
+/// The distance metric's accumulation step: `acc + d^2`, `acc + |d|` or `max(acc, |d|)`.
+#[inline(always)]
+pub fn combine<L: Lane>(metric: Metric, acc: L::F, d: L::F) -> L::F {
+    match metric {
+        Metric::Euclidean => acc + d * d,
+        Metric::Manhattan => acc + L::abs(d),
+        Metric::Chebyshev => L::max(acc, L::abs(d)),
+    }
+}
+
+/// The part of a neighbour cell's feature point that does not depend on the sample's axis-0
+/// position: `t = jitter (r_0 - 1/2)` (the axis-0 jitter) and the metric accumulated over the
+/// outer axes 1.. (`acc` from 0, axis 1 first). `hh`: the neighbour cell's hash; `off`: its
+/// offsets from the sample's cell. Axis 0 is added last ([`feature_x`], [`combine`]), which
+/// lets a grid row compute this once per x cell (`field::rows`).
+#[inline(always)]
+pub fn feature_outer<L: Lane, H: LatticeHash, const D: usize>(
+    cp: &CellularPlan,
+    h: &H,
+    hh: L::U,
+    off: &[i32; D],
+    p: &[Axis<L>; D],
+) -> (L::F, L::F) {
+    let half = L::splat(0.5);
+    let jit = L::splat(cp.jitter);
+    let mut acc = L::splat(0.0);
+    for a in 1..D {
+        let r = h.unit_k::<L>(hh, a as u32 + 1);
+        let feature = L::splat(off[a] as f32) + half + jit * (r - half);
+        acc = combine::<L>(cp.metric, acc, feature - p[a].frac);
+    }
+    let t = jit * (h.unit_k::<L>(hh, 1) - half);
+    (t, acc)
+}
+
+/// The axis-0 coordinate of a feature point relative to the sample's cell:
+/// `(off + 1/2) + t`.
+#[inline(always)]
+pub fn feature_x<L: Lane>(off: i32, t: L::F) -> L::F {
+    L::splat(off as f32) + L::splat(0.5) + t
+}
+
+/// The two smallest distances so far and the nearest cell's value, per lane.
+#[derive(Clone, Copy)]
+pub struct Nearest<L: Lane> {
+    f1: L::F,
+    f2: L::F,
+    cell: L::F,
+}
+
+impl<L: Lane> Nearest<L> {
+    /// Nothing seen yet: `f1 = f2 = f32::MAX`, value 0.
+    #[inline(always)]
+    pub fn new() -> Self {
+        Nearest {
+            f1: L::splat(f32::MAX),
+            f2: L::splat(f32::MAX),
+            cell: L::splat(0.0),
+        }
+    }
+
+    /// Insert the distance of the next cell (in visiting order): a strictly smaller distance
+    /// wins, ties keep the earlier cell. `value` is that cell's value (read only when the plan
+    /// returns `cell`).
+    #[inline(always)]
+    pub fn insert(&mut self, cp: &CellularPlan, dist: L::F, value: L::F) {
+        let nearer = L::lt(dist, self.f1);
+        let second = L::lt(dist, self.f2);
+        self.f2 = L::select(nearer, self.f1, L::select(second, dist, self.f2));
+        if matches!(cp.returns, CellularReturn::Cell) {
+            self.cell = L::select(nearer, value, self.cell);
+        }
+        self.f1 = L::select(nearer, dist, self.f1);
+    }
+
+    /// The kernel's output from the distances: see the module documentation.
+    #[inline(always)]
+    pub fn finish(self, cp: &CellularPlan) -> L::F {
+        let (mut f1, mut f2) = (self.f1, self.f2);
+        if matches!(cp.metric, Metric::Euclidean) {
+            f1 = L::sqrt(f1);
+            f2 = L::sqrt(f2);
+        }
+        let k = L::splat(cp.inv_bound);
+        let one = L::splat(1.0);
+        match cp.returns {
+            CellularReturn::F1 => L::min(f1 * k, one),
+            CellularReturn::F2 => L::min(f2 * k, one),
+            CellularReturn::F2MinusF1 => L::min((f2 - f1) * k, one),
+            CellularReturn::Cell => self.cell,
+        }
+    }
+}
+
+impl<L: Lane> Default for Nearest<L> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 /// Evaluate at a split point: F1, F2, F2 - F1 (scaled by 1/B, clamped) or the cell value, in
 /// [0, 1]. Cost: 3^D cells of D hash steps and D draws each.
 #[inline(always)]
@@ -60,13 +164,7 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize>(
     h: &H,
     p: &[Axis<L>; D],
 ) -> L::F {
-    let zero = L::splat(0.0);
-    let half = L::splat(0.5);
-    let jit = L::splat(cp.jitter);
-    let big = L::splat(f32::MAX);
-    let mut f1 = big;
-    let mut f2 = big;
-    let mut cell_value = zero;
+    let mut near = Nearest::<L>::new();
     let cells = 3usize.pow(D as u32);
     for idx in 0..cells {
         // Offsets in {-1, 0, 1}, axis 0 fastest.
@@ -80,36 +178,14 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize>(
         for a in (0..D).rev() {
             hh = h.step::<L>(hh, p[a].cell(off[a]));
         }
-        let mut dist = zero;
-        for a in 0..D {
-            let r = h.unit_k::<L>(hh, a as u32 + 1);
-            let feature = L::splat(off[a] as f32) + half + jit * (r - half);
-            let delta = feature - p[a].frac;
-            dist = match cp.metric {
-                Metric::Euclidean => dist + delta * delta,
-                Metric::Manhattan => dist + L::abs(delta),
-                Metric::Chebyshev => L::max(dist, L::abs(delta)),
-            };
-        }
-        // Insert into (f1, f2): a strictly smaller distance wins, ties keep the earlier cell.
-        let nearer = L::lt(dist, f1);
-        let second = L::lt(dist, f2);
-        f2 = L::select(nearer, f1, L::select(second, dist, f2));
-        if matches!(cp.returns, CellularReturn::Cell) {
-            cell_value = L::select(nearer, h.unit::<L>(hh), cell_value);
-        }
-        f1 = L::select(nearer, dist, f1);
+        let (t, outer) = feature_outer::<L, H, D>(cp, h, hh, &off, p);
+        let dist = combine::<L>(cp.metric, outer, feature_x::<L>(off[0], t) - p[0].frac);
+        let value = if matches!(cp.returns, CellularReturn::Cell) {
+            h.unit::<L>(hh)
+        } else {
+            L::splat(0.0)
+        };
+        near.insert(cp, dist, value);
     }
-    if matches!(cp.metric, Metric::Euclidean) {
-        f1 = L::sqrt(f1);
-        f2 = L::sqrt(f2);
-    }
-    let k = L::splat(cp.inv_bound);
-    let one = L::splat(1.0);
-    match cp.returns {
-        CellularReturn::F1 => L::min(f1 * k, one),
-        CellularReturn::F2 => L::min(f2 * k, one),
-        CellularReturn::F2MinusF1 => L::min((f2 - f1) * k, one),
-        CellularReturn::Cell => cell_value,
-    }
+    near.finish(cp)
 }

@@ -35,6 +35,8 @@ use crate::value;
 use crate::white;
 use std::sync::Arc;
 
+mod rows;
+
 /// Lattice positions at or beyond this magnitude are refused (NaN): above it f64 has no
 /// fraction bits left.
 pub const MAX_LATTICE: f64 = 4_503_599_627_370_496.0; // 2^52
@@ -523,6 +525,9 @@ impl Field {
         if n0 == 0 || out.is_empty() {
             return;
         }
+        if !GRAD && rows::fill::<L, D>(self, grid, out) {
+            return;
+        }
         let rows = out.len() / n0;
         let xs: Vec<f64> = (0..n0).map(|i| grid.coord(0, i)).collect();
         let mut pts = L::scratch([0.0f64; D]);
@@ -536,6 +541,10 @@ impl Field {
                 rest /= shape[a];
             }
             let row = &mut out[r * n0..(r + 1) * n0];
+            if !GRAD {
+                self.fill_row::<L, D>(&xs, x, row);
+                continue;
+            }
             for (b, o) in row.chunks_mut(L::N).enumerate() {
                 let n = o.len();
                 for (i, p) in pts.as_mut().iter_mut().enumerate().take(n) {
@@ -543,13 +552,26 @@ impl Field {
                     *p = x;
                 }
                 self.eval_batch::<L, D, GRAD>(&pts, n, o, g.as_mut());
-                if GRAD {
-                    for (i, gi) in g.as_ref().iter().enumerate().take(n) {
-                        let s = (r * n0 + b * L::N + i) * D;
-                        grad[s..s + D].copy_from_slice(gi);
-                    }
+                for (i, gi) in g.as_ref().iter().enumerate().take(n) {
+                    let s = (r * n0 + b * L::N + i) * D;
+                    grad[s..s + D].copy_from_slice(gi);
                 }
             }
+        }
+    }
+
+    /// One grid row by the per-point path: x coordinates `xs`, outer coordinates `x[1..]`.
+    #[inline(always)]
+    fn fill_row<L: Lane, const D: usize>(&self, xs: &[f64], mut x: [f64; D], row: &mut [f32]) {
+        let mut pts = L::scratch([0.0f64; D]);
+        let mut g = L::scratch([0.0f32; D]);
+        for (b, o) in row.chunks_mut(L::N).enumerate() {
+            let n = o.len();
+            for (i, p) in pts.as_mut().iter_mut().enumerate().take(n) {
+                x[0] = xs[b * L::N + i];
+                *p = x;
+            }
+            self.eval_batch::<L, D, false>(&pts, n, o, g.as_mut());
         }
     }
 

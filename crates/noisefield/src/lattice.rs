@@ -47,21 +47,27 @@ pub fn corner_hashes<L: Lane, H: LatticeHash, const D: usize>(
     hs
 }
 
-/// Blend 2^D corner values (and, when `GRAD`, their gradients) with the weights `s[a]`,
-/// reducing axis 0 first, then axis 1, and so on: `v = v0 + s (v1 - v0)` at each step, the
-/// lecture's `smerp(pct, a, b)`.
+/// Blend the 2^(D-1) corner values of one **x-line** (the corners of a cell that share their
+/// offset on axis 0; entry `m` has offset `(m >> (a - 1)) & 1` on axis `a >= 1`) over the outer
+/// axes, axis 1 first: `v = v0 + s (v1 - v0)` at each step, the lecture's `smerp(pct, a, b)`.
+/// For D = 1 it returns `v[0]` unchanged.
 ///
-/// The gradient follows the product rule: along the axis being reduced it gains
-/// `ds (v1 - v0)`; every component is blended like the values.
+/// With `GRAD` the gradients `g` (one D-vector per corner) are blended the same way and, along
+/// the axis being reduced, gain `ds (v1 - v0)` (the product rule). The value does not depend on
+/// `GRAD`.
+///
+/// This is the half of [`blend`] that depends only on the outer axes, so a grid fill can
+/// compute it once per row and x cell and reuse it for every sample of that cell
+/// (`field::rows`); both paths call this function, which is what keeps them bit-identical.
 #[inline(always)]
-pub fn blend<L: Lane, const D: usize, const GRAD: bool>(
-    mut v: [L::F; 16],
-    mut g: [[L::F; D]; 16],
+pub fn blend_outer<L: Lane, const D: usize, const GRAD: bool>(
+    mut v: [L::F; 8],
+    mut g: [[L::F; D]; 8],
     s: &[L::F; D],
     ds: &[L::F; D],
 ) -> (L::F, [L::F; D]) {
-    let mut n = 1usize << D;
-    for a in 0..D {
+    let mut n = 1usize << (D - 1);
+    for a in 1..D {
         n /= 2;
         for j in 0..n {
             let (v0, v1) = (v[2 * j], v[2 * j + 1]);
@@ -79,6 +85,57 @@ pub fn blend<L: Lane, const D: usize, const GRAD: bool>(
         }
     }
     (v[0], g[0])
+}
+
+/// The last blend step, along axis 0, of the two x-line values `a0` (offset 0) and `a1`
+/// (offset 1): `a0 + s (a1 - a0)`, with the gradient rule of [`blend_outer`].
+#[inline(always)]
+pub fn blend_x<L: Lane, const D: usize, const GRAD: bool>(
+    (a0, g0): (L::F, [L::F; D]),
+    (a1, g1): (L::F, [L::F; D]),
+    s: L::F,
+    ds: L::F,
+) -> (L::F, [L::F; D]) {
+    let dv = a1 - a0;
+    let mut g = g0;
+    if GRAD {
+        for b in 0..D {
+            g[b] = g0[b] + s * (g1[b] - g0[b]);
+        }
+        g[0] = g[0] + ds * dv;
+    }
+    (a0 + s * dv, g)
+}
+
+/// Split 2^D per-corner items into the two x-lines: `(even, odd)` = corners with offset 0 / 1
+/// on axis 0, each indexed by `c >> 1`.
+#[inline(always)]
+pub fn x_lines<T: Copy>(v: &[T; 16], fill: T, d: usize) -> ([T; 8], [T; 8]) {
+    let mut e = [fill; 8];
+    let mut o = [fill; 8];
+    for m in 0..(1usize << (d - 1)) {
+        e[m] = v[2 * m];
+        o[m] = v[2 * m + 1];
+    }
+    (e, o)
+}
+
+/// Blend 2^D corner values (and, when `GRAD`, their gradients) with the weights `s[a]`: each
+/// x-line over the outer axes first ([`blend_outer`]), then the two x-lines along axis 0
+/// ([`blend_x`]). Axis 0 last is what lets a grid row reuse the outer blends.
+#[inline(always)]
+pub fn blend<L: Lane, const D: usize, const GRAD: bool>(
+    v: [L::F; 16],
+    g: [[L::F; D]; 16],
+    s: &[L::F; D],
+    ds: &[L::F; D],
+) -> (L::F, [L::F; D]) {
+    let zero = L::splat(0.0);
+    let (ve, vo) = x_lines(&v, zero, D);
+    let (ge, go) = x_lines(&g, [zero; D], D);
+    let a0 = blend_outer::<L, D, GRAD>(ve, ge, s, ds);
+    let a1 = blend_outer::<L, D, GRAD>(vo, go, s, ds);
+    blend_x::<L, D, GRAD>(a0, a1, s[0], ds[0])
 }
 
 /// Gradient sets of the gradient kinds, one per dimension, as `(count, components)`.

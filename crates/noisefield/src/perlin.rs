@@ -9,13 +9,14 @@
 //!   upper bound over the cell ([`SUP`]), so the bound is nearly reached but never passed; the
 //!   driver clamps the last rounding.
 //! * Domain: any finite point. Period: none (prime hash); `m` (table hash); `period` if set.
-//! * Cost: 2 + ... + 2^D hash steps, 2^D dot products, 2^D - 1 blends.
+//! * Cost: 2 + ... + 2^D hash steps, 2^D dot products, 2^D - 1 blends (see [`eval`] for the
+//!   order of operations, and the cheaper cost along grid rows).
 //! * Gradient: analytic (blend of corner gradients plus `ds (v1 - v0)`).
 
 use crate::hash::LatticeHash;
 use crate::interp;
 use crate::lanes::Lane;
-use crate::lattice::{Axis, Gradients, blend, corner_hashes};
+use crate::lattice::{Axis, Gradients, blend_outer, blend_x, corner_hashes, x_lines};
 use crate::recipe::Interp;
 
 /// Suprema of the unscaled gradient noise, `[dimension - 1][curve]` with curves in the order
@@ -62,8 +63,78 @@ pub fn scale(d: usize, curve: Interp) -> f32 {
     (1.0 / SUP[d - 1][c]) as f32
 }
 
+/// One x-line of gradient noise: over the 2^(D-1) corners with the same offset on axis 0,
+/// the outer blend `P` of the outer part of the dot products, `sum_{a >= 1} g_a d_a`, and the
+/// outer blend `Q` of the x components `g_0` (with their gradients when `GRAD`). The corner's
+/// full dot product is `g_0 d_0 + sum_{a >= 1} g_a d_a` and the blend is linear, so the x-line's
+/// blended contribution at x offset `k` is exactly `Q (f_0 - k) + P` in real arithmetic; the
+/// kernel *defines* its rounding that way, so a grid row can compute `P` and `Q` once per x
+/// cell (`field::rows`). For D = 1, `P` is 0.
+///
+/// `hs[m]`: hash of the x-line's corner `m` (offset `(m >> (a - 1)) & 1` on axis `a`); `p`:
+/// the split point (only axes 1.. are read); `s`, `ds`: the curve weights and slopes.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+pub fn line<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
+    grads: &Gradients,
+    h: &H,
+    hs: &[L::U; 8],
+    p: &[Axis<L>; D],
+    s: &[L::F; D],
+    ds: &[L::F; D],
+) -> ((L::F, [L::F; D]), (L::F, [L::F; D])) {
+    let zero = L::splat(0.0);
+    let one = L::splat(1.0);
+    let mut pv = [zero; 8];
+    let mut pg = [[zero; D]; 8];
+    let mut qv = [zero; 8];
+    for m in 0..(1 << (D - 1)) {
+        let gc = grads.pick::<L, D>(h.bits::<L>(hs[m]));
+        let mut dot = zero;
+        for a in 1..D {
+            let d = if (m >> (a - 1)) & 1 == 1 {
+                p[a].frac - one
+            } else {
+                p[a].frac
+            };
+            dot = dot + gc[a] * d;
+        }
+        pv[m] = dot;
+        if GRAD {
+            pg[m][1..D].copy_from_slice(&gc[1..D]);
+        }
+        qv[m] = gc[0];
+    }
+    let pb = blend_outer::<L, D, GRAD>(pv, pg, s, ds);
+    let qb = blend_outer::<L, D, GRAD>(qv, [[zero; D]; 8], s, ds);
+    (pb, qb)
+}
+
+/// The x-line contribution at fraction `f0 - k` on axis 0: `Q (f0 - k) + P`, and its gradient
+/// (d/d f0 = Q; d/d f_a = dQ/d f_a (f0 - k) + dP/d f_a).
+#[inline(always)]
+pub fn at<L: Lane, const D: usize, const GRAD: bool>(
+    (pv, pg): (L::F, [L::F; D]),
+    (qv, qg): (L::F, [L::F; D]),
+    d0: L::F,
+) -> (L::F, [L::F; D]) {
+    let mut g = pg;
+    if GRAD {
+        for a in 1..D {
+            g[a] = qg[a] * d0 + pg[a];
+        }
+        g[0] = qv;
+    }
+    (qv * d0 + pv, g)
+}
+
 /// Evaluate at a split point: value in [-1, 1] (after `scale`) and, when `GRAD`, its gradient
-/// in lattice units. Cost: 2 + ... + 2^D hash steps, 2^D dot products, 2^D - 1 blends.
+/// in lattice units. Cost: 2 + ... + 2^D hash steps, 2^D dot products, 2^D - 1 blends
+/// (plus 2^D - 2 for `Q`); along a grid row, 2 multiply-adds and one blend per sample plus
+/// `2^(D-1)` hash steps per x cell (`field::rows`).
+///
+/// Order of operations (the definition of the bits): per x-line `k`, `P_k` and `Q_k` as in
+/// [`line`]; `n_k = Q_k (f_0 - k) + P_k` ([`at`]); then `n_0 + s_0 (n_1 - n_0)`; times `scale`.
 #[inline(always)]
 pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     curve: Interp,
@@ -75,28 +146,17 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     let hs = corner_hashes::<L, H, D>(h, p);
     let zero = L::splat(0.0);
     let one = L::splat(1.0);
-    let mut v = [zero; 16];
-    let mut g = [[zero; D]; 16];
-    for c in 0..(1 << D) {
-        let gc = grads.pick::<L, D>(h.bits::<L>(hs[c]));
-        let mut dot = zero;
-        for a in 0..D {
-            let d = if (c >> a) & 1 == 1 {
-                p[a].frac - one
-            } else {
-                p[a].frac
-            };
-            dot = dot + gc[a] * d;
-        }
-        v[c] = dot;
-        g[c] = gc;
-    }
     let mut s = [zero; D];
     let mut ds = [zero; D];
     for a in 0..D {
         (s[a], ds[a]) = interp::curve::<L>(curve, p[a].frac);
     }
-    let (val, mut gr) = blend::<L, D, GRAD>(v, g, &s, &ds);
+    let (he, ho) = x_lines(&hs, L::splat_u(0), D);
+    let (p0, q0) = line::<L, H, D, GRAD>(grads, h, &he, p, &s, &ds);
+    let (p1, q1) = line::<L, H, D, GRAD>(grads, h, &ho, p, &s, &ds);
+    let n0 = at::<L, D, GRAD>(p0, q0, p[0].frac);
+    let n1 = at::<L, D, GRAD>(p1, q1, p[0].frac - one);
+    let (val, mut gr) = blend_x::<L, D, GRAD>(n0, n1, s[0], ds[0]);
     let k = L::splat(scale);
     if GRAD {
         for ga in gr.iter_mut() {

@@ -8,13 +8,17 @@
 //! * Native range: unit [0, 1] (a convex blend of values in [0, 1]).
 //! * Domain: any finite point. Period: none (prime hash); `m` (table hash); `period` if set.
 //! * Continuity: that of the curve (C0 lerp, C1 smerp/cosine, C2 quintic).
-//! * Cost: 2 + 4 + ... + 2^D hash steps and 2^D - 1 blends.
+//! * Cost: 2 + 4 + ... + 2^D hash steps and 2^D - 1 blends. Along a grid row the outer blends
+//!   of each x-line ([`line`]) are shared by every sample of a cell, so a row costs one blend
+//!   per sample plus `2^(D-1)` hash steps and blends per x cell (`field::rows`).
+//! * Order of operations: each x-line (corners with the same offset on axis 0) is blended over
+//!   axes 1, 2, ... first, then the two x-lines along axis 0 ([`crate::lattice::blend`]).
 //! * Gradient: analytic, `ds (v1 - v0)` along each axis (see [`crate::lattice::blend`]).
 
 use crate::hash::LatticeHash;
 use crate::interp;
 use crate::lanes::Lane;
-use crate::lattice::{Axis, blend, corner_hashes};
+use crate::lattice::{Axis, blend, blend_outer, corner_hashes};
 use crate::recipe::Interp;
 
 /// Evaluate at a split point: value in [0, 1] and, when `GRAD`, its gradient in lattice units.
@@ -36,4 +40,17 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         (s[a], ds[a]) = interp::curve::<L>(curve, p[a].frac);
     }
     blend::<L, D, GRAD>(v, [[zero; D]; 16], &s, &ds)
+}
+
+/// The outer blend of one x-line from the hashes of its 2^(D-1) corners (entry `m` as in
+/// [`blend_outer`]), with the outer axes' weights `s[1..]`: the number [`eval`] blends along
+/// axis 0 last. Used by the grid fast path; `eval` computes the same bits per point.
+#[inline(always)]
+pub fn line<L: Lane, H: LatticeHash, const D: usize>(h: &H, hs: &[L::U; 8], s: &[L::F; D]) -> L::F {
+    let zero = L::splat(0.0);
+    let mut v = [zero; 8];
+    for m in 0..(1 << (D - 1)) {
+        v[m] = h.unit::<L>(hs[m]);
+    }
+    blend_outer::<L, D, false>(v, [[zero; D]; 8], s, &[zero; D]).0
 }

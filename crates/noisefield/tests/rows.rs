@@ -1,0 +1,152 @@
+//! The grid fast path (row tables, `field/rows.rs`) gives the per-point path's bits: every grid
+//! fill is compared with a point fill of the same coordinates (points never use row tables), on
+//! every backend, for the kinds with a row form in every dimension, hash, curve, metric,
+//! return, fractal and tiling, and for grids whose steps put one, several or fewer than one
+//! sample in a cell, negative and zero steps, partial last batches, and far origins.
+
+use noisefield::simd::Backend;
+use noisefield::{Field, Grid};
+use serde_json::{Value, json};
+
+fn recipes() -> Vec<Value> {
+    let mut v = Vec::new();
+    for kind in ["value", "perlin", "cellular"] {
+        for dims in 1..=4 {
+            v.push(json!({"kind": kind, "dims": dims, "seed": 9, "wavelength": 6.5}));
+            v.push(
+                json!({"kind": kind, "dims": dims, "hash": "table", "wavelength": 3.0,
+                          "table": {"size": 32, "noise_size": 20}, "range": "unit"}),
+            );
+            v.push(
+                json!({"kind": kind, "dims": dims, "wavelength": 8, "period": vec![3; dims],
+                          "fractal": {"type": "fbm", "octaves": 4}}),
+            );
+        }
+        for fr in ["fbm", "ridged", "billow", "turbulence", "hybrid"] {
+            v.push(json!({"kind": kind, "dims": 2, "wavelength": 23,
+                          "fractal": {"type": fr, "octaves": 6, "jitter": 0.1}}));
+        }
+    }
+    for interp in ["lerp", "smerp", "quintic", "cosine"] {
+        for kind in ["value", "perlin"] {
+            for dims in [2, 3] {
+                v.push(json!({"kind": kind, "dims": dims, "interp": interp, "wavelength": 5}));
+            }
+        }
+    }
+    for m in ["euclidean", "manhattan", "chebyshev"] {
+        for r in ["f1", "f2", "f2-f1", "cell"] {
+            for dims in [2, 3] {
+                v.push(json!({"kind": "cellular", "dims": dims, "wavelength": 4,
+                              "cellular": {"metric": m, "return": r, "jitter": 0.8}}));
+            }
+        }
+    }
+    // The lecture's tables, explicit.
+    v.push(
+        json!({"kind": "value", "dims": 2, "hash": "table", "wavelength": 4,
+                  "table": {"hash_table": [3, 0, 2, 1], "noise_table": [0.0, 0.25, 0.5, 1.0]}}),
+    );
+    v
+}
+
+/// (origin, step) per axis, the same for every axis but axis 0's step.
+fn grids(d: usize) -> Vec<Grid> {
+    let shape: Vec<usize> = [45, 4, 3, 2][..d].to_vec();
+    let mut out = Vec::new();
+    for (o, s0) in [
+        (-3.3, 0.77),
+        (0.0, 1.0),
+        (2.0, 0.01),
+        (-7.25, -0.4),
+        (5.5, 0.0),
+        (1.0, 3.0),
+        (1e9 + 0.25, 0.3),
+        (-2.5e13, 0.5),
+    ] {
+        let mut step = vec![0.61; d];
+        step[0] = s0;
+        out.push(
+            Grid::new(&shape)
+                .unwrap()
+                .with_origin(&vec![o; d])
+                .unwrap()
+                .with_step(&step)
+                .unwrap(),
+        );
+    }
+    out
+}
+
+fn coords(g: &Grid, shape: &[usize]) -> Vec<f64> {
+    let d = shape.len();
+    (0..g.len())
+        .flat_map(|i| {
+            let mut rest = i;
+            (0..d)
+                .map(|a| {
+                    let k = rest % shape[a];
+                    rest /= shape[a];
+                    g.coord(a, k)
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+#[test]
+fn row_tables_give_the_per_point_bits() {
+    let mut checked = 0;
+    for r in recipes() {
+        let f = Field::from_json(&r.to_string()).unwrap();
+        let d = f.dims();
+        for g in grids(d) {
+            let shape = g.shape().to_vec();
+            let n = g.len();
+            let pts = coords(&g, &shape);
+            let mut want = vec![0.0f32; n];
+            f.fill_points_with(Backend::Scalar, &pts, &mut want)
+                .unwrap();
+            for b in Backend::available() {
+                let mut got = vec![0.0f32; n];
+                f.fill_grid_with(b, &g, &mut got).unwrap();
+                for i in 0..n {
+                    assert_eq!(
+                        got[i].to_bits(),
+                        want[i].to_bits(),
+                        "{b} {r} grid {g:?} sample {i}: {} vs {}",
+                        got[i],
+                        want[i]
+                    );
+                }
+                checked += n;
+            }
+        }
+    }
+    assert!(checked > 100_000, "{checked}");
+}
+
+#[test]
+fn a_region_of_a_row_table_fill_equals_the_whole() {
+    let f = Field::from_json(
+        r#"{"kind": "perlin", "dims": 2, "wavelength": 40, "fractal": {"type": "fbm", "octaves": 8}}"#,
+    )
+    .unwrap();
+    let g = Grid::new(&[300, 20]).unwrap();
+    let mut whole = vec![0.0f32; g.len()];
+    f.fill_grid(&g, &mut whole).unwrap();
+    // Regions whose x ranges start in the middle of cells and of batches.
+    for (x0, w) in [(0, 300), (13, 101), (299, 1), (41, 7)] {
+        let r = g.region(&[x0, 3], &[w, 5]).unwrap();
+        let mut part = vec![0.0f32; r.len()];
+        f.fill_grid(&r, &mut part).unwrap();
+        for y in 0..5 {
+            for x in 0..w {
+                assert_eq!(
+                    part[y * w + x].to_bits(),
+                    whole[(y + 3) * 300 + x0 + x].to_bits()
+                );
+            }
+        }
+    }
+}
