@@ -591,7 +591,7 @@ impl Field {
     }
 
     fn check_points(&self, points: &[f64], n_out: usize) -> Result<usize, Error> {
-        if points.len() % self.dims != 0 {
+        if !points.len().is_multiple_of(self.dims) {
             return Err(Error::argument(
                 "points",
                 format!(

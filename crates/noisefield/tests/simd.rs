@@ -3,9 +3,9 @@
 //! For each kernel (white; value and perlin with each curve; simplex; cellular with each metric
 //! and return; sines, aperiodic and tiling), in 1D to 4D, with the prime hash and seeded table
 //! hashes of several sizes (powers of two, not, small enough for register lookups and large
-//! enough for hardware gathers), random split points are built for 8 lanes: fractions in
+//! enough for hardware gathers), random split points are built for 16 lanes (the widest backend): fractions in
 //! [0, 1) (with 0, 1/2 and the largest float below 1 mixed in) and the hash words of random
-//! 64-bit cells. The backend evaluates all 8 lanes at once; `Scalar` evaluates them one by one;
+//! 64-bit cells. The backend evaluates all 16 lanes at once; `Scalar` evaluates them one by one;
 //! every output bit (value, and gradient where the kernel has one) must agree.
 //!
 //! Lane primitives (arithmetic with NaN, zeros and infinities, min/max argument order, floor,
@@ -29,7 +29,7 @@ use noisefield::white;
 use noisefield::{CellularReturn, Interp, Metric, SinesOptions};
 
 /// Lanes per batch: the widest backend (AVX2).
-const W: usize = 8;
+const W: usize = 16;
 /// Batches of 8 random points per configuration.
 const ROUNDS: usize = 64;
 

@@ -96,11 +96,9 @@ use std::sync::OnceLock;
 
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2;
-// AVX-512 intrinsics and the `avx512f` target feature are stable since Rust 1.89: this module's
-// real minimum. Without the attribute clippy's `incompatible_msrv` flags every intrinsic against
-// the workspace's declared rust-version, which must be raised to 1.89 for this module.
+// AVX-512 intrinsics and the `avx512f` target feature are stable since Rust 1.89, the
+// workspace's rust-version.
 #[cfg(target_arch = "x86_64")]
-#[clippy::msrv = "1.89"]
 pub(crate) mod avx512;
 
 /// Generic code to run on a lane type chosen at run time (see the module documentation).
