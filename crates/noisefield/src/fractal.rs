@@ -140,6 +140,7 @@ impl FractalPlan {
 }
 
 /// The running state of a fractal sum over a batch of lanes.
+#[derive(Clone, Copy)]
 pub struct Acc<L: Lane, const D: usize> {
     sum: L::F,
     grad: [L::F; D],

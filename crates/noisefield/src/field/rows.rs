@@ -50,13 +50,14 @@ use crate::value;
 struct XAxis {
     /// Fraction in the cell.
     frac: Vec<f32>,
-    /// Curve weight of the fraction (value, perlin).
+    /// Curve weight of the fraction (value, perlin; 0 for cellular).
     s: Vec<f32>,
     /// Per lane: the x cell's index in the row table, from the batch's window start when the
     /// batch has a window, else from the table start.
     lane: Vec<u32>,
-    /// Per batch: the window start, when the batch's cells span fewer than `N` entries.
-    window: Vec<Option<u32>>,
+    /// Per batch: the window start and length (`N`, `2N` or `4N` entries: one, two or four
+    /// `vpermps` per lookup), when the batch's cells fit one; else a per-lane gather.
+    window: Vec<Option<(u32, u32)>>,
     /// The x cell of table entry 0 (value, perlin: the lowest cell; cellular: one below).
     first: i64,
     /// Table entries per row: the x-lines from `first` to one past the highest cell.
@@ -85,6 +86,11 @@ struct Tables {
     v: Vec<f32>,
     stride: usize,
 }
+
+/// The most x cells per sample for which an octave uses row tables: beyond it the tables grow
+/// longer than the row and the per-point path is as fast. At 3, a batch of 8 samples spans at
+/// most 22 cells, within a 32-entry window (4 `vpermps`).
+const MAX_CELLS_PER_SAMPLE: f64 = 3.0;
 
 /// Whether a layer's kernel has a row form.
 fn has_rows(k: &KernelPlan) -> bool {
@@ -116,11 +122,16 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     if plans.iter().all(|p| matches!(p, Plan::General)) {
         return false;
     }
+    let general = plans.iter().any(|p| matches!(p, Plan::General));
     let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
     let rows = out.len() / n0;
     let mut pts = L::scratch([0.0f64; D]);
     let zero = L::splat(0.0);
-    let (lo, hi) = f.range();
+    // One octave and no fractal: the octave's value is the layer's (`Acc` returns it as is).
+    let single = l.octaves.len() == 1 && l.fractal.kind.is_none();
+    let batches = n0.div_ceil(L::N);
+    let mut accs: Vec<Acc<L, D>> = Vec::with_capacity(batches);
+    let mut nans: Vec<L::Scratch<bool>> = Vec::with_capacity(batches);
     for r in 0..rows {
         let mut x = [0.0f64; D];
         let mut rest = r;
@@ -133,8 +144,8 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
         for ((o, p), t) in l.octaves.iter().zip(&plans).zip(tables.iter_mut()) {
             if let Plan::Fast(xa) = p {
                 ok &= match &o.hasher {
-                    Hasher::Prime(h) => build::<_, D>(&l.kernel, o, h, &x, xa, t),
-                    Hasher::Table(h) => build::<_, D>(&l.kernel, o, h.as_ref(), &x, xa, t),
+                    Hasher::Prime(h) => build::<L, _, D>(&l.kernel, o, h, &x, xa, t),
+                    Hasher::Table(h) => build::<L, _, D>(&l.kernel, o, h.as_ref(), &x, xa, t),
                 };
             }
         }
@@ -143,39 +154,45 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
             f.fill_row::<L, D>(&xs, x, row);
             continue;
         }
-        for (b, chunk) in row.chunks_mut(L::N).enumerate() {
-            let mut nan = L::scratch(false);
-            if plans.iter().any(|p| matches!(p, Plan::General)) {
-                for (i, p) in pts.as_mut().iter_mut().enumerate() {
-                    x[0] = xs[(b * L::N + i).min(n0 - 1)];
-                    *p = x;
+        if single && let (Plan::Fast(xa), Some(t)) = (&plans[0], tables.first()) {
+            octave::<L, D, _>(l, xa, t, &mut ToRow { f, row });
+            continue;
+        }
+        // Octave by octave over the whole row (the kernel's branch taken once per row), each
+        // batch's fractal sum kept in `accs`.
+        accs.clear();
+        accs.resize(batches, Acc::<L, D>::new());
+        if general {
+            nans.clear();
+            nans.resize(batches, L::scratch(false));
+        }
+        for ((o, p), t) in l.octaves.iter().zip(&plans).zip(&tables) {
+            match p {
+                Plan::Fast(xa) => {
+                    let mut sink = ToAcc {
+                        l,
+                        amp: o.amp,
+                        accs: &mut accs,
+                    };
+                    octave::<L, D, _>(l, xa, t, &mut sink);
+                }
+                Plan::General => {
+                    for (b, (acc, nan)) in accs.iter_mut().zip(nans.iter_mut()).enumerate() {
+                        for (i, p) in pts.as_mut().iter_mut().enumerate() {
+                            x[0] = xs[(b * L::N + i).min(n0 - 1)];
+                            *p = x;
+                        }
+                        let v = eval_octave::<L, D, false>(&l.kernel, o, &pts, nan).0;
+                        acc.add::<false>(&l.fractal, l.kind_native, o.amp, v, [zero; D]);
+                    }
                 }
             }
-            let mut acc = Acc::<L, D>::new();
-            for ((o, p), t) in l.octaves.iter().zip(&plans).zip(&tables) {
-                let v = match p {
-                    Plan::Fast(xa) => octave::<L, D>(&l.kernel, xa, t, b),
-                    Plan::General => eval_octave::<L, D, false>(&l.kernel, o, &pts, &mut nan).0,
-                };
-                acc.add::<false>(&l.fractal, l.kind_native, o.amp, v, [zero; D]);
-            }
+        }
+        let no_nan = L::scratch(false);
+        for (b, (chunk, acc)) in row.chunks_mut(L::N).zip(&accs).enumerate() {
             let (v, _) = acc.finish::<false>(&l.fractal);
-            // As `Field::eval_batch`: range, then the clamp of the last rounding.
-            let (v, _) = to_range::<L, D, false>(l.fractal.native, f.recipe.range, v, [zero; D]);
-            let v = if l.fractal.unbounded {
-                v
-            } else {
-                clamp::<L>(v, lo, hi)
-            };
-            let mut vs = L::scratch(0.0f32);
-            L::store(v, vs.as_mut());
-            for (i, c) in chunk.iter_mut().enumerate() {
-                *c = if nan.as_ref()[i] {
-                    f32::NAN
-                } else {
-                    vs.as_ref()[i]
-                };
-            }
+            let nan = if general { &nans[b] } else { &no_nan };
+            finish_batch::<L>(f, v, nan, chunk, !general);
         }
     }
     true
@@ -185,7 +202,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
 /// more than one cell per sample or a coordinate does not split.
 fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Plan {
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    if !((step * o.freq).abs() <= 1.0) {
+    if !((step * o.freq).abs() <= MAX_CELLS_PER_SAMPLE) {
         return Plan::General;
     }
     let n0 = xs.len();
@@ -215,7 +232,8 @@ fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Pl
             .iter()
             .map(|&t| interp::curve::<Scalar>(*c, t).0)
             .collect(),
-        _ => Vec::new(),
+        // Cellular has no curve; zeros keep the per-batch iteration uniform.
+        _ => vec![0.0; frac.len()],
     };
     // Index of each lane's own cell in the table: value/perlin read entries `k` and `k + 1`,
     // cellular `k - 1 ..= k + 1` stored from `k` (the table starts one cell lower).
@@ -225,8 +243,12 @@ fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Pl
         let idx = &cells[b * L::N..(b + 1) * L::N];
         let lo = *idx.iter().min().expect("N >= 1") - lowest;
         let hi = *idx.iter().max().expect("N >= 1") - lowest;
-        let base = if ((hi - lo) as usize) < L::N { lo } else { 0 };
-        window.push((((hi - lo) as usize) < L::N).then_some(base as u32));
+        // Lane indices run from 0 to hi - lo within the window (the neighbour shifts move the
+        // window's start, not the index).
+        let span = (hi - lo) as usize + 1;
+        let w = [L::N, 2 * L::N, 4 * L::N].into_iter().find(|&w| span <= w);
+        let base = if w.is_some() { lo } else { 0 };
+        window.push(w.map(|w| (base as u32, w as u32)));
         for (i, &c) in idx.iter().enumerate() {
             lane[b * L::N + i] = (c - lowest - base) as u32;
         }
@@ -242,37 +264,53 @@ fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Pl
 }
 
 /// The outer axes of a row for one octave, split as `eval_octave` splits them (axis 0 is left
-/// empty), with their curve weights; `None` when a coordinate does not split.
+/// empty), with their curve weights, every lane the same; `None` when a coordinate does not
+/// split.
+#[inline(always)]
 #[allow(clippy::type_complexity)]
-fn outer<const D: usize>(
+fn outer<L: Lane, const D: usize>(
     kernel: &KernelPlan,
     o: &Octave,
     x: &[f64; D],
     wm: Words,
-) -> Option<([Axis<Scalar>; D], [f32; D], [f32; D])> {
-    let empty = Cell { lo: 0, hi: 0 };
-    let mut p = [Axis::<Scalar> {
-        frac: 0.0,
+) -> Option<([Axis<L>; D], [L::F; D], [L::F; D])> {
+    let zero = L::splat(0.0);
+    let empty = Cell {
+        lo: L::splat_u(0),
+        hi: L::splat_u(0),
+    };
+    let mut p = [Axis::<L> {
+        frac: zero,
         cells: [empty; 3],
     }; D];
-    let mut s = [0.0f32; D];
-    let mut ds = [0.0f32; D];
+    let mut s = [zero; D];
+    let mut ds = [zero; D];
     for a in 1..D {
         let (c, fr) = split(x[a] * o.freq)?;
-        p[a].frac = fr;
+        p[a].frac = L::splat(fr);
         for k in 0..3 {
-            p[a].cells[k] = words(c + k as i64 - 1, o.period[a], wm);
+            let w = words(c + k as i64 - 1, o.period[a], wm);
+            p[a].cells[k] = Cell {
+                lo: L::splat_u(w.lo),
+                hi: L::splat_u(w.hi),
+            };
         }
         if let KernelPlan::Value(cv) | KernelPlan::Perlin { interp: cv, .. } = kernel {
-            (s[a], ds[a]) = interp::curve::<Scalar>(*cv, fr);
+            (s[a], ds[a]) = interp::curve::<L>(*cv, p[a].frac);
         }
     }
     Some((p, s, ds))
 }
 
-/// Build one octave's row table for the row with outer coordinates `x[1..]`. `false` when an
-/// outer coordinate does not split.
-fn build<H: LatticeHash, const D: usize>(
+/// Room past the last table entry: a window of up to 4N entries (N <= 16) may start at the
+/// last entry, and the builder writes whole batches of N entries.
+const PAD: usize = 4 * 16 + 2;
+
+/// Build one octave's row table for the row with outer coordinates `x[1..]`, `L::N` x-lines
+/// at a time (lane `i` computes x-line `k + i`, the same numbers the per-point path computes
+/// for a sample in that cell). `false` when an outer coordinate does not split.
+#[inline(always)]
+fn build<L: Lane, H: LatticeHash, const D: usize>(
     kernel: &KernelPlan,
     o: &Octave,
     h: &H,
@@ -284,55 +322,47 @@ fn build<H: LatticeHash, const D: usize>(
         Hasher::Table(th) => Words::Table(th.size()),
         Hasher::Prime(_) => Words::Prime,
     };
-    let Some((p, s, ds)) = outer::<D>(kernel, o, x, wm) else {
+    let Some((p, s, ds)) = outer::<L, D>(kernel, o, x, wm) else {
         return false;
     };
-    // Room for a window of N entries starting at the last entry, whatever N is.
-    const PAD: usize = 18;
-    let xw = |k: usize| words(xa.first + k as i64, o.period[0], wm);
+    let len = xa.lines + PAD;
     match kernel {
         KernelPlan::Value(_) | KernelPlan::Perlin { .. } => {
             // Hash prefixes of the x-line corners: outer axes, outermost first, as
             // `corner_hashes` builds them; corner m has offset (m >> (a - 1)) & 1 on axis a.
-            let mut pre = [0u32; 8];
+            let mut pre = [h.start::<L>(); 8];
             for (m, pm) in pre.iter_mut().enumerate().take(1 << (D - 1)) {
-                let mut hh = h.start::<Scalar>();
                 for a in (1..D).rev() {
-                    hh = h.step::<Scalar>(hh, p[a].cell(((m >> (a - 1)) & 1) as i32));
+                    *pm = h.step::<L>(*pm, p[a].cell(((m >> (a - 1)) & 1) as i32));
                 }
-                *pm = hh;
             }
-            t.a.clear();
-            t.b.clear();
-            for k in 0..xa.lines {
-                let w = xw(k);
-                let mut hs = [0u32; 8];
+            t.a.resize(len, 0.0);
+            t.b.resize(len, 0.0);
+            for k in (0..xa.lines).step_by(L::N) {
+                let w = x_words::<L>(xa, o, wm, k);
+                let mut hs = [L::splat_u(0); 8];
                 for m in 0..(1 << (D - 1)) {
-                    hs[m] = h.step::<Scalar>(pre[m], w);
+                    hs[m] = h.step::<L>(pre[m], w);
                 }
                 match kernel {
-                    KernelPlan::Value(_) => t.a.push(value::line::<Scalar, H, D>(h, &hs, &s)),
+                    KernelPlan::Value(_) => {
+                        L::store(value::line::<L, H, D>(h, &hs, &s), &mut t.a[k..]);
+                    }
                     KernelPlan::Perlin { grads, .. } => {
                         let ((pv, _), (qv, _)) =
-                            perlin::line::<Scalar, H, D, false>(grads, h, &hs, &p, &s, &ds);
-                        t.a.push(pv);
-                        t.b.push(qv);
+                            perlin::line::<L, H, D, false>(grads, h, &hs, &p, &s, &ds);
+                        L::store(pv, &mut t.a[k..]);
+                        L::store(qv, &mut t.b[k..]);
                     }
                     _ => unreachable!(),
                 }
             }
-            t.a.resize(xa.lines + PAD, 0.0);
-            if matches!(kernel, KernelPlan::Perlin { .. }) {
-                t.b.resize(xa.lines + PAD, 0.0);
-            }
         }
         KernelPlan::Cellular(cp) => {
             let combos = 3usize.pow(D as u32 - 1);
-            let stride = xa.lines + PAD;
-            t.stride = stride;
+            t.stride = len;
             for buf in [&mut t.t, &mut t.o, &mut t.v] {
-                buf.clear();
-                buf.resize(combos * stride, 0.0);
+                buf.resize(combos * len, 0.0);
             }
             for j in 0..combos {
                 // Outer offsets of neighbour j, axis 1 fastest (as `cellular::eval` counts).
@@ -342,17 +372,18 @@ fn build<H: LatticeHash, const D: usize>(
                     *oa = (rest % 3) as i32 - 1;
                     rest /= 3;
                 }
-                let mut pre = h.start::<Scalar>();
+                let mut pre = h.start::<L>();
                 for a in (1..D).rev() {
-                    pre = h.step::<Scalar>(pre, p[a].cell(off[a]));
+                    pre = h.step::<L>(pre, p[a].cell(off[a]));
                 }
-                for k in 0..xa.lines {
-                    let hh = h.step::<Scalar>(pre, xw(k));
-                    let (tj, oj) = cellular::feature_outer::<Scalar, H, D>(cp, h, hh, &off, &p);
-                    t.t[j * stride + k] = tj;
-                    t.o[j * stride + k] = oj;
+                let row = j * len;
+                for k in (0..xa.lines).step_by(L::N) {
+                    let hh = h.step::<L>(pre, x_words::<L>(xa, o, wm, k));
+                    let (tj, oj) = cellular::feature_outer::<L, H, D>(cp, h, hh, &off, &p);
+                    L::store(tj, &mut t.t[row + k..]);
+                    L::store(oj, &mut t.o[row + k..]);
                     if matches!(cp.returns, CellularReturn::Cell) {
-                        t.v[j * stride + k] = h.unit::<Scalar>(hh);
+                        L::store(h.unit::<L>(hh), &mut t.v[row + k..]);
                     }
                 }
             }
@@ -362,66 +393,191 @@ fn build<H: LatticeHash, const D: usize>(
     true
 }
 
-/// The table entries `table[cell + shift]` of every lane of batch `b`.
+/// The hash words of x-lines `k .. k + N`, lane `i` holding x-line `k + i`.
+///
+/// Without tiling and with the prime hash, consecutive cells have consecutive low words (unless
+/// the low word wraps inside the batch), so the words are `lo + i` and `hi` for every lane: the
+/// same numbers [`words`] gives, without a per-lane loop. Otherwise, lane by lane.
 #[inline(always)]
-fn look<L: Lane>(table: &[f32], xa: &XAxis, b: usize, lane: L::U, shift: usize) -> L::F {
-    match xa.window[b] {
-        Some(w) => {
+fn x_words<L: Lane>(xa: &XAxis, o: &Octave, wm: Words, k: usize) -> Cell<L> {
+    const IOTA: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
+    let c = xa.first + k as i64;
+    let w = words(c, o.period[0], wm);
+    if matches!(wm, Words::Prime) && o.period[0] == 0 && w.lo <= u32::MAX - L::N as u32 {
+        return Cell::<L> {
+            lo: L::add_u(L::splat_u(w.lo), L::load_u(&IOTA[..])),
+            hi: L::splat_u(w.hi),
+        };
+    }
+    let mut lo = L::scratch(0u32);
+    let mut hi = L::scratch(0u32);
+    for i in 0..L::N {
+        let w = words(c + i as i64, o.period[0], wm);
+        lo.as_mut()[i] = w.lo;
+        hi.as_mut()[i] = w.hi;
+    }
+    Cell::<L> {
+        lo: L::load_u(lo.as_ref()),
+        hi: L::load_u(hi.as_ref()),
+    }
+}
+
+/// Where a fast octave's values go, batch by batch.
+trait Sink<L: Lane> {
+    /// Take the octave's value `v` (native range) of batch `b`.
+    fn put(&mut self, b: usize, v: L::F);
+}
+
+/// Into the fractal sums of the batches.
+struct ToAcc<'a, L: Lane, const D: usize> {
+    l: &'a super::Layer,
+    amp: f32,
+    accs: &'a mut [Acc<L, D>],
+}
+
+impl<L: Lane, const D: usize> Sink<L> for ToAcc<'_, L, D> {
+    #[inline(always)]
+    fn put(&mut self, b: usize, v: L::F) {
+        let zero = L::splat(0.0);
+        self.accs[b].add::<false>(&self.l.fractal, self.l.kind_native, self.amp, v, [zero; D]);
+    }
+}
+
+/// A single-octave layer straight into the output row: range, clamp, store, as
+/// [`finish_batch`] does after a fractal sum of one octave (which returns the octave's value).
+struct ToRow<'a> {
+    f: &'a Field,
+    row: &'a mut [f32],
+}
+
+impl<L: Lane> Sink<L> for ToRow<'_> {
+    #[inline(always)]
+    fn put(&mut self, b: usize, v: L::F) {
+        let nan = L::scratch(false);
+        let end = ((b + 1) * L::N).min(self.row.len());
+        let chunk = &mut self.row[b * L::N..end];
+        finish_batch::<L>(self.f, v, &nan, chunk, true);
+    }
+}
+
+/// Range, the clamp of the last rounding, NaN lanes, store: as `Field::eval_batch` ends.
+#[inline(always)]
+fn finish_batch<L: Lane>(
+    f: &Field,
+    v: L::F,
+    nan: &L::Scratch<bool>,
+    chunk: &mut [f32],
+    no_nan: bool,
+) {
+    let l = &f.main;
+    let (v, _) = to_range::<L, 1, false>(l.fractal.native, f.recipe.range, v, [L::splat(0.0)]);
+    let v = if l.fractal.unbounded {
+        v
+    } else {
+        let (lo, hi) = f.range();
+        clamp::<L>(v, lo, hi)
+    };
+    if no_nan && chunk.len() == L::N {
+        L::store(v, chunk);
+        return;
+    }
+    let mut vs = L::scratch(0.0f32);
+    L::store(v, vs.as_mut());
+    for (i, c) in chunk.iter_mut().enumerate() {
+        *c = if nan.as_ref()[i] {
+            f32::NAN
+        } else {
+            vs.as_ref()[i]
+        };
+    }
+}
+
+/// The table entries `table[cell + shift]` of every lane of a batch with window `win`.
+#[inline(always)]
+fn look<L: Lane>(table: &[f32], win: Option<(u32, u32)>, lane: L::U, shift: usize) -> L::F {
+    match win {
+        Some((w, n)) => {
             let w = w as usize + shift;
-            L::gather_f(&table[w..w + L::N], lane)
+            L::gather_f(&table[w..w + n as usize], lane)
         }
         None => L::gather_f(&table[shift..], lane),
     }
 }
 
-/// One fast octave over batch `b`: the kernel finished from the row tables (the same
-/// operations, in the same order, as the kernel's per-point `eval` after its x-lines).
+/// One fast octave over a row: the kernel finished from the row tables (the same operations,
+/// in the same order, as the kernel's per-point `eval` after its x-lines), added to each
+/// batch's fractal sum.
 #[inline(always)]
-fn octave<L: Lane, const D: usize>(kernel: &KernelPlan, xa: &XAxis, t: &Tables, b: usize) -> L::F {
-    let i0 = b * L::N;
+fn octave<L: Lane, const D: usize, S: Sink<L>>(
+    l: &super::Layer,
+    xa: &XAxis,
+    t: &Tables,
+    sink: &mut S,
+) {
     let zero = L::splat(0.0);
-    let fx = L::load(&xa.frac[i0..]);
-    let lane = L::load_u(&xa.lane[i0..]);
-    match kernel {
+    let one = L::splat(1.0);
+    let batches = xa
+        .frac
+        .chunks_exact(L::N)
+        .zip(xa.s.chunks_exact(L::N))
+        .zip(xa.lane.chunks_exact(L::N))
+        .zip(&xa.window)
+        .enumerate();
+    match &l.kernel {
         KernelPlan::Value(_) => {
-            let s = L::load(&xa.s[i0..]);
-            let a0 = look::<L>(&t.a, xa, b, lane, 0);
-            let a1 = look::<L>(&t.a, xa, b, lane, 1);
-            blend_x::<L, D, false>((a0, [zero; D]), (a1, [zero; D]), s, zero).0
+            for (b, (((_, sw), ln), &win)) in batches {
+                let s = L::load(sw);
+                let lane = L::load_u(ln);
+                let a0 = look::<L>(&t.a, win, lane, 0);
+                let a1 = look::<L>(&t.a, win, lane, 1);
+                sink.put(
+                    b,
+                    blend_x::<L, D, false>((a0, [zero; D]), (a1, [zero; D]), s, zero).0,
+                );
+            }
         }
         KernelPlan::Perlin { scale, .. } => {
-            let s = L::load(&xa.s[i0..]);
-            let p0 = look::<L>(&t.a, xa, b, lane, 0);
-            let q0 = look::<L>(&t.b, xa, b, lane, 0);
-            let p1 = look::<L>(&t.a, xa, b, lane, 1);
-            let q1 = look::<L>(&t.b, xa, b, lane, 1);
-            let n0 = perlin::at::<L, D, false>((p0, [zero; D]), (q0, [zero; D]), fx);
-            let n1 =
-                perlin::at::<L, D, false>((p1, [zero; D]), (q1, [zero; D]), fx - L::splat(1.0));
-            blend_x::<L, D, false>(n0, n1, s, zero).0 * L::splat(*scale)
+            let k = L::splat(*scale);
+            for (b, (((fr, sw), ln), &win)) in batches {
+                let fx = L::load(fr);
+                let s = L::load(sw);
+                let lane = L::load_u(ln);
+                let p0 = look::<L>(&t.a, win, lane, 0);
+                let q0 = look::<L>(&t.b, win, lane, 0);
+                let p1 = look::<L>(&t.a, win, lane, 1);
+                let q1 = look::<L>(&t.b, win, lane, 1);
+                let n0 = perlin::at::<L, D, false>((p0, [zero; D]), (q0, [zero; D]), fx);
+                let n1 = perlin::at::<L, D, false>((p1, [zero; D]), (q1, [zero; D]), fx - one);
+                sink.put(b, blend_x::<L, D, false>(n0, n1, s, zero).0 * k);
+            }
         }
         KernelPlan::Cellular(cp) => {
-            let mut near = Nearest::<L>::new();
-            for j in 0..3usize.pow(D as u32 - 1) {
-                let row = j * t.stride;
-                for off0 in -1i32..=1 {
-                    let sh = (off0 + 1) as usize;
-                    let tj = look::<L>(&t.t[row..], xa, b, lane, sh);
-                    let oj = look::<L>(&t.o[row..], xa, b, lane, sh);
-                    let dist = cellular::combine::<L>(
-                        cp.metric,
-                        oj,
-                        cellular::feature_x::<L>(off0, tj) - fx,
-                    );
-                    let value = if matches!(cp.returns, CellularReturn::Cell) {
-                        look::<L>(&t.v[row..], xa, b, lane, sh)
-                    } else {
-                        zero
-                    };
-                    near.insert(cp, dist, value);
+            let combos = 3usize.pow(D as u32 - 1);
+            for (b, (((fr, _), ln), &win)) in batches {
+                let fx = L::load(fr);
+                let lane = L::load_u(ln);
+                let mut near = Nearest::<L>::new();
+                for j in 0..combos {
+                    let row = j * t.stride;
+                    for off0 in -1i32..=1 {
+                        let sh = (off0 + 1) as usize;
+                        let tj = look::<L>(&t.t[row..], win, lane, sh);
+                        let oj = look::<L>(&t.o[row..], win, lane, sh);
+                        let dist = cellular::combine::<L>(
+                            cp.metric,
+                            oj,
+                            cellular::feature_x::<L>(off0, tj) - fx,
+                        );
+                        let value = if matches!(cp.returns, CellularReturn::Cell) {
+                            look::<L>(&t.v[row..], win, lane, sh)
+                        } else {
+                            zero
+                        };
+                        near.insert(cp, dist, value);
+                    }
                 }
+                sink.put(b, near.finish(cp));
             }
-            near.finish(cp)
         }
         _ => unreachable!("only kernels with a row form get row tables"),
     }
