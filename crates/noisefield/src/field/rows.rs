@@ -516,18 +516,15 @@ fn octave<L: Lane, const D: usize, S: Sink<L>>(
 ) {
     let zero = L::splat(0.0);
     let one = L::splat(1.0);
-    let batches = xa
-        .frac
-        .chunks_exact(L::N)
-        .zip(xa.s.chunks_exact(L::N))
-        .zip(xa.lane.chunks_exact(L::N))
-        .zip(&xa.window)
-        .enumerate();
+    // Plain index loops: a chain of zipped chunk iterators here was not inlined and cost
+    // about 40 instructions per batch (callgrind).
+    let nb = xa.window.len();
     match &l.kernel {
         KernelPlan::Value(_) => {
-            for (b, (((_, sw), ln), &win)) in batches {
-                let s = L::load(sw);
-                let lane = L::load_u(ln);
+            for b in 0..nb {
+                let (i0, win) = (b * L::N, xa.window[b]);
+                let s = L::load(&xa.s[i0..]);
+                let lane = L::load_u(&xa.lane[i0..]);
                 let a0 = look::<L>(&t.a, win, lane, 0);
                 let a1 = look::<L>(&t.a, win, lane, 1);
                 sink.put(
@@ -538,10 +535,11 @@ fn octave<L: Lane, const D: usize, S: Sink<L>>(
         }
         KernelPlan::Perlin { scale, .. } => {
             let k = L::splat(*scale);
-            for (b, (((fr, sw), ln), &win)) in batches {
-                let fx = L::load(fr);
-                let s = L::load(sw);
-                let lane = L::load_u(ln);
+            for b in 0..nb {
+                let (i0, win) = (b * L::N, xa.window[b]);
+                let fx = L::load(&xa.frac[i0..]);
+                let s = L::load(&xa.s[i0..]);
+                let lane = L::load_u(&xa.lane[i0..]);
                 let p0 = look::<L>(&t.a, win, lane, 0);
                 let q0 = look::<L>(&t.b, win, lane, 0);
                 let p1 = look::<L>(&t.a, win, lane, 1);
@@ -553,9 +551,10 @@ fn octave<L: Lane, const D: usize, S: Sink<L>>(
         }
         KernelPlan::Cellular(cp) => {
             let combos = 3usize.pow(D as u32 - 1);
-            for (b, (((fr, _), ln), &win)) in batches {
-                let fx = L::load(fr);
-                let lane = L::load_u(ln);
+            for b in 0..nb {
+                let (i0, win) = (b * L::N, xa.window[b]);
+                let fx = L::load(&xa.frac[i0..]);
+                let lane = L::load_u(&xa.lane[i0..]);
                 let mut near = Nearest::<L>::new();
                 for j in 0..combos {
                     let row = j * t.stride;
