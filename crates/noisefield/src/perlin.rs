@@ -134,7 +134,7 @@ pub fn at<L: Lane, const D: usize, const GRAD: bool>(
 /// `2^(D-1)` hash steps per x cell (`field::rows`).
 ///
 /// Order of operations (the definition of the bits): per x-line `k`, `P_k` and `Q_k` as in
-/// [`line`]; `n_k = Q_k (f_0 - k) + P_k` ([`at`]); then `n_0 + s_0 (n_1 - n_0)`; times `scale`.
+/// [`line()`]; `n_k = Q_k (f_0 - k) + P_k` ([`at`]); then `n_0 + s_0 (n_1 - n_0)`; times `scale`.
 #[inline(always)]
 pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     curve: Interp,

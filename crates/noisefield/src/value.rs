@@ -9,7 +9,7 @@
 //! * Domain: any finite point. Period: none (prime hash); `m` (table hash); `period` if set.
 //! * Continuity: that of the curve (C0 lerp, C1 smerp/cosine, C2 quintic).
 //! * Cost: 2 + 4 + ... + 2^D hash steps and 2^D - 1 blends. Along a grid row the outer blends
-//!   of each x-line ([`line`]) are shared by every sample of a cell, so a row costs one blend
+//!   of each x-line ([`line()`]) are shared by every sample of a cell, so a row costs one blend
 //!   per sample plus `2^(D-1)` hash steps and blends per x cell (`field::rows`).
 //! * Order of operations: each x-line (corners with the same offset on axis 0) is blended over
 //!   axes 1, 2, ... first, then the two x-lines along axis 0 ([`crate::lattice::blend`]).
