@@ -12,26 +12,27 @@
 //!    cell the row touches: value: the outer blend `A` of the x-line ([`value::line`]); perlin:
 //!    `P` and `Q` ([`perlin::line`]); cellular: per outer neighbour, the axis-0 jitter `t`, the
 //!    metric over the outer axes, and the cell value ([`cellular::feature_outer`]);
-//! 3. per batch of `L::N` samples, reads the table entries of each lane's cell with one
-//!    `vpermps` per table (a window of `N` entries when the batch spans fewer than `N` cells, a
-//!    per-lane gather otherwise) and finishes the kernel: value one blend, perlin two
+//! 3. per batch of `L::N` samples, reads the table entries of each lane's cell with `vpermps`
+//!    from a window of `N`, `2N` or `4N` entries (one, two or four permutes; a per-lane gather
+//!    when the batch spans more cells) and finishes the kernel: value one blend, perlin two
 //!    multiply-adds and a blend, cellular 3^D distance updates.
 //!
 //! Every number is computed by the same function, from the same inputs, as on the per-point
 //! path ([`super::eval_octave`]), only once instead of once per sample; the output is the same
-//! to the bit (`tests/backends.rs` compares grid fills with point fills of the same
-//! coordinates, and every backend with the scalar one).
+//! to the bit (`tests/rows.rs` compares grid fills with point fills of the same coordinates,
+//! which never use row tables, on every backend).
 //!
-//! An octave takes the fast path when `|step_x * frequency| <= 1` (at most one x cell per
-//! sample, so a row table is never longer than the row) and every x coordinate splits; other
+//! An octave takes the fast path when `|step_x * frequency| <= 3` (at most 3 x cells per
+//! sample, so a row table is at most 3 times as long as the row) and every x coordinate splits; other
 //! octaves of the same fill (the fine octaves of an fBm, say) use the per-point path batch by
 //! batch. A row whose outer coordinates cannot be split (beyond 2^52 cells) is filled by the
 //! per-point path, which gives NaN there. Gradients, warps and the other kinds always use the
 //! per-point path.
 //!
-//! Cost per sample and fast octave (2D, AVX2, 8 lanes): value about 10 instructions per 8
-//! samples, perlin about 16, cellular about 100 (9 neighbours); plus, per row and x cell,
-//! `2^(D-1)` (value, perlin) or `3^(D-1)` (cellular) hash steps and the outer blends.
+//! Cost, measured with callgrind on 1024 x 1024 fills at frequency 0.01 (AVX2, whole program
+//! per sample): value 2D 13.5 instructions, perlin 2D 16.7, cellular 2D 99, 8-octave perlin
+//! fBm 169 (the per-point perlin 2D path: about 190). Per row and x cell add `2^(D-1)`
+//! (value, perlin) or `3^(D-1)` (cellular) hash steps and the outer blends, on `N` lanes.
 
 use super::{Field, KernelPlan, Octave, Words, clamp, eval_octave, split, to_range, words};
 use crate::cellular::{self, Nearest};
