@@ -37,9 +37,8 @@ use std::sync::Arc;
 
 mod rows;
 
-/// Lattice positions at or beyond this magnitude are refused (NaN): above it f64 has no
-/// fraction bits left.
-pub const MAX_LATTICE: f64 = 4_503_599_627_370_496.0; // 2^52
+pub use crate::lattice::MAX_LATTICE;
+use crate::lattice::split;
 
 /// How the driver turns cells into hash words.
 #[derive(Clone, Copy, Debug)]
@@ -48,31 +47,6 @@ enum Words {
     Prime,
     /// `cell mod m`.
     Table(u32),
-}
-
-/// Split one lattice coordinate into its integer cell and float32 fraction in [0, 1).
-///
-/// `floor(v)` and `v - floor(v)` are exact in f64; the fraction is then rounded once to f32.
-/// If that rounding reaches 1.0 (v within 2^-25 below an integer) the point belongs to the next
-/// cell with fraction 0, which keeps the fraction in [0, 1). `None` beyond 2^52 or for NaN.
-#[inline(always)]
-fn split(v: f64) -> Option<(i64, f32)> {
-    // Written negated so NaN is refused too.
-    #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    if !(v.abs() < MAX_LATTICE) {
-        return None;
-    }
-    // floor(v) without a libm call: truncate, then step down if that rounded up (exact for
-    // |v| < 2^52, where every float is representable as i64 and vice versa).
-    let t = v as i64;
-    let mut c = if (t as f64) > v { t - 1 } else { t };
-    let fl = c as f64;
-    let mut f = (v - fl) as f32;
-    if f >= 1.0 {
-        f = 0.0;
-        c += 1;
-    }
-    Some((c, f))
 }
 
 /// The hash words of cell `c`, wrapped by `period` first (0: no tiling).
@@ -93,6 +67,34 @@ fn words(c: i64, period: u64, words: Words) -> Cell<Scalar> {
             hi: 0,
         },
     }
+}
+
+/// The hash words of cells `c - 1`, `c`, `c + 1` from the low and high words of `c` on every
+/// lane, for an axis that does not wrap: what [`words`] gives lane by lane (a borrow or carry
+/// crosses into the high word; table words are `cell mod m` for a power-of-two `m`, the low
+/// bits).
+#[inline(always)]
+fn neighbour_words<L: Lane>(lo: L::U, hi: L::U, w: Words) -> [Cell<L>; 3] {
+    let one = L::splat_u(1);
+    let lo_m = L::sub_u(lo, one);
+    let hi_m = L::select_u(L::ge_u(lo, one), hi, L::sub_u(hi, one));
+    let lo_p = L::add_u(lo, one);
+    let hi_p = L::select_u(L::ge_u(lo_p, one), hi, L::add_u(hi, one));
+    let mut c = [
+        Cell { lo: lo_m, hi: hi_m },
+        Cell { lo, hi },
+        Cell { lo: lo_p, hi: hi_p },
+    ];
+    if let Words::Table(m) = w {
+        let mask = L::splat_u(m - 1);
+        for x in c.iter_mut() {
+            *x = Cell {
+                lo: x.lo & mask,
+                hi: L::splat_u(0),
+            };
+        }
+    }
+    c
 }
 
 /// The compiled kernel of a layer (shared by its octaves).
@@ -419,13 +421,15 @@ impl Field {
         out: &mut [f32],
         grad: &mut [f32],
     ) {
-        let mut pts = L::scratch([0.0f64; D]);
+        let mut pts = [L::scratch(0.0f64); D];
         let mut g = L::scratch([0.0f32; D]);
         for (b, o) in out.chunks_mut(L::N).enumerate() {
             let n = o.len();
-            for (i, p) in pts.as_mut().iter_mut().enumerate().take(n) {
+            for i in 0..n {
                 let s = (b * L::N + i) * D;
-                *p = core::array::from_fn(|a| points[s + a]);
+                for (a, pa) in pts.iter_mut().enumerate() {
+                    pa.as_mut()[i] = points[s + a];
+                }
             }
             self.eval_batch::<L, D, GRAD>(&pts, n, o, g.as_mut());
             if GRAD {
@@ -530,7 +534,7 @@ impl Field {
         }
         let rows = out.len() / n0;
         let xs: Vec<f64> = (0..n0).map(|i| grid.coord(0, i)).collect();
-        let mut pts = L::scratch([0.0f64; D]);
+        let mut pts = [L::scratch(0.0f64); D];
         let mut g = L::scratch([0.0f32; D]);
         for r in 0..rows {
             // Decompose the row index into the outer axes' sample indices.
@@ -545,12 +549,12 @@ impl Field {
                 self.fill_row::<L, D>(&xs, x, row);
                 continue;
             }
+            for a in 1..D {
+                pts[a] = L::scratch(x[a]);
+            }
             for (b, o) in row.chunks_mut(L::N).enumerate() {
                 let n = o.len();
-                for (i, p) in pts.as_mut().iter_mut().enumerate().take(n) {
-                    x[0] = xs[b * L::N + i];
-                    *p = x;
-                }
+                pts[0].as_mut()[..n].copy_from_slice(&xs[b * L::N..b * L::N + n]);
                 self.eval_batch::<L, D, GRAD>(&pts, n, o, g.as_mut());
                 for (i, gi) in g.as_ref().iter().enumerate().take(n) {
                     let s = (r * n0 + b * L::N + i) * D;
@@ -562,15 +566,15 @@ impl Field {
 
     /// One grid row by the per-point path: x coordinates `xs`, outer coordinates `x[1..]`.
     #[inline(always)]
-    fn fill_row<L: Lane, const D: usize>(&self, xs: &[f64], mut x: [f64; D], row: &mut [f32]) {
-        let mut pts = L::scratch([0.0f64; D]);
+    fn fill_row<L: Lane, const D: usize>(&self, xs: &[f64], x: [f64; D], row: &mut [f32]) {
+        let mut pts = [L::scratch(0.0f64); D];
+        for a in 1..D {
+            pts[a] = L::scratch(x[a]);
+        }
         let mut g = L::scratch([0.0f32; D]);
         for (b, o) in row.chunks_mut(L::N).enumerate() {
             let n = o.len();
-            for (i, p) in pts.as_mut().iter_mut().enumerate().take(n) {
-                x[0] = xs[b * L::N + i];
-                *p = x;
-            }
+            pts[0].as_mut()[..n].copy_from_slice(&xs[b * L::N..b * L::N + n]);
             self.eval_batch::<L, D, false>(&pts, n, o, g.as_mut());
         }
     }
@@ -623,28 +627,34 @@ impl Field {
     /// Evaluate one point with the scalar reference (a batch of one lane).
     #[inline]
     fn eval<const D: usize, const GRAD: bool>(&self, x: &[f64; D]) -> (f32, [f32; D]) {
-        let pts = [*x; 1];
+        let mut pts = [[0.0f64; 1]; D];
+        for a in 0..D {
+            pts[a] = [x[a]];
+        }
         let mut v = [0.0f32; 1];
         let mut g = [[0.0f32; D]; 1];
         self.eval_batch::<Scalar, D, GRAD>(&pts, 1, &mut v, &mut g);
         (v[0], g[0])
     }
 
-    /// Evaluate `n <= L::N` points `x[..n]` at once: warp, octaves, fractal, range. Writes
+    /// Evaluate `n <= L::N` points at once, `x[a][i]` the coordinate on axis `a` of point `i`
+    /// (`i < n`): warp, octaves, fractal, range. Writes
     /// `out[..n]` and, when `GRAD`, `grad[..n]` (d value / d x). Lanes beyond `n` compute
     /// copies of the last point and are discarded.
     #[inline(always)]
     pub(crate) fn eval_batch<L: Lane, const D: usize, const GRAD: bool>(
         &self,
-        x: &L::Scratch<[f64; D]>,
+        x: &[L::Scratch<f64>; D],
         n: usize,
         out: &mut [f32],
         grad: &mut [[f32; D]],
     ) {
         let mut pts = *x;
-        let ps = pts.as_mut();
-        for i in n..L::N {
-            ps[i] = ps[n - 1];
+        for pa in pts.iter_mut() {
+            let ps = pa.as_mut();
+            for i in n..L::N {
+                ps[i] = ps[n - 1];
+            }
         }
         let mut nan = L::scratch(false);
         let jac = self
@@ -670,6 +680,10 @@ impl Field {
             let (lo, hi) = self.range();
             clamp::<L>(v, lo, hi)
         };
+        if !GRAD && n == L::N && nan.as_ref().iter().all(|&b| !b) {
+            L::store(v, out);
+            return;
+        }
         let mut vs = L::scratch(0.0f32);
         L::store(v, vs.as_mut());
         let mut gs = [L::scratch(0.0f32); D];
@@ -929,7 +943,7 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
 fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
     kernel: &KernelPlan,
     o: &Octave,
-    x: &L::Scratch<[f64; D]>,
+    x: &[L::Scratch<f64>; D],
     nan: &mut L::Scratch<bool>,
 ) -> (L::F, [L::F; D]) {
     let zero = L::splat(0.0);
@@ -946,17 +960,24 @@ fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
     } else {
         1
     };
-    // 1. Lattice coordinates per lane (the compat references are evaluated right here).
-    let mut us = L::scratch([0.0f64; D]);
+    // 1. Lattice coordinates per lane and axis (the compat references are evaluated right here).
+    let mut us = [L::scratch(0.0f64); D];
     let mut compat_v = L::scratch(0.0f32);
     let compat = matches!(kernel, KernelPlan::Perlin2002 | KernelPlan::Gustavson2005);
-    for i in 0..L::N {
-        let xi = x.as_ref()[i];
-        let mut u = [0.0f64; D];
-        for a in 0..D {
-            u[a] = xi[a] * o.freq;
+    let skewed = matches!(kernel, KernelPlan::Simplex { .. }) && o.skew != 0.0;
+    // Lane-wise f64 loops, which the compiler vectorises; per lane `u = x * freq`, then for a
+    // skewed octave `u += skew * (0 + u_0 + ... + u_{D-1})`, in that order.
+    for (ua, xa) in us.iter_mut().zip(x.iter()) {
+        for (u, &xi) in ua.as_mut().iter_mut().zip(xa.as_ref()) {
+            *u = xi * o.freq;
         }
-        if compat {
+    }
+    if compat {
+        for i in 0..L::N {
+            let mut u = [0.0f64; D];
+            for a in 0..D {
+                u[a] = us[a].as_ref()[i];
+            }
             let r = if matches!(kernel, KernelPlan::Perlin2002) {
                 compat::perlin2002::<D, false>(&u)
             } else {
@@ -966,25 +987,29 @@ fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
                 Some((v, _)) => compat_v.as_mut()[i] = v,
                 None => nan.as_mut()[i] = true,
             }
-            continue;
         }
-        if matches!(kernel, KernelPlan::Simplex { .. }) && o.skew != 0.0 {
-            let mut sum = 0.0f64;
-            for &ua in u.iter() {
-                sum += ua;
-            }
-            let s = sum * o.skew;
-            for ua in u.iter_mut() {
-                *ua += s;
-            }
-        }
-        us.as_mut()[i] = u;
-    }
-    if compat {
         return (L::load(compat_v.as_ref()), [zero; D]);
     }
-    // 2. Split axis by axis. Where every lane has the same coordinate (the outer axes along a
-    // grid row) the split is done once and broadcast: the same numbers, computed once.
+    if skewed {
+        let mut s = L::scratch(0.0f64);
+        for ua in us.iter() {
+            for (si, &u) in s.as_mut().iter_mut().zip(ua.as_ref()) {
+                *si += u;
+            }
+        }
+        for si in s.as_mut().iter_mut() {
+            *si *= o.skew;
+        }
+        for ua in us.iter_mut() {
+            for (u, &si) in ua.as_mut().iter_mut().zip(s.as_ref()) {
+                *u += si;
+            }
+        }
+    }
+    // 2. Split axis by axis. SIMD backends split all lanes at once where no axis wraps
+    // ([`Lane::split`], the same numbers as lane by lane); the scalar reference, wrapping axes
+    // and coordinates beyond 2^51 split lane by lane. Where every lane has the same coordinate
+    // (the outer axes along a grid row) that split is done once and broadcast.
     // Loops, not `array::from_fn` closures: a closure is compiled outside the backend's
     // target-feature context and its lane operations would become calls.
     let zero_cell = Cell {
@@ -995,12 +1020,25 @@ fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
         frac: zero,
         cells: [zero_cell; 3],
     }; D];
-    let usr = us.as_ref();
+    let vector_words = match words_mode {
+        Words::Prime => true,
+        Words::Table(m) => m.is_power_of_two(),
+    };
     for (a, pa) in p.iter_mut().enumerate() {
-        let u0 = usr[0][a];
+        let usr = us[a].as_ref();
+        if L::N > 1
+            && vector_words
+            && axis_period(a) == 0
+            && let Some((f, lo, hi)) = L::split(&us[a])
+        {
+            pa.frac = f;
+            pa.cells = neighbour_words::<L>(lo, hi, words_mode);
+            continue;
+        }
+        let u0 = usr[0];
         let mut uniform = true;
-        for u in usr.iter() {
-            uniform &= u[a] == u0;
+        for &u in usr.iter() {
+            uniform &= u == u0;
         }
         if uniform {
             match split(u0) {
@@ -1025,8 +1063,8 @@ fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
         let mut frac = L::scratch(0.0f32);
         let mut lo = [L::scratch(0u32); 3];
         let mut hi = [L::scratch(0u32); 3];
-        for (i, u) in usr.iter().enumerate() {
-            match split(u[a]) {
+        for (i, &u) in usr.iter().enumerate() {
+            match split(u) {
                 Some((c, f)) => {
                     frac.as_mut()[i] = f;
                     for k in first_offset..3 {
@@ -1065,7 +1103,7 @@ fn run_kernel<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     o: &Octave,
     h: &H,
     p: &[Axis<L>; D],
-    us: &L::Scratch<[f64; D]>,
+    us: &[L::Scratch<f64>; D],
     w: Words,
 ) -> (L::F, [L::F; D]) {
     let zero = L::splat(0.0);
@@ -1082,8 +1120,12 @@ fn run_kernel<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
                 None => corner_hashes::<L, H, D>(h, p),
                 Some((j, g)) => {
                     let mut c = [L::scratch(0u32); 16];
-                    for (i, u) in us.as_ref().iter().enumerate().take(L::N) {
-                        let ci = canonical_corner_hashes::<H, D>(h, u, j, g, &o.period, w);
+                    for i in 0..L::N {
+                        let mut u = [0.0f64; D];
+                        for a in 0..D {
+                            u[a] = us[a].as_ref()[i];
+                        }
+                        let ci = canonical_corner_hashes::<H, D>(h, &u, j, g, &o.period, w);
                         for k in 0..(1 << D) {
                             c[k].as_mut()[i] = ci[k];
                         }
@@ -1131,7 +1173,7 @@ fn canonical_corner_hashes<H: LatticeHash, const D: usize>(
 #[inline(always)]
 fn eval_layer<L: Lane, const D: usize, const GRAD: bool>(
     l: &Layer,
-    x: &L::Scratch<[f64; D]>,
+    x: &[L::Scratch<f64>; D],
     nan: &mut L::Scratch<bool>,
 ) -> (L::F, [L::F; D]) {
     let mut acc = fractal::Acc::<L, D>::new();
@@ -1147,7 +1189,7 @@ fn eval_layer<L: Lane, const D: usize, const GRAD: bool>(
 #[inline(always)]
 fn warp<L: Lane, const D: usize, const GRAD: bool>(
     w: &WarpPlan,
-    p: &mut L::Scratch<[f64; D]>,
+    p: &mut [L::Scratch<f64>; D],
     nan: &mut L::Scratch<bool>,
 ) -> [[L::F; D]; D] {
     let zero = L::splat(0.0);
@@ -1185,9 +1227,9 @@ fn warp<L: Lane, const D: usize, const GRAD: bool>(
                 }
             }
         }
-        for (i, pi) in p.as_mut().iter_mut().enumerate().take(L::N) {
-            for a in 0..D {
-                pi[a] += w.amplitude * disp[a].as_ref()[i] as f64;
+        for (pa, da) in p.iter_mut().zip(disp.iter()) {
+            for (x, &d) in pa.as_mut().iter_mut().zip(da.as_ref()) {
+                *x += w.amplitude * d as f64;
             }
         }
     }

@@ -13,6 +13,12 @@
 
 use core::ops::{Add, BitAnd, BitOr, BitXor, Mul, Neg, Sub};
 
+/// Below this magnitude (2^51) [`Lane::split`] splits every lane at once: an integral f64 `c`
+/// with `|c| < 2^51` plus `1.5 * 2^52` lies in [2^52, 2^53), where the spacing is 1, so the
+/// sum is exact and its bit pattern minus that of `1.5 * 2^52` is `c` as a two's-complement
+/// integer. Coordinates from 2^51 to 2^52 (still valid lattice positions) are split lane by lane.
+pub const FAST_SPLIT_MAX: f64 = 2_251_799_813_685_248.0; // 2^51
+
 /// One SIMD width of float32 and uint32 lanes with the exact operations kernels may use.
 pub trait Lane: Copy + 'static {
     /// `f32` lanes.
@@ -86,6 +92,36 @@ pub trait Lane: Copy + 'static {
     fn gather_u(table: &[u32], idx: Self::U) -> Self::U;
     /// Per-lane float table lookup `table[idx]`.
     fn gather_f(table: &[f32], idx: Self::U) -> Self::F;
+
+    /// Split `N` f64 lattice coordinates at once, lane `i` exactly as
+    /// [`split`](crate::lattice::split) splits `v[i]`: the fraction `v - floor(v)` rounded once
+    /// to f32 (the next cell with fraction 0 where that rounds to 1), and the low and high 32-bit
+    /// words of the 64-bit cell `floor(v)`. `None` when some lane is NaN or not below
+    /// [`FAST_SPLIT_MAX`] in magnitude; the caller then splits lane by lane.
+    ///
+    /// The default splits lane by lane; SIMD backends override it with f64 vector instructions
+    /// (all exact: floor, subtract, one rounding to f32).
+    #[inline(always)]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // written negated so NaN is refused too
+    fn split(v: &Self::Scratch<f64>) -> Option<(Self::F, Self::U, Self::U)> {
+        let mut f = Self::scratch(0.0f32);
+        let mut lo = Self::scratch(0u32);
+        let mut hi = Self::scratch(0u32);
+        for (i, &x) in v.as_ref().iter().enumerate() {
+            if !(x.abs() < FAST_SPLIT_MAX) {
+                return None;
+            }
+            let (c, fr) = crate::lattice::split(x)?;
+            f.as_mut()[i] = fr;
+            lo.as_mut()[i] = c as u32;
+            hi.as_mut()[i] = (c >> 32) as u32;
+        }
+        Some((
+            Self::load(f.as_ref()),
+            Self::load_u(lo.as_ref()),
+            Self::load_u(hi.as_ref()),
+        ))
+    }
 
     /// Rotate left by a constant.
     #[inline(always)]

@@ -145,19 +145,34 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     for j in 0..=D {
         let jf = L::splat(j as f32);
         let jg = L::splat(j as f32 * sp.g);
-        // Pick the vertex's corner hash: a binary mux over the axes, axis 0 first.
-        let mut hs = *corners;
-        let mut n = 1usize << D;
+        // Pick the vertex's corner hash: a binary mux over the axes, axis 0 first. Vertex 0 is
+        // corner 0 and vertex D the far corner on every lane (no axis / every axis stepped), so
+        // those take their corner and step directly: the same numbers without the selects.
         let mut d = [zero; D];
-        for a in 0..D {
-            let stepped = L::lt(rank[a], jf);
-            n /= 2;
-            for i in 0..n {
-                hs[i] = L::select_u(stepped, hs[2 * i + 1], hs[2 * i]);
+        let hv = if j == 0 || j == D {
+            let (c, step) = if j == 0 {
+                (0, zero)
+            } else {
+                ((1 << D) - 1, one)
+            };
+            for a in 0..D {
+                d[a] = d0[a] - step + jg;
             }
-            d[a] = d0[a] - L::select(stepped, one, zero) + jg;
-        }
-        let gv = grads.pick::<L, D>(h.bits::<L>(hs[0]));
+            corners[c]
+        } else {
+            let mut hs = *corners;
+            let mut n = 1usize << D;
+            for a in 0..D {
+                let stepped = L::lt(rank[a], jf);
+                n /= 2;
+                for i in 0..n {
+                    hs[i] = L::select_u(stepped, hs[2 * i + 1], hs[2 * i]);
+                }
+                d[a] = d0[a] - L::select(stepped, one, zero) + jg;
+            }
+            hs[0]
+        };
+        let gv = grads.pick::<L, D>(h.bits::<L>(hv));
         let mut dot = zero;
         let mut dd = zero;
         for a in 0..D {

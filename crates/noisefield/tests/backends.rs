@@ -118,3 +118,98 @@ fn every_backend_matches_the_scalar_reference() {
         }
     }
 }
+
+/// Coordinates where splitting into cell and fraction is delicate: the low/high word borrow at
+/// cells 0 / -1 and 2^32 - 1 / 2^32, fractions that round up to 1.0 in f32, negative zero, the
+/// 2^51 edge of the SIMD split (beyond it lanes split one by one), the 2^52 limit (NaN), and
+/// non-finite values; mixed into batches with ordinary points so that whole batches go both
+/// ways. Every backend must give the scalar reference's bits.
+#[test]
+fn split_edges_match_the_scalar_reference() {
+    let two32 = 4_294_967_296.0f64;
+    let two51 = 2_251_799_813_685_248.0f64;
+    let two52 = 4_503_599_627_370_496.0f64;
+    let edges = [
+        0.0,
+        -0.0,
+        -1e-300,
+        -0.5,
+        -1.0,
+        -1.0 - 1e-9,
+        3.0 - 2f64.powi(-27),
+        -3.0 - 2f64.powi(-27),
+        2f64.powi(-30),
+        two32 - 0.25,
+        two32 - 2f64.powi(-26),
+        two32,
+        -two32,
+        -two32 - 0.5,
+        two32 * 7.0 - 1e-6,
+        two51 - 0.5,
+        -two51 + 0.5,
+        two51,
+        -two51,
+        two51 + 1.0,
+        two52 - 1.0,
+        two52,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+        12.25,
+        -7.75,
+        1e9 + 0.125,
+    ];
+    let backends = Backend::available();
+    let mut rng: u64 = 0x5eed;
+    let mut next = || {
+        rng = rng
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (rng >> 33) as usize
+    };
+    for kind in ["white", "value", "perlin", "simplex", "cellular"] {
+        for dims in 1..=4usize {
+            for extra in [
+                json!({}),
+                json!({"hash": "table", "table": {"size": 256}}),
+                json!({"hash": "table", "table": {"size": 20}}),
+                json!({"period": vec![5; dims]}),
+            ] {
+                let mut r = json!({"kind": kind, "dims": dims, "seed": 3, "frequency": 1.0});
+                for (k, v) in extra.as_object().unwrap() {
+                    r[k] = v.clone();
+                }
+                let f = Field::from_json(&r.to_string()).unwrap();
+                // 96 points: runs of ordinary coordinates (all lanes fast), runs of one edge on
+                // every axis, and random mixtures.
+                let n = 96;
+                let mut pts = Vec::with_capacity(n * dims);
+                for i in 0..n {
+                    for a in 0..dims {
+                        let v = match (i / 16) % 3 {
+                            0 => 0.37 * (i + a) as f64 - 5.0,
+                            1 => edges[(i + a) % edges.len()],
+                            _ => edges[next() % edges.len()] + (next() % 3) as f64,
+                        };
+                        pts.push(v);
+                    }
+                }
+                let mut want = vec![0.0f32; n];
+                f.fill_points_with(Backend::Scalar, &pts, &mut want)
+                    .unwrap();
+                for &b in &backends[1..] {
+                    let mut got = vec![0.0f32; n];
+                    f.fill_points_with(b, &pts, &mut got).unwrap();
+                    for i in 0..n {
+                        assert_eq!(
+                            got[i].to_bits(),
+                            want[i].to_bits(),
+                            "{b} {r} point {i}: {:?}",
+                            &pts[i * dims..(i + 1) * dims]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

@@ -126,7 +126,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     let general = plans.iter().any(|p| matches!(p, Plan::General));
     let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
     let rows = out.len() / n0;
-    let mut pts = L::scratch([0.0f64; D]);
+    let mut pts = [L::scratch(0.0f64); D];
     let zero = L::splat(0.0);
     // One octave and no fractal: the octave's value is the layer's (`Acc` returns it as is).
     let single = l.octaves.len() == 1 && l.fractal.kind.is_none();
@@ -179,9 +179,11 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                 }
                 Plan::General => {
                     for (b, (acc, nan)) in accs.iter_mut().zip(nans.iter_mut()).enumerate() {
-                        for (i, p) in pts.as_mut().iter_mut().enumerate() {
-                            x[0] = xs[(b * L::N + i).min(n0 - 1)];
-                            *p = x;
+                        for a in 1..D {
+                            pts[a] = L::scratch(x[a]);
+                        }
+                        for (i, p) in pts[0].as_mut().iter_mut().enumerate() {
+                            *p = xs[(b * L::N + i).min(n0 - 1)];
                         }
                         let v = eval_octave::<L, D, false>(&l.kernel, o, &pts, nan).0;
                         acc.add::<false>(&l.fractal, l.kind_native, o.amp, v, [zero; D]);

@@ -26,7 +26,7 @@
 //! methods are `#[inline(always)]`; they only become single instructions when inlined into a
 //! function compiled with AVX2 enabled, which [`run`] provides.
 
-use crate::lanes::Lane;
+use crate::lanes::{FAST_SPLIT_MAX, Lane};
 use crate::simd::LaneFn;
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, BitOr, BitXor, Mul, Neg, Sub};
@@ -360,6 +360,52 @@ impl Lane for Avx2 {
     fn store_u(v: U32x8, out: &mut [u32]) {
         let out = &mut out[..8];
         unsafe { _mm256_storeu_si256(out.as_mut_ptr().cast(), v.0) }
+    }
+
+    /// Four f64 lanes per register, twice. `vroundpd` toward -inf is the exact floor (`+ 0.0`
+    /// turns a `-0.0` floor into the `+0.0` that the scalar `c as f64` gives, so `v - floor`
+    /// keeps the scalar sign of zero); `vsubpd` is exact here; `vcvtpd2ps` rounds once to
+    /// nearest-even like Rust's `as f32`. The cell becomes an integer by the `1.5 * 2^52` bias
+    /// of [`FAST_SPLIT_MAX`], and `vpermd` sorts the 64-bit lanes into low and high words.
+    #[inline(always)]
+    fn split(v: &[f64; 8]) -> Option<(F32x8, U32x8, U32x8)> {
+        unsafe {
+            let v0 = _mm256_loadu_pd(v.as_ptr());
+            let v1 = _mm256_loadu_pd(v.as_ptr().add(4));
+            let abs = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+            let lim = _mm256_set1_pd(FAST_SPLIT_MAX);
+            let ok0 = _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_and_pd(v0, abs), lim);
+            let ok1 = _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_and_pd(v1, abs), lim);
+            if _mm256_movemask_pd(_mm256_and_pd(ok0, ok1)) != 0xf {
+                return None;
+            }
+            let zero = _mm256_setzero_pd();
+            const FLOOR: i32 = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
+            let c0 = _mm256_add_pd(_mm256_round_pd::<FLOOR>(v0), zero);
+            let c1 = _mm256_add_pd(_mm256_round_pd::<FLOOR>(v1), zero);
+            let frac = _mm256_set_m128(
+                _mm256_cvtpd_ps(_mm256_sub_pd(v1, c1)),
+                _mm256_cvtpd_ps(_mm256_sub_pd(v0, c0)),
+            );
+            let bias = _mm256_set1_pd(6_755_399_441_055_744.0); // 1.5 * 2^52
+            let bias_bits = _mm256_castpd_si256(bias);
+            let i0 = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(c0, bias)), bias_bits);
+            let i1 = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(c1, bias)), bias_bits);
+            // Even 32-bit lanes (low words) to the low half, odd (high words) to the high half.
+            let order = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+            let p0 = _mm256_permutevar8x32_epi32(i0, order);
+            let p1 = _mm256_permutevar8x32_epi32(i1, order);
+            let lo = _mm256_permute2x128_si256::<0x20>(p0, p1);
+            let hi = _mm256_permute2x128_si256::<0x31>(p0, p1);
+            // A fraction that rounded up to 1.0: the next cell, fraction 0 (carry into hi).
+            let up = _mm256_cmp_ps::<_CMP_GE_OQ>(frac, _mm256_set1_ps(1.0));
+            let frac = _mm256_andnot_ps(up, frac);
+            let up = _mm256_castps_si256(up); // all ones = -1
+            let lo = _mm256_sub_epi32(lo, up);
+            let carry = _mm256_and_si256(up, _mm256_cmpeq_epi32(lo, _mm256_setzero_si256()));
+            let hi = _mm256_sub_epi32(hi, carry);
+            Some((F32x8(frac), U32x8(lo), U32x8(hi)))
+        }
     }
 }
 
