@@ -29,7 +29,7 @@ use crate::recipe::{
     SinesOptions, TableOptions,
 };
 use crate::simd::{Backend, LaneFn};
-use crate::simplex::{self, SimplexPlan};
+use crate::simplex::{self, Corners, SimplexPlan};
 use crate::sines::{self, SinesPlan};
 use crate::value;
 use crate::white;
@@ -95,6 +95,98 @@ fn neighbour_words<L: Lane>(lo: L::U, hi: L::U, w: Words) -> [Cell<L>; 3] {
         }
     }
     c
+}
+
+/// The corner gradients of the last simplex cell that a whole batch fell in, for one octave.
+///
+/// Consecutive batches of a grid row (or of a coherent point array) mostly lie in one cell when
+/// the wavelength spans many samples; they then skip the 2 + 4 + ... + 2^D hash steps of the
+/// cell's corners and their gradient picks. A hit needs every lane's cell words (offset 0) on
+/// every axis to equal the cached ones; that fixes the +1 cells' words too, because the cache
+/// is only used for octaves that do not tile (for table hashes `(c + 1) mod m` follows from
+/// `c mod m`). The cached gradients are the very numbers the hashing would give, so the output
+/// does not depend on the cache. Octaves whose batches rarely share a cell (fine octaves of a
+/// fractal) stop trying after [`CellCache::TRIAL`] batches. Used on SIMD backends only, so the
+/// scalar reference always hashes.
+#[derive(Clone, Copy)]
+pub(crate) struct CellCache<L: Lane, const D: usize> {
+    valid: bool,
+    /// Batches looked up so far, and how many of them hit (both stop counting at `TRIAL`).
+    tries: u32,
+    hits: u32,
+    /// Per axis the words `cells[1].lo, cells[1].hi` of the cached cell, on every lane.
+    key: [[L::U; 2]; D],
+    /// Corner `c`'s gradient (see [`simplex::Corners`]), on every lane.
+    grads: [[L::F; D]; 16],
+}
+
+impl<L: Lane, const D: usize> CellCache<L, D> {
+    /// After this many batches the cache stays in use only if at least a quarter of them hit.
+    const TRIAL: u32 = 64;
+
+    fn new() -> Self {
+        CellCache {
+            valid: false,
+            tries: 0,
+            hits: 0,
+            key: [[L::splat_u(0); 2]; D],
+            grads: [[L::splat(0.0); D]; 16],
+        }
+    }
+
+    /// The corners of the batch `p`: the cached gradients when it is in the cached cell;
+    /// otherwise its corner hashes (written to `hashes`), whose gradients are remembered when
+    /// every lane is in one cell. (No closure: it would be compiled outside the backend's
+    /// target-feature context.)
+    #[inline(always)]
+    fn corners<'a, H: LatticeHash>(
+        &'a mut self,
+        h: &H,
+        grads: &Gradients,
+        p: &[Axis<L>; D],
+        hashes: &'a mut [L::U; 16],
+    ) -> Corners<'a, L, D> {
+        if self.tries >= Self::TRIAL && self.hits < Self::TRIAL / 4 {
+            *hashes = corner_hashes::<L, H, D>(h, p);
+            return Corners::Hashes(hashes);
+        }
+        let mut words = [[L::splat_u(0); 2]; D];
+        for (w, pa) in words.iter_mut().zip(p.iter()) {
+            *w = [pa.cells[1].lo, pa.cells[1].hi];
+        }
+        let counting = self.tries < Self::TRIAL;
+        self.tries += counting as u32;
+        if self.valid {
+            let mut hit = L::eq_u(words[0][0], self.key[0][0]);
+            for (w, k) in words.iter().zip(self.key.iter()) {
+                for i in 0..2 {
+                    hit = L::and_m(hit, L::eq_u(w[i], k[i]));
+                }
+            }
+            if L::all(hit) {
+                self.hits += counting as u32;
+                return Corners::Gradients(&self.grads);
+            }
+        }
+        *hashes = corner_hashes::<L, H, D>(h, p);
+        let mut uniform = true;
+        for (w, k) in words.iter().zip(self.key.iter_mut()) {
+            for i in 0..2 {
+                let mut s = L::scratch(0u32);
+                L::store_u(w[i], s.as_mut());
+                k[i] = L::splat_u(s.as_ref()[0]);
+                uniform &= L::all(L::eq_u(w[i], k[i]));
+            }
+        }
+        self.valid = uniform;
+        if !uniform {
+            return Corners::Hashes(hashes);
+        }
+        for (g, &c) in self.grads.iter_mut().zip(hashes.iter()).take(1 << D) {
+            *g = grads.pick::<L, D>(h.bits::<L>(c));
+        }
+        Corners::Gradients(&self.grads)
+    }
 }
 
 /// The compiled kernel of a layer (shared by its octaves).
@@ -423,6 +515,7 @@ impl Field {
     ) {
         let mut pts = [L::scratch(0.0f64); D];
         let mut g = L::scratch([0.0f32; D]);
+        let mut cache = self.cell_caches::<L, D>();
         for (b, o) in out.chunks_mut(L::N).enumerate() {
             let n = o.len();
             for i in 0..n {
@@ -431,7 +524,7 @@ impl Field {
                     pa.as_mut()[i] = points[s + a];
                 }
             }
-            self.eval_batch::<L, D, GRAD>(&pts, n, o, g.as_mut());
+            self.eval_batch::<L, D, GRAD>(&pts, n, o, g.as_mut(), &mut cache);
             if GRAD {
                 for (i, gi) in g.as_ref().iter().enumerate().take(n) {
                     let s = (b * L::N + i) * D;
@@ -536,6 +629,7 @@ impl Field {
         let xs: Vec<f64> = (0..n0).map(|i| grid.coord(0, i)).collect();
         let mut pts = [L::scratch(0.0f64); D];
         let mut g = L::scratch([0.0f32; D]);
+        let mut cache = self.cell_caches::<L, D>();
         for r in 0..rows {
             // Decompose the row index into the outer axes' sample indices.
             let mut x = [0.0f64; D];
@@ -546,7 +640,7 @@ impl Field {
             }
             let row = &mut out[r * n0..(r + 1) * n0];
             if !GRAD {
-                self.fill_row::<L, D>(&xs, x, row);
+                self.fill_row::<L, D>(&xs, x, row, &mut cache);
                 continue;
             }
             for a in 1..D {
@@ -555,7 +649,7 @@ impl Field {
             for (b, o) in row.chunks_mut(L::N).enumerate() {
                 let n = o.len();
                 pts[0].as_mut()[..n].copy_from_slice(&xs[b * L::N..b * L::N + n]);
-                self.eval_batch::<L, D, GRAD>(&pts, n, o, g.as_mut());
+                self.eval_batch::<L, D, GRAD>(&pts, n, o, g.as_mut(), &mut cache);
                 for (i, gi) in g.as_ref().iter().enumerate().take(n) {
                     let s = (r * n0 + b * L::N + i) * D;
                     grad[s..s + D].copy_from_slice(gi);
@@ -566,7 +660,13 @@ impl Field {
 
     /// One grid row by the per-point path: x coordinates `xs`, outer coordinates `x[1..]`.
     #[inline(always)]
-    fn fill_row<L: Lane, const D: usize>(&self, xs: &[f64], x: [f64; D], row: &mut [f32]) {
+    fn fill_row<L: Lane, const D: usize>(
+        &self,
+        xs: &[f64],
+        x: [f64; D],
+        row: &mut [f32],
+        cache: &mut [CellCache<L, D>],
+    ) {
         let mut pts = [L::scratch(0.0f64); D];
         for a in 1..D {
             pts[a] = L::scratch(x[a]);
@@ -575,7 +675,17 @@ impl Field {
         for (b, o) in row.chunks_mut(L::N).enumerate() {
             let n = o.len();
             pts[0].as_mut()[..n].copy_from_slice(&xs[b * L::N..b * L::N + n]);
-            self.eval_batch::<L, D, false>(&pts, n, o, g.as_mut());
+            self.eval_batch::<L, D, false>(&pts, n, o, g.as_mut(), cache);
+        }
+    }
+
+    /// One [`CellCache`] per octave of the main layer where its kernel uses them (simplex) on a
+    /// SIMD backend; none for the scalar reference, which always hashes.
+    fn cell_caches<L: Lane, const D: usize>(&self) -> Vec<CellCache<L, D>> {
+        if L::N > 1 && matches!(self.main.kernel, KernelPlan::Simplex { .. }) {
+            vec![CellCache::new(); self.main.octaves.len()]
+        } else {
+            Vec::new()
         }
     }
 
@@ -633,7 +743,7 @@ impl Field {
         }
         let mut v = [0.0f32; 1];
         let mut g = [[0.0f32; D]; 1];
-        self.eval_batch::<Scalar, D, GRAD>(&pts, 1, &mut v, &mut g);
+        self.eval_batch::<Scalar, D, GRAD>(&pts, 1, &mut v, &mut g, &mut []);
         (v[0], g[0])
     }
 
@@ -648,6 +758,7 @@ impl Field {
         n: usize,
         out: &mut [f32],
         grad: &mut [[f32; D]],
+        cache: &mut [CellCache<L, D>],
     ) {
         let mut pts = *x;
         for pa in pts.iter_mut() {
@@ -661,7 +772,7 @@ impl Field {
             .warp
             .as_ref()
             .map(|w| warp::<L, D, GRAD>(w, &mut pts, &mut nan));
-        let (v, g) = eval_layer::<L, D, GRAD>(&self.main, &pts, &mut nan);
+        let (v, g) = eval_layer::<L, D, GRAD>(&self.main, &pts, &mut nan, cache);
         let (v, mut g) = to_range::<L, D, GRAD>(self.main.fractal.native, self.recipe.range, v, g);
         if GRAD && let Some(j) = jac {
             // d f / d x = J^T (d f / d x'), J = d x' / d x.
@@ -945,6 +1056,7 @@ fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
     o: &Octave,
     x: &[L::Scratch<f64>; D],
     nan: &mut L::Scratch<bool>,
+    cache: Option<&mut CellCache<L, D>>,
 ) -> (L::F, [L::F; D]) {
     let zero = L::splat(0.0);
     let words_mode = match (&o.hasher, kernel) {
@@ -1085,8 +1197,10 @@ fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
         }
     }
     let (v, mut g) = match &o.hasher {
-        Hasher::Prime(h) => run_kernel::<L, _, D, GRAD>(kernel, o, h, &p, &us, words_mode),
-        Hasher::Table(h) => run_kernel::<L, _, D, GRAD>(kernel, o, h.as_ref(), &p, &us, words_mode),
+        Hasher::Prime(h) => run_kernel::<L, _, D, GRAD>(kernel, o, h, &p, &us, words_mode, cache),
+        Hasher::Table(h) => {
+            run_kernel::<L, _, D, GRAD>(kernel, o, h.as_ref(), &p, &us, words_mode, cache)
+        }
     };
     if GRAD {
         let f = L::splat(o.freq32);
@@ -1105,6 +1219,7 @@ fn run_kernel<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     p: &[Axis<L>; D],
     us: &[L::Scratch<f64>; D],
     w: Words,
+    cache: Option<&mut CellCache<L, D>>,
 ) -> (L::F, [L::F; D]) {
     let zero = L::splat(0.0);
     match kernel {
@@ -1116,8 +1231,15 @@ fn run_kernel<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
             scale,
         } => perlin::eval::<L, H, D, GRAD>(*interp, grads, *scale, h, p),
         KernelPlan::Simplex { sp, grads } => {
+            let mut hashes = [L::splat_u(0); 16];
             let corners = match o.canon {
-                None => corner_hashes::<L, H, D>(h, p),
+                None => match cache {
+                    Some(c) => c.corners::<H>(h, grads, p, &mut hashes),
+                    None => {
+                        hashes = corner_hashes::<L, H, D>(h, p);
+                        Corners::Hashes(&hashes)
+                    }
+                },
                 Some((j, g)) => {
                     let mut c = [L::scratch(0u32); 16];
                     for i in 0..L::N {
@@ -1134,10 +1256,11 @@ fn run_kernel<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
                     for (l, ck) in lanes.iter_mut().zip(c.iter()) {
                         *l = L::load_u(ck.as_ref());
                     }
-                    lanes
+                    hashes = lanes;
+                    Corners::Hashes(&hashes)
                 }
             };
-            simplex::eval::<L, H, D, GRAD>(sp, o.skew32, grads, h, &corners, p)
+            simplex::eval::<L, H, D, GRAD>(sp, o.skew32, grads, h, corners, p)
         }
         KernelPlan::Cellular(cp) => (cellular::eval::<L, H, D>(cp, h, p), [zero; D]),
         KernelPlan::Sines => sines::eval::<L, D, GRAD>(o.sines.as_ref().expect("sines plan"), p),
@@ -1175,10 +1298,11 @@ fn eval_layer<L: Lane, const D: usize, const GRAD: bool>(
     l: &Layer,
     x: &[L::Scratch<f64>; D],
     nan: &mut L::Scratch<bool>,
+    cache: &mut [CellCache<L, D>],
 ) -> (L::F, [L::F; D]) {
     let mut acc = fractal::Acc::<L, D>::new();
-    for o in &l.octaves {
-        let (v, g) = eval_octave::<L, D, GRAD>(&l.kernel, o, x, nan);
+    for (k, o) in l.octaves.iter().enumerate() {
+        let (v, g) = eval_octave::<L, D, GRAD>(&l.kernel, o, x, nan, cache.get_mut(k));
         acc.add::<GRAD>(&l.fractal, l.kind_native, o.amp, v, g);
     }
     acc.finish::<GRAD>(&l.fractal)
@@ -1204,7 +1328,7 @@ fn warp<L: Lane, const D: usize, const GRAD: bool>(
         let mut step_j = [[zero; D]; D];
         for a in 0..D {
             let l = &w.components[a];
-            let (v, g) = eval_layer::<L, D, GRAD>(l, p, nan);
+            let (v, g) = eval_layer::<L, D, GRAD>(l, p, nan, &mut []);
             let (v, g) = to_range::<L, D, GRAD>(l.fractal.native, OutputRange::Signed, v, g);
             L::store(clamp::<L>(v, -1.0, 1.0), disp[a].as_mut());
             if GRAD {

@@ -84,6 +84,12 @@ pub trait Lane: Copy + 'static {
     fn shr_u(a: Self::U, n: u32) -> Self::U;
     /// `a >= b` (unsigned) per lane.
     fn ge_u(a: Self::U, b: Self::U) -> Self::M;
+    /// `a == b` per lane.
+    fn eq_u(a: Self::U, b: Self::U) -> Self::M;
+    /// Per lane `a && b`.
+    fn and_m(a: Self::M, b: Self::M) -> Self::M;
+    /// Whether every lane of `m` is true.
+    fn all(m: Self::M) -> bool;
     /// Exact conversion of an integer below 2^24 to float.
     fn u_to_f(a: Self::U) -> Self::F;
     /// Unsigned remainder `a % b` (`b` is the same for every lane; never 0).
@@ -228,6 +234,18 @@ impl Lane for Scalar {
     #[inline(always)]
     fn ge_u(a: u32, b: u32) -> bool {
         a >= b
+    }
+    #[inline(always)]
+    fn eq_u(a: u32, b: u32) -> bool {
+        a == b
+    }
+    #[inline(always)]
+    fn and_m(a: bool, b: bool) -> bool {
+        a && b
+    }
+    #[inline(always)]
+    fn all(m: bool) -> bool {
+        m
     }
     #[inline(always)]
     fn u_to_f(a: u32) -> f32 {

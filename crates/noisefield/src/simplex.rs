@@ -98,16 +98,26 @@ pub struct SimplexPlan {
     pub scale: f32,
 }
 
-/// Evaluate at the split point `p` (fractions in lattice space) given the hashes of the 2^D
-/// corners of its cell (corner `c` has offset `(c >> a) & 1` on axis `a`) and the skew `c` of
-/// this octave (for the gradient's chain rule).
+/// What the kernel knows of the 2^D corners of the point's cell (corner `c` has offset
+/// `(c >> a) & 1` on axis `a`).
+#[derive(Clone, Copy)]
+pub enum Corners<'a, L: Lane, const D: usize> {
+    /// Their hash states, per lane.
+    Hashes(&'a [L::U; 16]),
+    /// Their gradients `grads.pick(h.bits(hash))`, per lane: a driver that finds a whole batch
+    /// in one cell computes them once for consecutive batches in it.
+    Gradients(&'a [[L::F; D]; 16]),
+}
+
+/// Evaluate at the split point `p` (fractions in lattice space) given its cell's `corners` and
+/// the skew `c` of this octave (for the gradient's chain rule).
 #[inline(always)]
 pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     sp: &SimplexPlan,
     skew_c: f32,
     grads: &Gradients,
     h: &H,
-    corners: &[L::U; 16],
+    corners: Corners<'_, L, D>,
     p: &[Axis<L>; D],
 ) -> (L::F, [L::F; D]) {
     let zero = L::splat(0.0);
@@ -145,11 +155,12 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     for j in 0..=D {
         let jf = L::splat(j as f32);
         let jg = L::splat(j as f32 * sp.g);
-        // Pick the vertex's corner hash: a binary mux over the axes, axis 0 first. Vertex 0 is
-        // corner 0 and vertex D the far corner on every lane (no axis / every axis stepped), so
-        // those take their corner and step directly: the same numbers without the selects.
+        // The vertex's corner: a binary mux over the axes, axis 0 first, of the corner hashes
+        // (then the gradient it selects) or of the corner gradients. Vertex 0 is corner 0 and
+        // vertex D the far corner on every lane (no axis / every axis stepped), so those take
+        // their corner and step directly: the same numbers without the selects.
         let mut d = [zero; D];
-        let hv = if j == 0 || j == D {
+        let gv = if j == 0 || j == D {
             let (c, step) = if j == 0 {
                 (0, zero)
             } else {
@@ -158,21 +169,43 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
             for a in 0..D {
                 d[a] = d0[a] - step + jg;
             }
-            corners[c]
-        } else {
-            let mut hs = *corners;
-            let mut n = 1usize << D;
-            for a in 0..D {
-                let stepped = L::lt(rank[a], jf);
-                n /= 2;
-                for i in 0..n {
-                    hs[i] = L::select_u(stepped, hs[2 * i + 1], hs[2 * i]);
-                }
-                d[a] = d0[a] - L::select(stepped, one, zero) + jg;
+            match corners {
+                Corners::Hashes(hs) => grads.pick::<L, D>(h.bits::<L>(hs[c])),
+                Corners::Gradients(cg) => cg[c],
             }
-            hs[0]
+        } else {
+            let mut stepped = [L::lt(zero, zero); D];
+            for a in 0..D {
+                stepped[a] = L::lt(rank[a], jf);
+                d[a] = d0[a] - L::select(stepped[a], one, zero) + jg;
+            }
+            match corners {
+                Corners::Hashes(hs) => {
+                    let mut hs = *hs;
+                    let mut n = 1usize << D;
+                    for &st in stepped.iter() {
+                        n /= 2;
+                        for i in 0..n {
+                            hs[i] = L::select_u(st, hs[2 * i + 1], hs[2 * i]);
+                        }
+                    }
+                    grads.pick::<L, D>(h.bits::<L>(hs[0]))
+                }
+                Corners::Gradients(cg) => {
+                    let mut gs = *cg;
+                    let mut n = 1usize << D;
+                    for &st in stepped.iter() {
+                        n /= 2;
+                        for i in 0..n {
+                            for a in 0..D {
+                                gs[i][a] = L::select(st, gs[2 * i + 1][a], gs[2 * i][a]);
+                            }
+                        }
+                    }
+                    gs[0]
+                }
+            }
         };
-        let gv = grads.pick::<L, D>(h.bits::<L>(hv));
         let mut dot = zero;
         let mut dd = zero;
         for a in 0..D {

@@ -213,3 +213,85 @@ fn split_edges_match_the_scalar_reference() {
         }
     }
 }
+
+/// Simplex octaves on SIMD backends reuse the corner gradients of the last cell that a whole
+/// batch fell in (`CellCache`). Long rows at long wavelengths (most batches hit), short ones
+/// (most miss), fractals (one cache per octave), table hashes (whose cell words repeat), warps
+/// and far origins must all give the scalar reference's bits, on grids and point arrays.
+#[test]
+fn simplex_cell_reuse_matches_the_scalar_reference() {
+    let backends = Backend::available();
+    for dims in 1..=4usize {
+        for (extra, wl) in [
+            (json!({}), 60.0),
+            (json!({}), 2.5),
+            (json!({"fractal": {"type": "fbm", "octaves": 4}}), 40.0),
+            (json!({"hash": "table", "table": {"size": 16}}), 30.0),
+            (json!({"hash": "table", "table": {"size": 6}}), 7.0),
+            (json!({"warp": {"amplitude": 3, "octaves": 2}}), 50.0),
+        ] {
+            let mut r = json!({"kind": "simplex", "dims": dims, "seed": 9, "wavelength": wl});
+            for (k, v) in extra.as_object().unwrap() {
+                r[k] = v.clone();
+            }
+            let f = Field::from_json(&r.to_string()).unwrap();
+            // The second origin puts the skewed lattice coordinates (about sqrt(D + 1) times
+            // the input's) just below 2^32, where the cells' low words wrap.
+            let far = (4_294_967_294.0 / ((dims + 1) as f64).sqrt()).floor() * wl;
+            for origin in [-150.3, far] {
+                let shape: Vec<usize> = [301, 3, 2, 2][..dims].to_vec();
+                let g = Grid::new(&shape)
+                    .unwrap()
+                    .with_origin(&vec![origin; dims])
+                    .unwrap()
+                    .with_step(&vec![0.93; dims])
+                    .unwrap();
+                let n = g.len();
+                let mut want = vec![0.0f32; n];
+                f.fill_grid_with(Backend::Scalar, &g, &mut want).unwrap();
+                let mut want_grad = vec![0.0f32; n * dims];
+                let mut scratch = vec![0.0f32; n];
+                f.fill_grid_gradient_with(Backend::Scalar, &g, &mut scratch, &mut want_grad)
+                    .unwrap();
+                // The grid's points in order, then in reverse (cells revisited out of order).
+                let mut pts: Vec<f64> = Vec::with_capacity(2 * n * dims);
+                for i in (0..n).chain((0..n).rev()) {
+                    let mut rest = i;
+                    for a in 0..dims {
+                        pts.push(g.coord(a, rest % shape[a]));
+                        rest /= shape[a];
+                    }
+                }
+                let mut want_pts = vec![0.0f32; 2 * n];
+                f.fill_points_with(Backend::Scalar, &pts, &mut want_pts)
+                    .unwrap();
+                for &b in &backends[1..] {
+                    let mut got = vec![0.0f32; n];
+                    f.fill_grid_with(b, &g, &mut got).unwrap();
+                    let mut got_grad = vec![0.0f32; n * dims];
+                    f.fill_grid_gradient_with(b, &g, &mut scratch, &mut got_grad)
+                        .unwrap();
+                    let mut got_pts = vec![0.0f32; 2 * n];
+                    f.fill_points_with(b, &pts, &mut got_pts).unwrap();
+                    for i in 0..n {
+                        assert_eq!(got[i].to_bits(), want[i].to_bits(), "{b} {r} {origin} {i}");
+                    }
+                    for i in 0..n * dims {
+                        assert_eq!(
+                            got_grad[i].to_bits(),
+                            want_grad[i].to_bits(),
+                            "{b} {r} {origin} gradient {i}"
+                        );
+                    }
+                    for i in 0..2 * n {
+                        assert_eq!(
+                            got_pts[i].to_bits(),
+                            want_pts[i].to_bits(),
+                            "{b} {r} {origin} point {i}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

@@ -152,7 +152,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
         }
         if !ok {
             // An outer coordinate beyond the lattice: the per-point path (NaN).
-            f.fill_row::<L, D>(&xs, x, row);
+            f.fill_row::<L, D>(&xs, x, row, &mut []);
             continue;
         }
         if single && let (Plan::Fast(xa), Some(t)) = (&plans[0], tables.first()) {
@@ -185,7 +185,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                         for (i, p) in pts[0].as_mut().iter_mut().enumerate() {
                             *p = xs[(b * L::N + i).min(n0 - 1)];
                         }
-                        let v = eval_octave::<L, D, false>(&l.kernel, o, &pts, nan).0;
+                        let v = eval_octave::<L, D, false>(&l.kernel, o, &pts, nan, None).0;
                         acc.add::<false>(&l.fractal, l.kind_native, o.amp, v, [zero; D]);
                     }
                 }

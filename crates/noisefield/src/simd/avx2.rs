@@ -295,6 +295,18 @@ impl Lane for Avx2 {
     fn ge_u(a: U32x8, b: U32x8) -> M32x8 {
         M32x8(unsafe { _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_max_epu32(a.0, b.0), a.0)) })
     }
+    #[inline(always)]
+    fn eq_u(a: U32x8, b: U32x8) -> M32x8 {
+        M32x8(unsafe { _mm256_castsi256_ps(_mm256_cmpeq_epi32(a.0, b.0)) })
+    }
+    #[inline(always)]
+    fn and_m(a: M32x8, b: M32x8) -> M32x8 {
+        M32x8(unsafe { _mm256_and_ps(a.0, b.0) })
+    }
+    #[inline(always)]
+    fn all(m: M32x8) -> bool {
+        unsafe { _mm256_movemask_ps(m.0) == 0xff }
+    }
     /// Exact for every lane below 2^24 (the trait's contract; `vcvtdq2ps` reads the lane as
     /// signed, so values of 2^31 and above would differ from the scalar conversion).
     #[inline(always)]

@@ -311,6 +311,18 @@ impl Lane for Avx512 {
     fn ge_u(a: U32x16, b: U32x16) -> M16 {
         M16(unsafe { _mm512_cmpge_epu32_mask(a.0, b.0) })
     }
+    #[inline(always)]
+    fn eq_u(a: U32x16, b: U32x16) -> M16 {
+        M16(unsafe { _mm512_cmpeq_epi32_mask(a.0, b.0) })
+    }
+    #[inline(always)]
+    fn and_m(a: M16, b: M16) -> M16 {
+        M16(a.0 & b.0)
+    }
+    #[inline(always)]
+    fn all(m: M16) -> bool {
+        m.0 == 0xffff
+    }
     /// `vcvtudq2ps`: the unsigned conversion, rounded to nearest even, so equal to the scalar
     /// `a as f32` for every `u32` (the trait only asks for exactness below 2^24).
     #[inline(always)]
