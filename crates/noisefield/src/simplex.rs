@@ -197,8 +197,9 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
                     for &st in stepped.iter() {
                         n /= 2;
                         for i in 0..n {
-                            for a in 0..D {
-                                gs[i][a] = L::select(st, gs[2 * i + 1][a], gs[2 * i][a]);
+                            let (g1, g0) = (gs[2 * i + 1], gs[2 * i]);
+                            for (a, g) in gs[i].iter_mut().enumerate() {
+                                *g = L::select(st, g1[a], g0[a]);
                             }
                         }
                     }
