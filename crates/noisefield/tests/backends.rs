@@ -257,9 +257,9 @@ fn simplex_cell_reuse_matches_the_scalar_reference() {
                 let mut pts: Vec<f64> = Vec::with_capacity(2 * n * dims);
                 for i in (0..n).chain((0..n).rev()) {
                     let mut rest = i;
-                    for a in 0..dims {
-                        pts.push(g.coord(a, rest % shape[a]));
-                        rest /= shape[a];
+                    for (a, &m) in shape.iter().enumerate() {
+                        pts.push(g.coord(a, rest % m));
+                        rest /= m;
                     }
                 }
                 let mut want_pts = vec![0.0f32; 2 * n];
