@@ -18,7 +18,7 @@ use noisefield::lanes::Lane;
 use noisefield::lattice::{Axis, Gradients, corner_hashes};
 use noisefield::perlin;
 use noisefield::simd::{Backend, LaneFn};
-use noisefield::simplex::{self, SimplexPlan};
+use noisefield::simplex::{self, Corners, SimplexPlan};
 use noisefield::value;
 use noisefield::{CellularReturn, Interp, Metric};
 
@@ -70,7 +70,15 @@ impl LaneFn for Count<'_> {
                 }
                 "simplex" => {
                     let c = corner_hashes::<L, _, 2>(&h, &p);
-                    simplex::eval::<L, _, 2, false>(&sp, f as f32, &grads, &h, &c, &p).0
+                    simplex::eval::<L, _, 2, false>(
+                        &sp,
+                        f as f32,
+                        &grads,
+                        &h,
+                        Corners::Hashes(&c),
+                        &p,
+                    )
+                    .0
                 }
                 _ => cellular::eval::<L, _, 2>(&cp, &h, &p),
             };

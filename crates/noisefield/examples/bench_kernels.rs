@@ -16,7 +16,7 @@ use noisefield::lanes::Lane;
 use noisefield::lattice::{Axis, Gradients, corner_hashes};
 use noisefield::perlin;
 use noisefield::simd::{Backend, LaneFn};
-use noisefield::simplex::{self, SimplexPlan};
+use noisefield::simplex::{self, Corners, SimplexPlan};
 use noisefield::sines::{self, SinesPlan};
 use noisefield::value;
 use noisefield::white;
@@ -124,7 +124,15 @@ impl<H: LatticeHash, const D: usize> LaneFn for Run<'_, H, D> {
                     }
                     Kernel::Simplex(sp, skew, g) => {
                         let corners = corner_hashes::<L, H, D>(self.h, &p);
-                        simplex::eval::<L, H, D, false>(sp, *skew, g, self.h, &corners, &p).0
+                        simplex::eval::<L, H, D, false>(
+                            sp,
+                            *skew,
+                            g,
+                            self.h,
+                            Corners::Hashes(&corners),
+                            &p,
+                        )
+                        .0
                     }
                     Kernel::Cellular(cp) => cellular::eval::<L, H, D>(cp, self.h, &p),
                     Kernel::Sines(sp) => sines::eval::<L, D, false>(sp, &p).0,

@@ -22,7 +22,7 @@ use noisefield::lanes::Lane;
 use noisefield::lattice::{Axis, Gradients, corner_hashes};
 use noisefield::perlin;
 use noisefield::simd::{Backend, LaneFn};
-use noisefield::simplex::{self, SimplexPlan};
+use noisefield::simplex::{self, Corners, SimplexPlan};
 use noisefield::sines::{self, SinesPlan};
 use noisefield::value;
 use noisefield::white;
@@ -176,7 +176,35 @@ impl<H: LatticeHash, const D: usize, const GRAD: bool> LaneFn for Eval<'_, H, D,
                 }
                 Kernel::Simplex(sp, skew, grads) => {
                     let corners = corner_hashes::<L, H, D>(self.h, &p);
-                    simplex::eval::<L, H, D, GRAD>(sp, *skew, grads, self.h, &corners, &p)
+                    let r = simplex::eval::<L, H, D, GRAD>(
+                        sp,
+                        *skew,
+                        grads,
+                        self.h,
+                        Corners::Hashes(&corners),
+                        &p,
+                    );
+                    // The same kernel from the corners' gradients (what a driver caches) must
+                    // give the same bits.
+                    let mut cg = [[L::splat(0.0); D]; 16];
+                    for (g, &c) in cg.iter_mut().zip(corners.iter()).take(1 << D) {
+                        *g = grads.pick::<L, D>(self.h.bits::<L>(c));
+                    }
+                    let q = simplex::eval::<L, H, D, GRAD>(
+                        sp,
+                        *skew,
+                        grads,
+                        self.h,
+                        Corners::Gradients(&cg),
+                        &p,
+                    );
+                    let (mut a, mut b) = ([0.0f32; 16], [0.0f32; 16]);
+                    L::store(r.0, &mut a);
+                    L::store(q.0, &mut b);
+                    for i in 0..L::N {
+                        assert_eq!(a[i].to_bits(), b[i].to_bits(), "corner gradients");
+                    }
+                    r
                 }
                 Kernel::Cellular(cp) => (cellular::eval::<L, H, D>(cp, self.h, &p), zero),
                 Kernel::Sines(sp) => sines::eval::<L, D, GRAD>(sp, &p),
