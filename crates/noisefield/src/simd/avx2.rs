@@ -18,6 +18,8 @@
 //! | `u_to_f` | `vcvtdq2ps` | exact for every integer below 2^24, the trait's contract |
 //! | `rem_u(a, d)` | mask for powers of two; else Granlund-Montgomery multiply-high | exact quotient for every u32 `a` (see [`rem_u`](#method.rem_u)) |
 //! | `gather_*` | `vpermps` for tables of at most 32 entries, else bounds-checked scalar loads | a lookup moves bits, it never rounds |
+//! | `eq_u`, `and_m`, `all` | `vpcmpeqd`, `vandps`, `vmovmskps` | exact integer compare and mask logic |
+//! | `split` | `vroundpd` (floor), `vsubpd`, `vcvtpd2ps`, the `1.5 * 2^52` bias, `vpermd` | floor and the subtraction are exact in f64, the one rounding to f32 is nearest-even like `as f32`; lanes at or beyond 2^51 fall back to the scalar split |
 //!
 //! Nothing here is FMA, `rcpps` or `rsqrtps`, and the `fma` target feature is never enabled, so
 //! LLVM cannot contract a multiply and an add on its own either.
