@@ -21,7 +21,7 @@ use crate::error::Error;
 use crate::fractal::{self, FractalPlan};
 use crate::grid::Grid;
 use crate::hash::{Cell, Hasher, LatticeHash, PrimeHash, SplitMix64, Stream, TableHash};
-use crate::lanes::{Lane, Scalar};
+use crate::lanes::{Lane, LaneJob, Scalar};
 use crate::lattice::{Axis, Gradients, corner_hashes};
 use crate::perlin;
 use crate::recipe::{
@@ -1050,8 +1050,48 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
 
 /// One octave of a layer over a batch: (value in the kind's native range, gradient in input
 /// units). Lanes whose coordinates cannot be split are flagged in `nan`.
+///
+/// Every kernel is reached from here, so this is where the code-size boundary sits: the octave
+/// is an [`Lane::outline`]d job, compiled once per lane type, dimension and `GRAD`, and the
+/// main layer, the warp layers, grid rows and point fills all call that one copy (before, each
+/// call site inlined every kernel: a 9.5 MB library that took ten minutes to build in release).
+/// One call per octave and batch of `L::N` samples costs nothing measurable against a kernel.
 #[inline(always)]
 fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
+    kernel: &KernelPlan,
+    o: &Octave,
+    x: &[L::Scratch<f64>; D],
+    nan: &mut L::Scratch<bool>,
+    cache: Option<&mut CellCache<L, D>>,
+) -> (L::F, [L::F; D]) {
+    L::outline(OctaveJob::<L, D, GRAD> {
+        kernel,
+        o,
+        x,
+        nan,
+        cache,
+    })
+}
+
+/// The arguments of [`eval_octave`] as an outlined job.
+struct OctaveJob<'a, L: Lane, const D: usize, const GRAD: bool> {
+    kernel: &'a KernelPlan,
+    o: &'a Octave,
+    x: &'a [L::Scratch<f64>; D],
+    nan: &'a mut L::Scratch<bool>,
+    cache: Option<&'a mut CellCache<L, D>>,
+}
+
+impl<L: Lane, const D: usize, const GRAD: bool> LaneJob<L> for OctaveJob<'_, L, D, GRAD> {
+    type Output = (L::F, [L::F; D]);
+    #[inline(always)]
+    fn call(self) -> Self::Output {
+        octave_body::<L, D, GRAD>(self.kernel, self.o, self.x, self.nan, self.cache)
+    }
+}
+
+#[inline(always)]
+fn octave_body<L: Lane, const D: usize, const GRAD: bool>(
     kernel: &KernelPlan,
     o: &Octave,
     x: &[L::Scratch<f64>; D],

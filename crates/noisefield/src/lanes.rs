@@ -19,6 +19,21 @@ use core::ops::{Add, BitAnd, BitOr, BitXor, Mul, Neg, Sub};
 /// integer. Coordinates from 2^51 to 2^52 (still valid lattice positions) are split lane by lane.
 pub const FAST_SPLIT_MAX: f64 = 2_251_799_813_685_248.0; // 2^51
 
+/// A piece of generic code for one lane type, run by [`Lane::outline`] as a function of its own.
+///
+/// The kernels are `#[inline(always)]` so that every lane method becomes its instruction inside
+/// the backend's target-feature context ([`crate::simd`]); but a kernel inlined at every call
+/// site (main layer, warp layers, grid rows, points, with and without gradient) is compiled
+/// once per site. A job marks a code-size boundary instead: its `call` (also
+/// `#[inline(always)]`) is compiled once per lane type, inside that lane type's context, and
+/// every caller calls that one copy.
+pub trait LaneJob<L: Lane> {
+    /// What `call` returns.
+    type Output;
+    /// Run the job.
+    fn call(self) -> Self::Output;
+}
+
 /// One SIMD width of float32 and uint32 lanes with the exact operations kernels may use.
 pub trait Lane: Copy + 'static {
     /// `f32` lanes.
@@ -129,6 +144,12 @@ pub trait Lane: Copy + 'static {
         ))
     }
 
+    /// Run `job` in a function of its own, never inlined into the caller, compiled with this
+    /// lane type's target features so the lane methods inside it are single instructions. The
+    /// cost is one call; the gain is that the job's code exists once per lane type rather than
+    /// once per call site ([`LaneJob`]).
+    fn outline<J: LaneJob<Self>>(job: J) -> J::Output;
+
     /// Rotate left by a constant.
     #[inline(always)]
     fn rotl_u(a: Self::U, n: u32) -> Self::U {
@@ -143,6 +164,11 @@ pub struct Scalar;
 impl Lane for Scalar {
     type F = f32;
     type U = u32;
+
+    #[inline(never)]
+    fn outline<J: LaneJob<Scalar>>(job: J) -> J::Output {
+        job.call()
+    }
     type M = bool;
 
     const N: usize = 1;

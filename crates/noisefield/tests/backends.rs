@@ -159,6 +159,11 @@ fn split_edges_match_the_scalar_reference() {
         -7.75,
         1e9 + 0.125,
     ];
+    let fast: Vec<f64> = edges
+        .iter()
+        .copied()
+        .filter(|v| v.abs() < two51 - 3.0)
+        .collect();
     let backends = Backend::available();
     let mut rng: u64 = 0x5eed;
     let mut next = || {
@@ -180,16 +185,20 @@ fn split_edges_match_the_scalar_reference() {
                     r[k] = v.clone();
                 }
                 let f = Field::from_json(&r.to_string()).unwrap();
-                // 96 points: runs of ordinary coordinates (all lanes fast), runs of one edge on
-                // every axis, and random mixtures.
-                let n = 96;
+                // 160 points: runs of ordinary coordinates (all lanes fast), runs of one edge on
+                // every axis, random mixtures, and the same two with only the edges that the
+                // vector split takes (a batch with one lane beyond 2^51 or NaN is split lane by
+                // lane, which would hide a bug in the vector split on wide backends).
+                let n = 160;
                 let mut pts = Vec::with_capacity(n * dims);
                 for i in 0..n {
                     for a in 0..dims {
-                        let v = match (i / 16) % 3 {
+                        let v = match (i / 16) % 5 {
                             0 => 0.37 * (i + a) as f64 - 5.0,
                             1 => edges[(i + a) % edges.len()],
-                            _ => edges[next() % edges.len()] + (next() % 3) as f64,
+                            2 => edges[next() % edges.len()] + (next() % 3) as f64,
+                            3 => fast[(i + a) % fast.len()],
+                            _ => fast[next() % fast.len()] - (next() % 3) as f64,
                         };
                         pts.push(v);
                     }

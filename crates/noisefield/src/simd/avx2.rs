@@ -28,7 +28,7 @@
 //! methods are `#[inline(always)]`; they only become single instructions when inlined into a
 //! function compiled with AVX2 enabled, which [`run`] provides.
 
-use crate::lanes::{FAST_SPLIT_MAX, Lane};
+use crate::lanes::{FAST_SPLIT_MAX, Lane, LaneJob};
 use crate::simd::LaneFn;
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, BitOr, BitXor, Mul, Neg, Sub};
@@ -63,6 +63,17 @@ pub(crate) struct M32x8(__m256);
 #[target_feature(enable = "avx2")]
 pub(crate) unsafe fn run<F: LaneFn>(f: F) -> F::Output {
     f.call::<Avx2>()
+}
+
+/// [`Lane::outline`] for these lanes: `job` as its own function in the `avx2` context.
+///
+/// # Safety
+///
+/// As [`run`]: the CPU must support `avx2` (it does wherever a `Avx2` value exists).
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn outline<J: LaneJob<Avx2>>(job: J) -> J::Output {
+    job.call()
 }
 
 impl Add for F32x8 {
@@ -212,6 +223,12 @@ unsafe fn lookup(ptr: *const f32, len: usize, idx: __m256i) -> __m256 {
 }
 
 impl Lane for Avx2 {
+    #[inline(always)]
+    fn outline<J: LaneJob<Avx2>>(job: J) -> J::Output {
+        // SAFETY: lane values of this type only exist inside `run`, after the CPU check.
+        unsafe { outline(job) }
+    }
+
     type F = F32x8;
     type U = U32x8;
     type M = M32x8;

@@ -1,8 +1,8 @@
 //! The AVX-512 backend of [`Lane`]: sixteen `f32` / `u32` samples per lane value.
 //!
-//! **Status: written to the same exactness rules as the AVX2 backend, compiled and clippy-clean,
-//! but not yet run on AVX-512 hardware.** It is therefore opt-in (see [`crate::simd`]): the
-//! backend is only available when the CPU has AVX-512F *and* `NOISEFIELD_AVX512=1` is set.
+//! Written to the same exactness rules as the AVX2 backend and checked on AVX-512 hardware (the
+//! whole test suite, see [`crate::simd`]); available where the CPU has AVX-512F, unless
+//! `NOISEFIELD_AVX512=0`.
 //!
 //! Each method is an exactly rounded instruction, or an exact integer sequence, so lane `i`
 //! computes what [`crate::lanes::Scalar`] computes for sample `i`, to the bit:
@@ -22,6 +22,7 @@
 //! | `ge_u(a, b)` | `vpcmpud` `NLT` | the unsigned compare exists in AVX-512F |
 //! | `u_to_f` | `vcvtudq2ps` | unsigned, round-to-nearest-even: equal to `as f32` for *every* `u32` (the contract only asks below 2^24) |
 //! | `rem_u(a, d)` | mask for powers of two; else Granlund-Montgomery multiply-high (`vpmuludq` on even and odd lanes) | exact quotient for every u32 `a` (see [`rem_u`](#method.rem_u)) |
+//! | `split` | `vrndscalepd` floor, `vsubpd`, `vcvtpd2ps`, the `1.5 * 2^52` bias, `vpermt2d` | as the AVX2 override: floor and subtract are exact in f64, one rounding to f32 to nearest even, the carry of a fraction that rounded to 1.0 under a `k` mask |
 //! | `gather_*` | `vpermps` for tables of at most 16 entries, `vpermt2ps` for at most 32, else bounds-checked `vgatherdps` | a lookup moves bits, it never rounds |
 //!
 //! Nothing here is FMA, `vrcp14ps`, `vrsqrt14ps` or any other approximation. **FMA note:** the
@@ -42,7 +43,7 @@
 //! 1.89, so this module needs Rust 1.89 or newer (the workspace's `rust-version` must say so;
 //! `#[clippy::msrv = "1.89"]` on the module declaration tells clippy).
 
-use crate::lanes::Lane;
+use crate::lanes::{FAST_SPLIT_MAX, Lane, LaneJob};
 use crate::simd::LaneFn;
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, BitOr, BitXor, Mul, Neg, Sub};
@@ -81,6 +82,17 @@ const SIGN: i32 = i32::MIN;
 #[target_feature(enable = "avx512f")]
 pub(crate) unsafe fn run<F: LaneFn>(f: F) -> F::Output {
     f.call::<Avx512>()
+}
+
+/// [`Lane::outline`] for these lanes: `job` as its own function in the `avx512f` context.
+///
+/// # Safety
+///
+/// As [`run`]: the CPU must support `avx512f` (it does wherever a `Avx512` value exists).
+#[target_feature(enable = "avx512f")]
+#[inline(never)]
+unsafe fn outline<J: LaneJob<Avx512>>(job: J) -> J::Output {
+    job.call()
 }
 
 impl Add for F32x16 {
@@ -212,6 +224,12 @@ unsafe fn lookup(ptr: *const f32, len: usize, idx: __m512i) -> __m512 {
 }
 
 impl Lane for Avx512 {
+    #[inline(always)]
+    fn outline<J: LaneJob<Avx512>>(job: J) -> J::Output {
+        // SAFETY: lane values of this type only exist inside `run`, after the CPU check.
+        unsafe { outline(job) }
+    }
+
     type F = F32x16;
     type U = U32x16;
     type M = M16;
@@ -364,6 +382,53 @@ impl Lane for Avx512 {
     }
 
     const N: usize = 16;
+    /// The split of all 16 lanes at once, as the AVX2 override does it for 8: per half of
+    /// eight f64 lanes, `vrndscalepd` floor plus +0.0 (so a -0.0 floor is the scalar's
+    /// `c as f64`, +0.0), the exact `vsubpd`, one `vcvtpd2ps` rounding to nearest even like
+    /// Rust's `as f32`; the cell as an integer by the `1.5 * 2^52` bias of [`FAST_SPLIT_MAX`],
+    /// `vpermt2d` sorting the 64-bit lanes of both halves into low and high words; then the
+    /// round-up-to-1.0 carry under `k` masks.
+    #[inline(always)]
+    fn split(v: &[f64; 16]) -> Option<(F32x16, U32x16, U32x16)> {
+        unsafe {
+            let v0 = _mm512_loadu_pd(v.as_ptr());
+            let v1 = _mm512_loadu_pd(v.as_ptr().add(8));
+            let lim = _mm512_set1_pd(FAST_SPLIT_MAX);
+            // `LT_OQ`: false on NaN, so NaN lanes are refused too.
+            let ok0 = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(_mm512_abs_pd(v0), lim);
+            let ok1 = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(_mm512_abs_pd(v1), lim);
+            if ok0 & ok1 != 0xff {
+                return None;
+            }
+            let zero = _mm512_setzero_pd();
+            const FLOOR: i32 = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
+            let c0 = _mm512_add_pd(_mm512_roundscale_pd::<FLOOR>(v0), zero);
+            let c1 = _mm512_add_pd(_mm512_roundscale_pd::<FLOOR>(v1), zero);
+            let f0 = _mm512_cvtpd_ps(_mm512_sub_pd(v0, c0));
+            let f1 = _mm512_cvtpd_ps(_mm512_sub_pd(v1, c1));
+            let frac = _mm512_castpd_ps(_mm512_insertf64x4::<1>(
+                _mm512_castpd256_pd512(_mm256_castps_pd(f0)),
+                _mm256_castps_pd(f1),
+            ));
+            let bias = _mm512_set1_pd(6_755_399_441_055_744.0); // 1.5 * 2^52
+            let bias_bits = _mm512_castpd_si512(bias);
+            let i0 = _mm512_sub_epi64(_mm512_castpd_si512(_mm512_add_pd(c0, bias)), bias_bits);
+            let i1 = _mm512_sub_epi64(_mm512_castpd_si512(_mm512_add_pd(c1, bias)), bias_bits);
+            // Even 32-bit lanes of (i0, i1) are the low words, odd ones the high words.
+            let even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+            let odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+            let lo = _mm512_permutex2var_epi32(i0, even, i1);
+            let hi = _mm512_permutex2var_epi32(i0, odd, i1);
+            // A fraction that rounded up to 1.0: the next cell, fraction 0 (carry into hi).
+            let up = _mm512_cmp_ps_mask::<_CMP_GE_OQ>(frac, _mm512_set1_ps(1.0));
+            let frac = _mm512_maskz_mov_ps(!up, frac);
+            let one = _mm512_set1_epi32(1);
+            let lo = _mm512_mask_add_epi32(lo, up, lo, one);
+            let carry = up & _mm512_cmpeq_epi32_mask(lo, _mm512_setzero_si512());
+            let hi = _mm512_mask_add_epi32(hi, carry, hi, one);
+            Some((F32x16(frac), U32x16(lo), U32x16(hi)))
+        }
+    }
     type Scratch<T: Copy> = [T; 16];
     #[inline(always)]
     fn scratch<T: Copy>(fill: T) -> [T; 16] {
@@ -394,7 +459,7 @@ impl Lane for Avx512 {
 #[cfg(test)]
 mod tests {
     //! Every primitive against [`Scalar`], lane by lane. Each test passes with a notice when the
-    //! AVX-512 backend is not available (no AVX-512F, or `NOISEFIELD_AVX512` is not `1`).
+    //! AVX-512 backend is not available (no AVX-512F, or `NOISEFIELD_AVX512=0`).
 
     use super::*;
     use crate::hash::SplitMix64;
@@ -410,16 +475,16 @@ mod tests {
             false
         } else {
             eprintln!(
-                "{test}: skipped, the AVX-512 backend is not available (needs AVX-512F and \
-                 {AVX512_ENV}=1)"
+                "{test}: skipped, the AVX-512 backend is not available (needs AVX-512F, and \
+                 {AVX512_ENV} not 0)"
             );
             true
         }
     }
 
     #[test]
-    fn opt_in_needs_the_cpu_and_the_variable() {
-        let env = std::env::var_os(AVX512_ENV).is_some_and(|v| v == "1");
+    fn available_with_the_cpu_unless_left_out() {
+        let env = std::env::var_os(AVX512_ENV).is_none_or(|v| v != "0");
         let cpu = std::arch::is_x86_feature_detected!("avx512f");
         assert_eq!(Backend::Avx512.is_available(), env && cpu);
         assert_eq!(Backend::available().contains(&Backend::Avx512), env && cpu);

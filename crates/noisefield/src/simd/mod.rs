@@ -12,20 +12,18 @@
 //!   `rsqrtps`. So each lane computes the same roundings as [`Scalar`], in the same order, and the
 //!   outputs are bit-identical (`tests/simd.rs` checks every kernel, 1D to 4D, both hashes).
 //! * [`Backend::Avx512`]: sixteen samples per lane value (`__m512` / `__m512i`, comparison
-//!   results in `k` mask registers), x86_64 CPUs with AVX-512F. **Opt-in, not yet verified on
-//!   hardware.** It is written to the same exactness rules as the AVX2 backend (its module,
-//!   `simd/avx512.rs`, has the instruction table: `vminps`/`vmaxps` keep the `a < b ? a : b`
-//!   operand order, `vrndscaleps` floors, `vcvtudq2ps` converts, the remainder is the same
-//!   multiply-high, tables of up to 16 / 32 entries are read with `vpermps` / `vpermt2ps`; no
-//!   FMA, no `vrcp14ps`/`vrsqrt14ps`), it compiles and is clippy-clean, and its tests compare
-//!   every primitive with [`Scalar`]; but the machine it was written on (AMD Zen 2) has no
-//!   AVX-512, so none of it has been *run*. Hence [`Backend::is_available`] offers it only when
-//!   the CPU has AVX-512F **and** the environment variable `NOISEFIELD_AVX512` ([`AVX512_ENV`])
-//!   is `1`. Once `NOISEFIELD_AVX512=1 cargo test -p noisefield` passes on an AVX-512 machine
-//!   the opt-in should be removed (then [`Backend::detect`] picks it by default). (The one
-//!   deviation from the AVX2 rules: rustc's `avx512f` feature implies `fma`, so FMA cannot be
-//!   left disabled; Rust never marks float operations contractable, so LLVM still does not fuse
-//!   `a * b + c`.)
+//!   results in `k` mask registers), x86_64 CPUs with AVX-512F. Written to the same exactness
+//!   rules as the AVX2 backend (its module, `simd/avx512.rs`, has the instruction table:
+//!   `vminps`/`vmaxps` keep the `a < b ? a : b` operand order, `vrndscaleps` floors,
+//!   `vcvtudq2ps` converts, the remainder is the same multiply-high, tables of up to 16 / 32
+//!   entries are read with `vpermps` / `vpermt2ps`; no FMA, no `vrcp14ps`/`vrsqrt14ps`). The
+//!   test suite (every primitive, every kernel, the backend comparisons on random grids, the
+//!   vectors) passes on it on an Intel Xeon with AVX-512F (Sapphire Rapids generation,
+//!   2026-12-15); [`Backend::detect`] picks it where the CPU has it, unless the environment
+//!   variable `NOISEFIELD_AVX512` ([`AVX512_ENV`]) is `0` (for comparing backends, or on CPUs
+//!   that lower their clock for 512-bit work). (The one deviation from the AVX2 rules: rustc's
+//!   `avx512f` feature implies `fma`, so FMA cannot be left disabled; Rust never marks float
+//!   operations contractable, so LLVM still does not fuse `a * b + c`.)
 //!
 //! # How a driver uses it
 //!
@@ -86,8 +84,7 @@
 //!
 //! # Not done yet
 //!
-//! AVX-512 is opt-in and unverified (above): it has not been run on AVX-512 hardware. NEON
-//! (aarch64) and WASM SIMD128 backends do not exist yet; those targets run [`Scalar`]. (The
+//! NEON (aarch64) and WASM SIMD128 backends do not exist yet; those targets run [`Scalar`]. (The
 //! driver does batch: `field.rs` fills points and grids through [`Backend::run`], `L::N` samples
 //! at a time.)
 
@@ -121,18 +118,17 @@ pub enum Backend {
     Scalar,
     /// Eight samples per lane value with AVX2 (x86_64 only).
     Avx2,
-    /// Sixteen samples per lane value with AVX-512F (x86_64 only). Opt-in until verified on
-    /// hardware: available only when the CPU has AVX-512F and `NOISEFIELD_AVX512=1`
-    /// ([`AVX512_ENV`]); see the module documentation.
+    /// Sixteen samples per lane value with AVX-512F (x86_64 only); left out when
+    /// `NOISEFIELD_AVX512=0` ([`AVX512_ENV`]).
     Avx512,
 }
 
 /// The environment variable that forces [`Backend::detect`] to [`Backend::Scalar`].
 pub const FORCE_SCALAR_ENV: &str = "NOISEFIELD_FORCE_SCALAR";
 
-/// The environment variable that opts in to [`Backend::Avx512`]: the backend is available only
-/// when it is exactly `1` (and the CPU has AVX-512F). Read once per process. To be removed once
-/// the backend has passed the test suite on AVX-512 hardware (module documentation).
+/// The environment variable that leaves [`Backend::Avx512`] out: when it is exactly `0` the
+/// backend is not available even on a CPU with AVX-512F (so [`Backend::detect`] picks AVX2).
+/// Read once per process.
 pub const AVX512_ENV: &str = "NOISEFIELD_AVX512";
 
 impl Backend {
@@ -156,7 +152,7 @@ impl Backend {
     }
 
     /// The best backend the CPU offers, ignoring `NOISEFIELD_FORCE_SCALAR`: the last available
-    /// one of [`Backend::ALL`] (AVX-512 only when opted in, see [`AVX512_ENV`]).
+    /// one of [`Backend::ALL`] (AVX-512 unless left out by [`AVX512_ENV`]).
     pub fn best_available() -> Backend {
         Self::ALL
             .into_iter()
@@ -170,9 +166,9 @@ impl Backend {
         Self::ALL.into_iter().filter(|b| b.is_available()).collect()
     }
 
-    /// Whether this CPU can run the backend (a cached CPUID check). For [`Backend::Avx512`]
-    /// also the opt-in: true only when the CPU (and OS) support AVX-512F **and**
-    /// `NOISEFIELD_AVX512` is `1` (read once per process).
+    /// Whether this CPU can run the backend (a cached CPUID check). [`Backend::Avx512`] needs
+    /// the CPU (and OS) to support AVX-512F, and `NOISEFIELD_AVX512` not to be `0` (read once
+    /// per process).
     pub fn is_available(self) -> bool {
         match self {
             Backend::Scalar => true,
@@ -180,9 +176,9 @@ impl Backend {
             Backend::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
             #[cfg(target_arch = "x86_64")]
             Backend::Avx512 => {
-                static OPTED_IN: OnceLock<bool> = OnceLock::new();
-                *OPTED_IN.get_or_init(|| {
-                    std::env::var_os(AVX512_ENV).is_some_and(|v| v == "1")
+                static USABLE: OnceLock<bool> = OnceLock::new();
+                *USABLE.get_or_init(|| {
+                    std::env::var_os(AVX512_ENV).is_none_or(|v| v != "0")
                         && std::arch::is_x86_feature_detected!("avx512f")
                 })
             }
@@ -236,7 +232,7 @@ impl Backend {
                 assert!(
                     self.is_available(),
                     "noisefield: the AVX-512 backend was asked for on a CPU without AVX-512F, or \
-                     without opting in ({AVX512_ENV}=1)"
+                     with {AVX512_ENV}=0"
                 );
                 #[cfg(target_arch = "x86_64")]
                 {
