@@ -517,70 +517,125 @@ fn octave<L: Lane, const D: usize, S: Sink<L>>(
     t: &Tables,
     sink: &mut S,
 ) {
-    let zero = L::splat(0.0);
-    let one = L::splat(1.0);
     // Plain index loops: a chain of zipped chunk iterators here was not inlined and cost
     // about 40 instructions per batch (callgrind).
     let nb = xa.window.len();
     match &l.kernel {
         KernelPlan::Value(_) => {
             for b in 0..nb {
-                let (i0, win) = (b * L::N, xa.window[b]);
-                let s = L::load(&xa.s[i0..]);
-                let lane = L::load_u(&xa.lane[i0..]);
-                let a0 = look::<L>(&t.a, win, lane, 0);
-                let a1 = look::<L>(&t.a, win, lane, 1);
-                sink.put(
-                    b,
-                    blend_x::<L, D, false>((a0, [zero; D]), (a1, [zero; D]), s, zero).0,
-                );
+                match xa.window[b] {
+                    Some((w, n)) if n as usize == L::N => {
+                        sink.put(b, value_batch::<L, D>(xa, t, b, Some((w, L::N as u32))));
+                    }
+                    win => sink.put(b, value_batch::<L, D>(xa, t, b, win)),
+                }
             }
         }
         KernelPlan::Perlin { scale, .. } => {
             let k = L::splat(*scale);
             for b in 0..nb {
-                let (i0, win) = (b * L::N, xa.window[b]);
-                let fx = L::load(&xa.frac[i0..]);
-                let s = L::load(&xa.s[i0..]);
-                let lane = L::load_u(&xa.lane[i0..]);
-                let p0 = look::<L>(&t.a, win, lane, 0);
-                let q0 = look::<L>(&t.b, win, lane, 0);
-                let p1 = look::<L>(&t.a, win, lane, 1);
-                let q1 = look::<L>(&t.b, win, lane, 1);
-                let n0 = perlin::at::<L, D, false>((p0, [zero; D]), (q0, [zero; D]), fx);
-                let n1 = perlin::at::<L, D, false>((p1, [zero; D]), (q1, [zero; D]), fx - one);
-                sink.put(b, blend_x::<L, D, false>(n0, n1, s, zero).0 * k);
+                let v = match xa.window[b] {
+                    Some((w, n)) if n as usize == L::N => {
+                        perlin_batch::<L, D>(xa, t, b, Some((w, L::N as u32)))
+                    }
+                    win => perlin_batch::<L, D>(xa, t, b, win),
+                };
+                sink.put(b, v * k);
             }
         }
         KernelPlan::Cellular(cp) => {
-            let combos = 3usize.pow(D as u32 - 1);
+            // A local copy: its fields are then plainly loop-invariant to the optimiser, which
+            // takes the metric's and the return's branches out of the loops.
+            let cp = cp.clone();
             for b in 0..nb {
-                let (i0, win) = (b * L::N, xa.window[b]);
-                let fx = L::load(&xa.frac[i0..]);
-                let lane = L::load_u(&xa.lane[i0..]);
-                let mut near = Nearest::<L>::new();
-                for j in 0..combos {
-                    let row = j * t.stride;
-                    for off0 in -1i32..=1 {
-                        let sh = (off0 + 1) as usize;
-                        let tj = look::<L>(&t.t[row..], win, lane, sh);
-                        let oj = look::<L>(&t.o[row..], win, lane, sh);
-                        let dist = cellular::combine::<L>(
-                            cp.metric,
-                            oj,
-                            cellular::feature_x::<L>(off0, tj) - fx,
-                        );
-                        let value = if matches!(cp.returns, CellularReturn::Cell) {
-                            look::<L>(&t.v[row..], win, lane, sh)
-                        } else {
-                            zero
-                        };
-                        near.insert(cp, dist, value);
+                // The common window (every lane within N cells) with its length a constant, so
+                // each lookup is one permute; the same code for the others.
+                match xa.window[b] {
+                    Some((w, n)) if n as usize == L::N => {
+                        let v = cellular_batch::<L, D>(&cp, xa, t, b, Some((w, L::N as u32)));
+                        sink.put(b, v);
                     }
+                    win => sink.put(b, cellular_batch::<L, D>(&cp, xa, t, b, win)),
                 }
-                sink.put(b, near.finish(cp));
             }
         }
         _ => unreachable!("only kernels with a row form get row tables"),
     }
+}
+
+/// One batch of a value octave from the row tables: the x-line values of the lane's cell and
+/// the next, blended as [`value::eval`] blends them.
+#[inline(always)]
+fn value_batch<L: Lane, const D: usize>(
+    xa: &XAxis,
+    t: &Tables,
+    b: usize,
+    win: Option<(u32, u32)>,
+) -> L::F {
+    let zero = L::splat(0.0);
+    let i0 = b * L::N;
+    let s = L::load(&xa.s[i0..]);
+    let lane = L::load_u(&xa.lane[i0..]);
+    let a0 = look::<L>(&t.a, win, lane, 0);
+    let a1 = look::<L>(&t.a, win, lane, 1);
+    blend_x::<L, D, false>((a0, [zero; D]), (a1, [zero; D]), s, zero).0
+}
+
+/// One batch of a perlin octave from the row tables, before the kernel's scale: the two x-line
+/// partial sums of the lane's cell and the next, finished as [`perlin::eval`] finishes them.
+#[inline(always)]
+fn perlin_batch<L: Lane, const D: usize>(
+    xa: &XAxis,
+    t: &Tables,
+    b: usize,
+    win: Option<(u32, u32)>,
+) -> L::F {
+    let zero = L::splat(0.0);
+    let one = L::splat(1.0);
+    let i0 = b * L::N;
+    let fx = L::load(&xa.frac[i0..]);
+    let s = L::load(&xa.s[i0..]);
+    let lane = L::load_u(&xa.lane[i0..]);
+    let p0 = look::<L>(&t.a, win, lane, 0);
+    let q0 = look::<L>(&t.b, win, lane, 0);
+    let p1 = look::<L>(&t.a, win, lane, 1);
+    let q1 = look::<L>(&t.b, win, lane, 1);
+    let n0 = perlin::at::<L, D, false>((p0, [zero; D]), (q0, [zero; D]), fx);
+    let n1 = perlin::at::<L, D, false>((p1, [zero; D]), (q1, [zero; D]), fx - one);
+    blend_x::<L, D, false>(n0, n1, s, zero).0
+}
+
+/// One batch of a cellular octave from the row tables: the 3^D neighbours in the order of
+/// [`cellular::eval`], the same operations.
+#[inline(always)]
+fn cellular_batch<L: Lane, const D: usize>(
+    cp: &cellular::CellularPlan,
+    xa: &XAxis,
+    t: &Tables,
+    b: usize,
+    win: Option<(u32, u32)>,
+) -> L::F {
+    let i0 = b * L::N;
+    let fx = L::load(&xa.frac[i0..]);
+    let lane = L::load_u(&xa.lane[i0..]);
+    let combos = 3usize.pow(D as u32 - 1);
+    let mut near = Nearest::<L>::new();
+    for j in 0..combos {
+        let row = j * t.stride;
+        let (tr, or) = (&t.t[row..], &t.o[row..]);
+        for off0 in -1i32..=1 {
+            let sh = (off0 + 1) as usize;
+            let tj = look::<L>(tr, win, lane, sh);
+            let oj = look::<L>(or, win, lane, sh);
+            let dist =
+                cellular::combine::<L>(cp.metric, oj, cellular::feature_x::<L>(off0, tj) - fx);
+            let value = if matches!(cp.returns, CellularReturn::Cell) {
+                look::<L>(&t.v[row..], win, lane, sh)
+            } else {
+                L::splat(0.0)
+            };
+            near.insert(cp, dist, value);
+        }
+    }
+    near.finish(cp)
 }
