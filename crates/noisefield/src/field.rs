@@ -118,6 +118,9 @@ pub(crate) struct CellCache<L: Lane, const D: usize> {
     key: [[L::U; 2]; D],
     /// Corner `c`'s gradient (see [`simplex::Corners`]), on every lane.
     grads: [[L::F; D]; 16],
+    /// The corner hashes of the last batch that missed (scratch kept here, so a hit does not
+    /// pay for initialising it).
+    hashes: [L::U; 16],
 }
 
 impl<L: Lane, const D: usize> CellCache<L, D> {
@@ -131,11 +134,12 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
             hits: 0,
             key: [[L::splat_u(0); 2]; D],
             grads: [[L::splat(0.0); D]; 16],
+            hashes: [L::splat_u(0); 16],
         }
     }
 
     /// The corners of the batch `p`: the cached gradients when it is in the cached cell;
-    /// otherwise its corner hashes (written to `hashes`), whose gradients are remembered when
+    /// otherwise its corner hashes (kept in `self.hashes`), whose gradients are remembered when
     /// every lane is in one cell. (No closure: it would be compiled outside the backend's
     /// target-feature context.)
     #[inline(always)]
@@ -144,11 +148,10 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
         h: &H,
         grads: &Gradients,
         p: &[Axis<L>; D],
-        hashes: &'a mut [L::U; 16],
     ) -> Corners<'a, L, D> {
         if self.tries >= Self::TRIAL && self.hits < Self::TRIAL / 4 {
-            *hashes = corner_hashes::<L, H, D>(h, p);
-            return Corners::Hashes(hashes);
+            self.hashes = corner_hashes::<L, H, D>(h, p);
+            return Corners::Hashes(&self.hashes);
         }
         let mut words = [[L::splat_u(0); 2]; D];
         for (w, pa) in words.iter_mut().zip(p.iter()) {
@@ -168,7 +171,7 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
                 return Corners::Gradients(&self.grads);
             }
         }
-        *hashes = corner_hashes::<L, H, D>(h, p);
+        self.hashes = corner_hashes::<L, H, D>(h, p);
         let mut uniform = true;
         for (w, k) in words.iter().zip(self.key.iter_mut()) {
             for i in 0..2 {
@@ -180,9 +183,9 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
         }
         self.valid = uniform;
         if !uniform {
-            return Corners::Hashes(hashes);
+            return Corners::Hashes(&self.hashes);
         }
-        for (g, &c) in self.grads.iter_mut().zip(hashes.iter()).take(1 << D) {
+        for (g, &c) in self.grads.iter_mut().zip(self.hashes.iter()).take(1 << D) {
             *g = grads.pick::<L, D>(h.bits::<L>(c));
         }
         Corners::Gradients(&self.grads)
@@ -1119,9 +1122,12 @@ fn octave_body<L: Lane, const D: usize, const GRAD: bool>(
     let skewed = matches!(kernel, KernelPlan::Simplex { .. }) && o.skew != 0.0;
     // Lane-wise f64 loops, which the compiler vectorises; per lane `u = x * freq`, then for a
     // skewed octave `u += skew * (0 + u_0 + ... + u_{D-1})`, in that order.
-    for (ua, xa) in us.iter_mut().zip(x.iter()) {
-        for (u, &xi) in ua.as_mut().iter_mut().zip(xa.as_ref()) {
-            *u = xi * o.freq;
+    // (`freq` and `skew` copied to locals so the loops need not reload them after each store.)
+    let (freq, skew) = (o.freq, o.skew);
+    for a in 0..D {
+        let (ua, xa) = (us[a].as_mut(), x[a].as_ref());
+        for i in 0..L::N {
+            ua[i] = xa[i] * freq;
         }
     }
     if compat {
@@ -1144,17 +1150,20 @@ fn octave_body<L: Lane, const D: usize, const GRAD: bool>(
     }
     if skewed {
         let mut s = L::scratch(0.0f64);
+        let sr = s.as_mut();
         for ua in us.iter() {
-            for (si, &u) in s.as_mut().iter_mut().zip(ua.as_ref()) {
-                *si += u;
+            let ua = ua.as_ref();
+            for i in 0..L::N {
+                sr[i] += ua[i];
             }
         }
-        for si in s.as_mut().iter_mut() {
-            *si *= o.skew;
+        for si in sr.iter_mut() {
+            *si *= skew;
         }
         for ua in us.iter_mut() {
-            for (u, &si) in ua.as_mut().iter_mut().zip(s.as_ref()) {
-                *u += si;
+            let ua = ua.as_mut();
+            for i in 0..L::N {
+                ua[i] += sr[i];
             }
         }
     }
@@ -1271,10 +1280,11 @@ fn run_kernel<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
             scale,
         } => perlin::eval::<L, H, D, GRAD>(*interp, grads, *scale, h, p),
         KernelPlan::Simplex { sp, grads } => {
-            let mut hashes = [L::splat_u(0); 16];
+            // Initialised only on the paths that hash (a cache hit needs no scratch).
+            let hashes: [L::U; 16];
             let corners = match o.canon {
                 None => match cache {
-                    Some(c) => c.corners::<H>(h, grads, p, &mut hashes),
+                    Some(c) => c.corners::<H>(h, grads, p),
                     None => {
                         hashes = corner_hashes::<L, H, D>(h, p);
                         Corners::Hashes(&hashes)

@@ -151,79 +151,26 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     }
     let mut value = zero;
     let mut grad = [zero; D];
-    let r2 = L::splat(R2);
-    for j in 0..=D {
-        let jf = L::splat(j as f32);
-        let jg = L::splat(j as f32 * sp.g);
-        // The vertex's corner: a binary mux over the axes, axis 0 first, of the corner hashes
-        // (then the gradient it selects) or of the corner gradients. Vertex 0 is corner 0 and
-        // vertex D the far corner on every lane (no axis / every axis stepped), so those take
-        // their corner and step directly: the same numbers without the selects.
-        let mut d = [zero; D];
-        let gv = if j == 0 || j == D {
-            let (c, step) = if j == 0 {
-                (0, zero)
-            } else {
-                ((1 << D) - 1, one)
-            };
-            for a in 0..D {
-                d[a] = d0[a] - step + jg;
-            }
-            match corners {
-                Corners::Hashes(hs) => grads.pick::<L, D>(h.bits::<L>(hs[c])),
-                Corners::Gradients(cg) => cg[c],
-            }
-        } else {
-            let mut stepped = [L::lt(zero, zero); D];
-            for a in 0..D {
-                stepped[a] = L::lt(rank[a], jf);
-                d[a] = d0[a] - L::select(stepped[a], one, zero) + jg;
-            }
-            match corners {
-                Corners::Hashes(hs) => {
-                    let mut hs = *hs;
-                    let mut n = 1usize << D;
-                    for &st in stepped.iter() {
-                        n /= 2;
-                        for i in 0..n {
-                            hs[i] = L::select_u(st, hs[2 * i + 1], hs[2 * i]);
-                        }
-                    }
-                    grads.pick::<L, D>(h.bits::<L>(hs[0]))
-                }
-                Corners::Gradients(cg) => {
-                    let mut gs = *cg;
-                    let mut n = 1usize << D;
-                    for &st in stepped.iter() {
-                        n /= 2;
-                        for i in 0..n {
-                            let (g1, g0) = (gs[2 * i + 1], gs[2 * i]);
-                            for (a, g) in gs[i].iter_mut().enumerate() {
-                                *g = L::select(st, g1[a], g0[a]);
-                            }
-                        }
-                    }
-                    gs[0]
-                }
-            }
-        };
-        let mut dot = zero;
-        let mut dd = zero;
-        for a in 0..D {
-            dot = dot + gv[a] * d[a];
-            dd = dd + d[a] * d[a];
-        }
-        let t = L::max(r2 - dd, zero);
-        let t2 = t * t;
-        let t4 = t2 * t2;
-        value = value + t4 * dot;
-        if GRAD {
-            // d/dd [t^4 (g.d)] = t^4 g - 8 t^3 (g.d) d
-            let k = L::splat(8.0) * t2 * t * dot;
-            for a in 0..D {
-                grad[a] = grad[a] + (t4 * gv[a] - k * d[a]);
-            }
-        }
+    // The vertices in order, written out (D <= 4) so that each one's `j` is a constant: the
+    // loop form was not unrolled and converted `j` to f32 at run time.
+    let k = Kernel {
+        sp,
+        grads,
+        h,
+        corners,
+        d0: &d0,
+        rank: &rank,
+    };
+    vertex::<L, H, D, GRAD>(&k, 0, &mut value, &mut grad);
+    vertex::<L, H, D, GRAD>(&k, 1, &mut value, &mut grad);
+    if D >= 2 {
+        vertex::<L, H, D, GRAD>(&k, 2, &mut value, &mut grad);
+    }
+    if D >= 3 {
+        vertex::<L, H, D, GRAD>(&k, 3, &mut value, &mut grad);
+    }
+    if D >= 4 {
+        vertex::<L, H, D, GRAD>(&k, 4, &mut value, &mut grad);
     }
     let s = L::splat(sp.scale);
     if GRAD {
@@ -247,6 +194,104 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         }
     }
     (value * s, grad)
+}
+
+/// What every vertex of one evaluation reads.
+struct Kernel<'a, L: Lane, H, const D: usize> {
+    sp: &'a SimplexPlan,
+    grads: &'a Gradients,
+    h: &'a H,
+    corners: Corners<'a, L, D>,
+    /// The offset from vertex 0 in unskewed space.
+    d0: &'a [L::F; D],
+    /// Per axis, how many axes step before it.
+    rank: &'a [L::F; D],
+}
+
+/// Vertex `j`'s contribution `max(0, r2 - |d_j|^2)^4 (g_j . d_j)` added to `value` (and its
+/// gradient with respect to `d` to `grad`), vertices in order 0..=D.
+#[inline(always)]
+fn vertex<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
+    k: &Kernel<'_, L, H, D>,
+    j: usize,
+    value: &mut L::F,
+    grad: &mut [L::F; D],
+) {
+    let (sp, grads, h, corners, d0, rank) = (k.sp, k.grads, k.h, k.corners, k.d0, k.rank);
+    let zero = L::splat(0.0);
+    let one = L::splat(1.0);
+    let r2 = L::splat(R2);
+    let jf = L::splat(j as f32);
+    let jg = L::splat(j as f32 * sp.g);
+    // The vertex's corner: a binary mux over the axes, axis 0 first, of the corner hashes
+    // (then the gradient it selects) or of the corner gradients. Vertex 0 is corner 0 and
+    // vertex D the far corner on every lane (no axis / every axis stepped), so those take
+    // their corner and step directly: the same numbers without the selects.
+    let mut d = [zero; D];
+    let gv = if j == 0 || j == D {
+        let (c, step) = if j == 0 {
+            (0, zero)
+        } else {
+            ((1 << D) - 1, one)
+        };
+        for a in 0..D {
+            d[a] = d0[a] - step + jg;
+        }
+        match corners {
+            Corners::Hashes(hs) => grads.pick::<L, D>(h.bits::<L>(hs[c])),
+            Corners::Gradients(cg) => cg[c],
+        }
+    } else {
+        let mut stepped = [L::lt(zero, zero); D];
+        for a in 0..D {
+            stepped[a] = L::lt(rank[a], jf);
+            d[a] = d0[a] - L::select(stepped[a], one, zero) + jg;
+        }
+        match corners {
+            Corners::Hashes(hs) => {
+                let mut hs = *hs;
+                let mut n = 1usize << D;
+                for &st in stepped.iter() {
+                    n /= 2;
+                    for i in 0..n {
+                        hs[i] = L::select_u(st, hs[2 * i + 1], hs[2 * i]);
+                    }
+                }
+                grads.pick::<L, D>(h.bits::<L>(hs[0]))
+            }
+            Corners::Gradients(cg) => {
+                let mut gs = *cg;
+                let mut n = 1usize << D;
+                for &st in stepped.iter() {
+                    n /= 2;
+                    for i in 0..n {
+                        let (g1, g0) = (gs[2 * i + 1], gs[2 * i]);
+                        for (a, g) in gs[i].iter_mut().enumerate() {
+                            *g = L::select(st, g1[a], g0[a]);
+                        }
+                    }
+                }
+                gs[0]
+            }
+        }
+    };
+    let mut dot = zero;
+    let mut dd = zero;
+    for a in 0..D {
+        dot = dot + gv[a] * d[a];
+        dd = dd + d[a] * d[a];
+    }
+    let t = L::max(r2 - dd, zero);
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    *value = *value + t4 * dot;
+    if GRAD {
+        // d/dd [t^4 (g.d)] = t^4 g - 8 t^3 (g.d) d
+        let k = L::splat(8.0) * t2 * t * dot;
+        for a in 0..D {
+            grad[a] = grad[a] + (t4 * gv[a] - k * d[a]);
+        }
+    }
 }
 
 #[cfg(test)]
