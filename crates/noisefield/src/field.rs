@@ -651,7 +651,7 @@ impl Field {
             }
             for (b, o) in row.chunks_mut(L::N).enumerate() {
                 let n = o.len();
-                pts[0].as_mut()[..n].copy_from_slice(&xs[b * L::N..b * L::N + n]);
+                copy_xs::<L>(&mut pts[0], &xs, b, n);
                 self.eval_batch::<L, D, GRAD>(&pts, n, o, g.as_mut(), &mut cache);
                 for (i, gi) in g.as_ref().iter().enumerate().take(n) {
                     let s = (r * n0 + b * L::N + i) * D;
@@ -677,7 +677,7 @@ impl Field {
         let mut g = L::scratch([0.0f32; D]);
         for (b, o) in row.chunks_mut(L::N).enumerate() {
             let n = o.len();
-            pts[0].as_mut()[..n].copy_from_slice(&xs[b * L::N..b * L::N + n]);
+            copy_xs::<L>(&mut pts[0], xs, b, n);
             self.eval_batch::<L, D, false>(&pts, n, o, g.as_mut(), cache);
         }
     }
@@ -815,6 +815,20 @@ impl Field {
                 }
             }
         }
+    }
+}
+
+/// The x coordinates of batch `b` (`n` of them) into the batch's axis-0 lanes. A full batch
+/// is copied with a constant length (a few vector moves); a `copy_from_slice` of the variable
+/// length `n` was a call to `memcpy` per batch.
+#[inline(always)]
+fn copy_xs<L: Lane>(dst: &mut L::Scratch<f64>, xs: &[f64], b: usize, n: usize) {
+    let src = &xs[b * L::N..b * L::N + n];
+    let dst = dst.as_mut();
+    if n == L::N {
+        dst[..L::N].copy_from_slice(&src[..L::N]);
+    } else {
+        dst[..n].copy_from_slice(src);
     }
 }
 

@@ -34,7 +34,7 @@
 //! fBm 169 (the per-point perlin 2D path: about 190). Per row and x cell add `2^(D-1)`
 //! (value, perlin) or `3^(D-1)` (cellular) hash steps and the outer blends, on `N` lanes.
 
-use super::{Field, KernelPlan, Octave, Words, clamp, eval_octave, split, to_range, words};
+use super::{Field, KernelPlan, Octave, Words, clamp, eval_octave, split, words};
 use crate::cellular::{self, Nearest};
 use crate::fractal::Acc;
 use crate::grid::Grid;
@@ -43,7 +43,7 @@ use crate::interp;
 use crate::lanes::{Lane, Scalar};
 use crate::lattice::{Axis, blend_x};
 use crate::perlin;
-use crate::recipe::CellularReturn;
+use crate::recipe::{CellularReturn, OutputRange};
 use crate::value;
 
 /// The x axis of one octave, split once for the whole fill. Per-lane vectors hold
@@ -130,6 +130,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     let zero = L::splat(0.0);
     // One octave and no fractal: the octave's value is the layer's (`Acc` returns it as is).
     let single = l.octaves.len() == 1 && l.fractal.kind.is_none();
+    let fin = Finish::new(f);
     let batches = n0.div_ceil(L::N);
     let mut accs: Vec<Acc<L, D>> = Vec::with_capacity(batches);
     let mut nans: Vec<L::Scratch<bool>> = Vec::with_capacity(batches);
@@ -156,7 +157,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
             continue;
         }
         if single && let (Plan::Fast(xa), Some(t)) = (&plans[0], tables.first()) {
-            octave::<L, D, _>(l, xa, t, &mut ToRow { f, row });
+            octave::<L, D, _>(l, xa, t, &mut ToRow { fin, row });
             continue;
         }
         // Octave by octave over the whole row (the kernel's branch taken once per row), each
@@ -195,7 +196,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
         for (b, (chunk, acc)) in row.chunks_mut(L::N).zip(&accs).enumerate() {
             let (v, _) = acc.finish::<false>(&l.fractal);
             let nan = if general { &nans[b] } else { &no_nan };
-            finish_batch::<L>(f, v, nan, chunk, !general);
+            finish_batch::<L>(&fin, v, nan, chunk, !general);
         }
     }
     true
@@ -449,7 +450,7 @@ impl<L: Lane, const D: usize> Sink<L> for ToAcc<'_, L, D> {
 /// A single-octave layer straight into the output row: range, clamp, store, as
 /// [`finish_batch`] does after a fractal sum of one octave (which returns the octave's value).
 struct ToRow<'a> {
-    f: &'a Field,
+    fin: Finish,
     row: &'a mut [f32],
 }
 
@@ -459,26 +460,50 @@ impl<L: Lane> Sink<L> for ToRow<'_> {
         let nan = L::scratch(false);
         let end = ((b + 1) * L::N).min(self.row.len());
         let chunk = &mut self.row[b * L::N..end];
-        finish_batch::<L>(self.f, v, &nan, chunk, true);
+        finish_batch::<L>(&self.fin, v, &nan, chunk, true);
     }
 }
 
-/// Range, the clamp of the last rounding, NaN lanes, store: as `Field::eval_batch` ends.
+/// How a layer's value becomes the field's, as `Field::eval_batch` ends: the range map
+/// `v * k + c` (see `to_range`) when the layer's native range is not the recipe's, then the
+/// clamp to the range unless the fractal is unbounded. Read once per fill into plain numbers,
+/// so the per-batch code does not reload the recipe.
+#[derive(Clone, Copy)]
+struct Finish {
+    map: Option<(f32, f32)>,
+    clamp: Option<(f32, f32)>,
+}
+
+impl Finish {
+    fn new(f: &Field) -> Finish {
+        let l = &f.main;
+        let map = match (l.fractal.native, f.recipe.range) {
+            (OutputRange::Unit, OutputRange::Signed) => Some((2.0, -1.0)),
+            (OutputRange::Signed, OutputRange::Unit) => Some((0.5, 0.5)),
+            _ => None,
+        };
+        let clamp = (!l.fractal.unbounded).then(|| f.range());
+        Finish { map, clamp }
+    }
+}
+
+/// Range, the clamp of the last rounding, NaN lanes, store: as `Field::eval_batch` ends (the
+/// same operations as `to_range` and `clamp`).
 #[inline(always)]
 fn finish_batch<L: Lane>(
-    f: &Field,
+    fin: &Finish,
     v: L::F,
     nan: &L::Scratch<bool>,
     chunk: &mut [f32],
     no_nan: bool,
 ) {
-    let l = &f.main;
-    let (v, _) = to_range::<L, 1, false>(l.fractal.native, f.recipe.range, v, [L::splat(0.0)]);
-    let v = if l.fractal.unbounded {
-        v
-    } else {
-        let (lo, hi) = f.range();
-        clamp::<L>(v, lo, hi)
+    let v = match fin.map {
+        Some((k, c)) => v * L::splat(k) + L::splat(c),
+        None => v,
+    };
+    let v = match fin.clamp {
+        Some((lo, hi)) => clamp::<L>(v, lo, hi),
+        None => v,
     };
     if no_nan && chunk.len() == L::N {
         L::store(v, chunk);
