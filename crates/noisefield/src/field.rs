@@ -97,11 +97,14 @@ fn neighbour_words<L: Lane>(lo: L::U, hi: L::U, w: Words) -> [Cell<L>; 3] {
     c
 }
 
-/// The corner gradients of the last simplex cell that a whole batch fell in, for one octave.
+/// The corner gradients of one simplex cell, for one octave: the cell the last lane of the
+/// last batch that missed fell in.
 ///
 /// Consecutive batches of a grid row (or of a coherent point array) mostly lie in one cell when
 /// the wavelength spans many samples; they then skip the 2 + 4 + ... + 2^D hash steps of the
-/// cell's corners and their gradient picks. A hit needs every lane's cell words (offset 0) on
+/// cell's corners and their gradient picks. A batch that straddles a cell boundary hashes its
+/// own corners and leaves the cache holding its last lane's cell, where the next batch
+/// usually lies. A hit needs every lane's cell words (offset 0) on
 /// every axis to equal the cached ones; that fixes the +1 cells' words too, because the cache
 /// is only used for octaves that do not tile (for table hashes `(c + 1) mod m` follows from
 /// `c mod m`). The cached gradients are the very numbers the hashing would give, so the output
@@ -172,23 +175,34 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
             }
         }
         self.hashes = corner_hashes::<L, H, D>(h, p);
+        // The new key is the last lane's cell: where a batch straddles a cell boundary, the
+        // next batch of a row (in either direction of travel) usually lies wholly in the cell
+        // its last lane reached, so caching that cell turns the batch after each crossing
+        // into a hit.
+        let last = L::N - 1;
         let mut uniform = true;
         for (w, k) in words.iter().zip(self.key.iter_mut()) {
             for i in 0..2 {
                 let mut s = L::scratch(0u32);
                 L::store_u(w[i], s.as_mut());
-                k[i] = L::splat_u(s.as_ref()[0]);
+                k[i] = L::splat_u(s.as_ref()[last]);
                 uniform &= L::all(L::eq_u(w[i], k[i]));
             }
         }
-        self.valid = uniform;
-        if !uniform {
-            return Corners::Hashes(&self.hashes);
+        self.valid = true;
+        if uniform {
+            for (g, &c) in self.grads.iter_mut().zip(self.hashes.iter()).take(1 << D) {
+                *g = grads.pick::<L, D>(h.bits::<L>(c));
+            }
+            return Corners::Gradients(&self.grads);
         }
+        // Straddling: this batch takes its own hashes; the cache takes the last lane's corners.
         for (g, &c) in self.grads.iter_mut().zip(self.hashes.iter()).take(1 << D) {
-            *g = grads.pick::<L, D>(h.bits::<L>(c));
+            let mut s = L::scratch(0u32);
+            L::store_u(c, s.as_mut());
+            *g = grads.pick::<L, D>(h.bits::<L>(L::splat_u(s.as_ref()[last])));
         }
-        Corners::Gradients(&self.grads)
+        Corners::Hashes(&self.hashes)
     }
 }
 
