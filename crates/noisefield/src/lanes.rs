@@ -34,6 +34,39 @@ pub trait LaneJob<L: Lane> {
     fn call(self) -> Self::Output;
 }
 
+/// A divisor `d >= 1` for [`Lane::rem_by`], with the constants of the SIMD backends'
+/// multiply-high remainder computed once: Granlund and Montgomery (1994), figure 4.1,
+/// `l = ceil(log2 d)` and `m = floor(2^32 (2^l - d) / d) + 1` (for `d` not a power of two).
+/// Computing them costs a 64-bit division, which a remainder inside a branch (a gradient pick
+/// on a cache miss) otherwise paid on every call.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Divisor {
+    d: u32,
+    l: u32,
+    m: u32,
+}
+
+impl Divisor {
+    /// The divisor `d`; panics on 0 (like `%`).
+    pub fn new(d: u32) -> Divisor {
+        assert!(d != 0, "noisefield: a remainder by zero");
+        if d.is_power_of_two() {
+            return Divisor { d, l: 0, m: 0 };
+        }
+        let l = 32 - (d - 1).leading_zeros(); // 2..=32 for d >= 3
+        let m = ((((1u64 << l) - d as u64) << 32) / d as u64 + 1) as u32;
+        Divisor { d, l, m }
+    }
+    /// `d`.
+    pub fn get(self) -> u32 {
+        self.d
+    }
+    /// `(l, m)` above; `(0, 0)` for a power of two.
+    pub fn magic(self) -> (u32, u32) {
+        (self.l, self.m)
+    }
+}
+
 /// One SIMD width of float32 and uint32 lanes with the exact operations kernels may use.
 pub trait Lane: Copy + 'static {
     /// `f32` lanes.
@@ -149,6 +182,13 @@ pub trait Lane: Copy + 'static {
     /// cost is one call; the gain is that the job's code exists once per lane type rather than
     /// once per call site ([`LaneJob`]).
     fn outline<J: LaneJob<Self>>(job: J) -> J::Output;
+
+    /// `a % d.get()` per lane, exactly [`Lane::rem_u`]; SIMD backends use the divisor's
+    /// precomputed constants instead of deriving them per call.
+    #[inline(always)]
+    fn rem_by(a: Self::U, d: Divisor) -> Self::U {
+        Self::rem_u(a, d.get())
+    }
 
     /// Rotate left by a constant.
     #[inline(always)]

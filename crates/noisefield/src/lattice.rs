@@ -8,7 +8,7 @@
 //! same small fractions as one at 0: the promise "exact far from the origin".
 
 use crate::hash::{Cell, LatticeHash};
-use crate::lanes::Lane;
+use crate::lanes::{Divisor, Lane};
 
 /// Lattice positions at or beyond this magnitude are refused (NaN): above it f64 has no
 /// fraction bits left.
@@ -226,6 +226,8 @@ pub struct Gradients {
     pub count: u32,
     /// `comp[a][i]`: component `a` of gradient `i`.
     pub comp: [Vec<f32>; 4],
+    /// `count` as a divisor, for the picks' remainders.
+    div: Divisor,
 }
 
 impl Gradients {
@@ -233,13 +235,17 @@ impl Gradients {
     pub fn new(d: usize) -> Self {
         let (count, v) = gradient_set(d);
         let comp = core::array::from_fn(|a| v.iter().map(|g| g[a]).collect());
-        Gradients { count, comp }
+        Gradients {
+            count,
+            comp,
+            div: Divisor::new(count),
+        }
     }
 
     /// The gradient selected by the hash state `h` (after the hash's `bits`).
     #[inline(always)]
     pub fn pick<L: Lane, const D: usize>(&self, bits: L::U) -> [L::F; D] {
-        let i = L::rem_u(bits, self.count);
+        let i = L::rem_by(bits, self.div);
         // A loop, not `array::from_fn`: a closure handed to library code is compiled outside
         // the SIMD backend's target-feature context, and every lane operation in it becomes a call.
         let mut g = [L::splat(0.0); D];

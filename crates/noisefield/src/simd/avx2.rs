@@ -28,7 +28,7 @@
 //! methods are `#[inline(always)]`; they only become single instructions when inlined into a
 //! function compiled with AVX2 enabled, which [`run`] provides.
 
-use crate::lanes::{FAST_SPLIT_MAX, Lane, LaneJob};
+use crate::lanes::{Divisor, FAST_SPLIT_MAX, Lane, LaneJob};
 use crate::simd::LaneFn;
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, BitOr, BitXor, Mul, Neg, Sub};
@@ -341,11 +341,16 @@ impl Lane for Avx2 {
     /// which LLVM hoists when `d` is loop-invariant. Cost: 4 multiplies and 8 simple operations.
     #[inline(always)]
     fn rem_u(a: U32x8, d: u32) -> U32x8 {
+        Self::rem_by(a, Divisor::new(d))
+    }
+    /// [`Lane::rem_u`] with the constants of `d` computed ahead ([`Divisor`]).
+    #[inline(always)]
+    fn rem_by(a: U32x8, d: Divisor) -> U32x8 {
+        let (l, m) = d.magic();
+        let d = d.get();
         if d.is_power_of_two() {
             return a & Self::splat_u(d - 1);
         }
-        let l = 32 - (d - 1).leading_zeros(); // 2..=32 for d >= 3
-        let m = ((((1u64 << l) - d as u64) << 32) / d as u64 + 1) as u32;
         unsafe {
             let t = mulhi_u32(a.0, _mm256_set1_epi32(m as i32));
             let q = _mm256_add_epi32(t, _mm256_srli_epi32::<1>(_mm256_sub_epi32(a.0, t)));

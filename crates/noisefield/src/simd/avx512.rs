@@ -43,7 +43,7 @@
 //! 1.89, so this module needs Rust 1.89 or newer (the workspace's `rust-version` must say so;
 //! `#[clippy::msrv = "1.89"]` on the module declaration tells clippy).
 
-use crate::lanes::{FAST_SPLIT_MAX, Lane, LaneJob};
+use crate::lanes::{Divisor, FAST_SPLIT_MAX, Lane, LaneJob};
 use crate::simd::LaneFn;
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, BitOr, BitXor, Mul, Neg, Sub};
@@ -353,14 +353,20 @@ impl Lane for Avx512 {
     /// the AVX2 backend: `l = ceil(log2 d)`, `m = floor(2^32 (2^l - d) / d) + 1` (fits 32 bits as
     /// `d > 2^(l-1)`), `t = mulhi(m, a)`, `q = (t + ((a - t) >> 1)) >> (l - 1)`, which is
     /// `floor(a / d)` for all `0 <= a < 2^32`; then `a - q d`. The magic number costs one 64-bit
-    /// division per call, which LLVM hoists when `d` is loop-invariant.
+    /// division per call, which LLVM hoists when `d` is loop-invariant; [`Lane::rem_by`] takes
+    /// them precomputed ([`Divisor`]).
     #[inline(always)]
     fn rem_u(a: U32x16, d: u32) -> U32x16 {
+        Self::rem_by(a, Divisor::new(d))
+    }
+    /// [`Lane::rem_u`] with the constants of `d` computed ahead ([`Divisor`]).
+    #[inline(always)]
+    fn rem_by(a: U32x16, d: Divisor) -> U32x16 {
+        let (l, m) = d.magic();
+        let d = d.get();
         if d.is_power_of_two() {
             return a & Self::splat_u(d - 1);
         }
-        let l = 32 - (d - 1).leading_zeros(); // 2..=32 for d >= 3
-        let m = ((((1u64 << l) - d as u64) << 32) / d as u64 + 1) as u32;
         unsafe {
             let t = mulhi_u32(a.0, _mm512_set1_epi32(m as i32));
             let q = _mm512_add_epi32(t, _mm512_srli_epi32::<1>(_mm512_sub_epi32(a.0, t)));
