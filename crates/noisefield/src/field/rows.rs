@@ -48,29 +48,37 @@ use crate::value;
 
 /// The x axis of one octave, split once for the whole fill. Per-lane vectors hold
 /// `batches * N` entries; lanes past the end of the row repeat its last sample.
-struct XAxis {
-    /// Fraction in the cell.
-    frac: Vec<f32>,
-    /// Curve weight of the fraction (value, perlin; 0 for cellular).
-    s: Vec<f32>,
-    /// Per lane: the x cell's index in the row table, from the batch's window start when the
-    /// batch has a window, else from the table start.
-    lane: Vec<u32>,
-    /// Per batch: the window start and length (`N`, `2N` or `4N` entries: one, two or four
-    /// `vpermps` per lookup), when the batch's cells fit one; else a per-lane gather.
-    window: Vec<Option<(u32, u32)>>,
+struct XAxis<L: Lane> {
+    /// Per batch of `L::N` samples, what the finishing step reads (one record, so a batch
+    /// costs one bounds check and its loads are plain vector loads).
+    batches: Vec<XBatch<L>>,
     /// The x cell of table entry 0 (value, perlin: the lowest cell; cellular: one below).
     first: i64,
     /// Table entries per row: the x-lines from `first` to one past the highest cell.
     lines: usize,
 }
 
+/// One batch of an octave's x axis.
+#[derive(Clone, Copy)]
+struct XBatch<L: Lane> {
+    /// Fraction in the cell.
+    frac: L::F,
+    /// Curve weight of the fraction (value, perlin; 0 for cellular).
+    s: L::F,
+    /// Per lane: the x cell's index in the row table, from the batch's window start when the
+    /// batch has a window, else from the table start.
+    lane: L::U,
+    /// The window start and length (`N`, `2N` or `4N` entries: one, two or four `vpermps` per
+    /// lookup), when the batch's cells fit one; else a per-lane gather.
+    win: Option<(u32, u32)>,
+}
+
 /// How one octave is filled.
-enum Plan {
+enum Plan<L: Lane> {
     /// Per point ([`super::eval_octave`]).
     General,
     /// From row tables.
-    Fast(XAxis),
+    Fast(XAxis<L>),
 }
 
 /// One octave's row tables (reused from row to row).
@@ -115,7 +123,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
         return false;
     }
     let xs: Vec<f64> = (0..n0).map(|i| grid.coord(0, i)).collect();
-    let plans: Vec<Plan> = l
+    let plans: Vec<Plan<L>> = l
         .octaves
         .iter()
         .map(|o| x_axis::<L>(&l.kernel, o, &xs, grid.step()[0]))
@@ -204,7 +212,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
 
 /// Split the x coordinates of one octave for the whole fill, or `General` when the octave has
 /// more than one cell per sample or a coordinate does not split.
-fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Plan {
+fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !((step * o.freq).abs() <= MAX_CELLS_PER_SAMPLE) {
         return Plan::General;
@@ -257,11 +265,21 @@ fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Pl
             lane[b * L::N + i] = (c - lowest - base) as u32;
         }
     }
+    let batches = window
+        .iter()
+        .enumerate()
+        .map(|(b, &win)| {
+            let i0 = b * L::N;
+            XBatch {
+                frac: L::load(&frac[i0..]),
+                s: L::load(&s[i0..]),
+                lane: L::load_u(&lane[i0..]),
+                win,
+            }
+        })
+        .collect();
     Plan::Fast(XAxis {
-        frac,
-        s,
-        lane,
-        window,
+        batches,
         first,
         lines: lines as usize,
     })
@@ -319,7 +337,7 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     o: &Octave,
     h: &H,
     x: &[f64; D],
-    xa: &XAxis,
+    xa: &XAxis<L>,
     t: &mut Tables,
 ) -> bool {
     let wm = match &o.hasher {
@@ -403,7 +421,7 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
 /// the low word wraps inside the batch), so the words are `lo + i` and `hi` for every lane: the
 /// same numbers [`words`] gives, without a per-lane loop. Otherwise, lane by lane.
 #[inline(always)]
-fn x_words<L: Lane>(xa: &XAxis, o: &Octave, wm: Words, k: usize) -> Cell<L> {
+fn x_words<L: Lane>(xa: &XAxis<L>, o: &Octave, wm: Words, k: usize) -> Cell<L> {
     const IOTA: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
     let c = xa.first + k as i64;
     let w = words(c, o.period[0], wm);
@@ -538,17 +556,17 @@ fn look<L: Lane>(table: &[f32], win: Option<(u32, u32)>, lane: L::U, shift: usiz
 #[inline(always)]
 fn octave<L: Lane, const D: usize, S: Sink<L>>(
     l: &super::Layer,
-    xa: &XAxis,
+    xa: &XAxis<L>,
     t: &Tables,
     sink: &mut S,
 ) {
     // Plain index loops: a chain of zipped chunk iterators here was not inlined and cost
     // about 40 instructions per batch (callgrind).
-    let nb = xa.window.len();
+    let nb = xa.batches.len();
     match &l.kernel {
         KernelPlan::Value(_) => {
             for b in 0..nb {
-                match xa.window[b] {
+                match xa.batches[b].win {
                     Some((w, n)) if n as usize == L::N => {
                         sink.put(b, value_batch::<L, D>(xa, t, b, Some((w, L::N as u32))));
                     }
@@ -559,7 +577,7 @@ fn octave<L: Lane, const D: usize, S: Sink<L>>(
         KernelPlan::Perlin { scale, .. } => {
             let k = L::splat(*scale);
             for b in 0..nb {
-                let v = match xa.window[b] {
+                let v = match xa.batches[b].win {
                     Some((w, n)) if n as usize == L::N => {
                         perlin_batch::<L, D>(xa, t, b, Some((w, L::N as u32)))
                     }
@@ -575,7 +593,7 @@ fn octave<L: Lane, const D: usize, S: Sink<L>>(
             for b in 0..nb {
                 // The common window (every lane within N cells) with its length a constant, so
                 // each lookup is one permute; the same code for the others.
-                match xa.window[b] {
+                match xa.batches[b].win {
                     Some((w, n)) if n as usize == L::N => {
                         let v = cellular_batch::<L, D>(&cp, xa, t, b, Some((w, L::N as u32)));
                         sink.put(b, v);
@@ -592,15 +610,14 @@ fn octave<L: Lane, const D: usize, S: Sink<L>>(
 /// the next, blended as [`value::eval`] blends them.
 #[inline(always)]
 fn value_batch<L: Lane, const D: usize>(
-    xa: &XAxis,
+    xa: &XAxis<L>,
     t: &Tables,
     b: usize,
     win: Option<(u32, u32)>,
 ) -> L::F {
     let zero = L::splat(0.0);
-    let i0 = b * L::N;
-    let s = L::load(&xa.s[i0..]);
-    let lane = L::load_u(&xa.lane[i0..]);
+    let xb = &xa.batches[b];
+    let (s, lane) = (xb.s, xb.lane);
     let a0 = look::<L>(&t.a, win, lane, 0);
     let a1 = look::<L>(&t.a, win, lane, 1);
     blend_x::<L, D, false>((a0, [zero; D]), (a1, [zero; D]), s, zero).0
@@ -610,17 +627,15 @@ fn value_batch<L: Lane, const D: usize>(
 /// partial sums of the lane's cell and the next, finished as [`perlin::eval`] finishes them.
 #[inline(always)]
 fn perlin_batch<L: Lane, const D: usize>(
-    xa: &XAxis,
+    xa: &XAxis<L>,
     t: &Tables,
     b: usize,
     win: Option<(u32, u32)>,
 ) -> L::F {
     let zero = L::splat(0.0);
     let one = L::splat(1.0);
-    let i0 = b * L::N;
-    let fx = L::load(&xa.frac[i0..]);
-    let s = L::load(&xa.s[i0..]);
-    let lane = L::load_u(&xa.lane[i0..]);
+    let xb = &xa.batches[b];
+    let (fx, s, lane) = (xb.frac, xb.s, xb.lane);
     let p0 = look::<L>(&t.a, win, lane, 0);
     let q0 = look::<L>(&t.b, win, lane, 0);
     let p1 = look::<L>(&t.a, win, lane, 1);
@@ -635,14 +650,13 @@ fn perlin_batch<L: Lane, const D: usize>(
 #[inline(always)]
 fn cellular_batch<L: Lane, const D: usize>(
     cp: &cellular::CellularPlan,
-    xa: &XAxis,
+    xa: &XAxis<L>,
     t: &Tables,
     b: usize,
     win: Option<(u32, u32)>,
 ) -> L::F {
-    let i0 = b * L::N;
-    let fx = L::load(&xa.frac[i0..]);
-    let lane = L::load_u(&xa.lane[i0..]);
+    let xb = &xa.batches[b];
+    let (fx, lane) = (xb.frac, xb.lane);
     let combos = 3usize.pow(D as u32 - 1);
     let mut near = Nearest::<L>::new();
     for j in 0..combos {
