@@ -14,7 +14,8 @@
 //!    metric over the outer axes, and the cell value ([`cellular::feature_outer`]);
 //! 3. per batch of `L::N` samples, reads the table entries of each lane's cell with `vpermps`
 //!    from a window of `N`, `2N` or `4N` entries (one, two or four permutes; a per-lane gather
-//!    when the batch spans more cells) and finishes the kernel: value one blend, perlin two
+//!    when the batch spans more cells; the common window of `N` has its own copy of the batch
+//!    code with the length a constant) and finishes the kernel: value one blend, perlin two
 //!    multiply-adds and a blend, cellular 3^D distance updates.
 //!
 //! Every number is computed by the same function, from the same inputs, as on the per-point
@@ -30,8 +31,8 @@
 //! per-point path.
 //!
 //! Cost, measured with callgrind on 1024 x 1024 fills at frequency 0.01 (AVX2, whole program
-//! per sample): value 2D 13.5 instructions, perlin 2D 16.7, cellular 2D 99, 8-octave perlin
-//! fBm 169 (the per-point perlin 2D path: about 190). Per row and x cell add `2^(D-1)`
+//! per sample, 2026-12-15): value 2D 9.3 instructions, perlin 2D 12.0, cellular 2D 49.5,
+//! 8-octave perlin fBm 137 (the per-point perlin 2D path: about 190). Per row and x cell add `2^(D-1)`
 //! (value, perlin) or `3^(D-1)` (cellular) hash steps and the outer blends, on `N` lanes.
 
 use super::{Field, KernelPlan, Octave, Words, clamp, eval_octave, split, words};
