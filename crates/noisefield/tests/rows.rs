@@ -1,7 +1,7 @@
 //! The grid fast path (row tables, `field/rows.rs`) gives the per-point path's bits: every grid
 //! fill is compared with a point fill of the same coordinates (points never use row tables), on
-//! every backend, for the kinds with a row form in every dimension, hash, curve, metric,
-//! return, fractal and tiling, and for grids whose steps put one, several or fewer than one
+//! every backend, for the kinds with a row form (and simplex, whose rows skip the per-point
+//! driver) in every dimension, hash, curve, metric, return, fractal and tiling, and for grids whose steps put one, several or fewer than one
 //! sample in a cell, negative and zero steps, partial last batches, and far origins.
 
 use noisefield::simd::Backend;
@@ -10,7 +10,7 @@ use serde_json::{Value, json};
 
 fn recipes() -> Vec<Value> {
     let mut v = Vec::new();
-    for kind in ["value", "perlin", "cellular"] {
+    for kind in ["value", "perlin", "cellular", "simplex"] {
         for dims in 1..=4 {
             v.push(json!({"kind": kind, "dims": dims, "seed": 9, "wavelength": 6.5}));
             v.push(
@@ -42,6 +42,13 @@ fn recipes() -> Vec<Value> {
             }
         }
     }
+    // Simplex with a table whose size is not a power of two (split lane by lane: per point).
+    for dims in [2, 3] {
+        v.push(
+            json!({"kind": "simplex", "dims": dims, "hash": "table", "wavelength": 7.0,
+                      "table": {"size": 24}}),
+        );
+    }
     // The lecture's tables, explicit.
     v.push(
         json!({"kind": "value", "dims": 2, "hash": "table", "wavelength": 4,
@@ -63,6 +70,8 @@ fn grids(d: usize) -> Vec<Grid> {
         (1.0, 3.0),
         (1e9 + 0.25, 0.3),
         (-2.5e13, 0.5),
+        // Lattice coordinates summing past 2^49 over the axes: simplex rows go per point.
+        (2e15, 0.5),
     ] {
         let mut step = vec![0.61; d];
         step[0] = s0;

@@ -35,16 +35,20 @@
 //! 8-octave perlin fBm 137 (the per-point perlin 2D path: about 190). Per row and x cell add `2^(D-1)`
 //! (value, perlin) or `3^(D-1)` (cellular) hash steps and the outer blends, on `N` lanes.
 
-use super::{Field, KernelPlan, Octave, Words, clamp, eval_octave, split, words};
+use super::{
+    CellCache, Field, KernelPlan, Octave, Words, clamp, eval_octave, neighbour_words, split, words,
+};
 use crate::cellular::{self, Nearest};
 use crate::fractal::Acc;
 use crate::grid::Grid;
 use crate::hash::{Cell, Hasher, LatticeHash};
 use crate::interp;
 use crate::lanes::{Lane, Scalar};
+use crate::lattice::Gradients;
 use crate::lattice::{Axis, blend_x};
 use crate::perlin;
 use crate::recipe::{CellularReturn, OutputRange};
+use crate::simplex::{self, SimplexPlan};
 use crate::value;
 
 /// The x axis of one octave, split once for the whole fill. Per-lane vectors hold
@@ -80,7 +84,24 @@ enum Plan<L: Lane> {
     General,
     /// From row tables.
     Fast(XAxis<L>),
+    /// Simplex, batch by batch without the per-point driver ([`simplex_batch`]).
+    Simplex(SimplexX<L>),
 }
+
+/// The x axis of a simplex octave. The skew mixes every axis into every skewed coordinate, so
+/// no lattice work is shared along a row but the product `x * frequency` (and, through the
+/// [`CellCache`], the corner gradients of consecutive batches in one cell).
+struct SimplexX<L: Lane> {
+    /// Per batch, `x * frequency` of its lanes (lanes past the end repeat the last sample).
+    u0: Vec<L::Scratch<f64>>,
+    /// The largest `|x * frequency|`.
+    max: f64,
+}
+
+/// Beyond this bound on the sum of a row's `|x * frequency|` over the axes, a simplex row goes
+/// per point: below it every skewed coordinate is under `2^49 (1 + F) < 2^51`, inside
+/// [`Lane::split`]'s range, so the batch split never falls back.
+const SIMPLEX_ROW_MAX: f64 = 562_949_953_421_312.0; // 2^49
 
 /// One octave's row tables (reused from row to row).
 #[derive(Default)]
@@ -95,6 +116,8 @@ struct Tables {
     o: Vec<f32>,
     v: Vec<f32>,
     stride: usize,
+    /// Simplex: the row's outer `x[a] * frequency` (axis 0 unused).
+    u: [f64; 4],
 }
 
 /// The most x cells per sample for which an octave uses row tables: beyond it the tables grow
@@ -106,7 +129,10 @@ const MAX_CELLS_PER_SAMPLE: f64 = 3.0;
 fn has_rows(k: &KernelPlan) -> bool {
     matches!(
         k,
-        KernelPlan::Value(_) | KernelPlan::Perlin { .. } | KernelPlan::Cellular(_)
+        KernelPlan::Value(_)
+            | KernelPlan::Perlin { .. }
+            | KernelPlan::Cellular(_)
+            | KernelPlan::Simplex { .. }
     )
 }
 
@@ -134,6 +160,9 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     }
     let general = plans.iter().any(|p| matches!(p, Plan::General));
     let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
+    // Simplex octaves' corner gradients of the last cell, kept from batch to batch and row to
+    // row (the per-point path keeps them the same way).
+    let mut caches: Vec<CellCache<L, D>> = plans.iter().map(|_| CellCache::new()).collect();
     let rows = out.len() / n0;
     let mut pts = [L::scratch(0.0f64); D];
     let zero = L::splat(0.0);
@@ -153,20 +182,30 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
         let row = &mut out[r * n0..(r + 1) * n0];
         let mut ok = true;
         for ((o, p), t) in l.octaves.iter().zip(&plans).zip(tables.iter_mut()) {
-            if let Plan::Fast(xa) = p {
-                ok &= match &o.hasher {
+            ok &= match p {
+                Plan::Fast(xa) => match &o.hasher {
                     Hasher::Prime(h) => build::<L, _, D>(&l.kernel, o, h, &x, xa, t),
                     Hasher::Table(h) => build::<L, _, D>(&l.kernel, o, h.as_ref(), &x, xa, t),
-                };
-            }
+                },
+                Plan::Simplex(sx) => simplex_row::<L, D>(o, &x, sx, t),
+                Plan::General => true,
+            };
         }
         if !ok {
             // An outer coordinate beyond the lattice: the per-point path (NaN).
             f.fill_row::<L, D>(&xs, x, row, &mut []);
             continue;
         }
-        if single && let (Plan::Fast(xa), Some(t)) = (&plans[0], tables.first()) {
-            octave::<L, D, _>(l, xa, t, &mut ToRow { fin, row });
+        if single && !general {
+            let sink = &mut ToRow { fin, row };
+            run_octave::<L, D, _>(
+                l,
+                &l.octaves[0],
+                &plans[0],
+                &tables[0],
+                &mut caches[0],
+                sink,
+            );
             continue;
         }
         // Octave by octave over the whole row (the kernel's branch taken once per row), each
@@ -177,15 +216,15 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
             nans.clear();
             nans.resize(batches, L::scratch(false));
         }
-        for ((o, p), t) in l.octaves.iter().zip(&plans).zip(&tables) {
+        for (((o, p), t), cache) in l.octaves.iter().zip(&plans).zip(&tables).zip(&mut caches) {
             match p {
-                Plan::Fast(xa) => {
+                Plan::Fast(_) | Plan::Simplex(_) => {
                     let mut sink = ToAcc {
                         l,
                         amp: o.amp,
                         accs: &mut accs,
                     };
-                    octave::<L, D, _>(l, xa, t, &mut sink);
+                    run_octave::<L, D, _>(l, o, p, t, cache, &mut sink);
                 }
                 Plan::General => {
                     for (b, (acc, nan)) in accs.iter_mut().zip(nans.iter_mut()).enumerate() {
@@ -214,6 +253,9 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
 /// Split the x coordinates of one octave for the whole fill, or `General` when the octave has
 /// more than one cell per sample or a coordinate does not split.
 fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
+    if let KernelPlan::Simplex { .. } = kernel {
+        return simplex_x::<L>(o, xs);
+    }
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !((step * o.freq).abs() <= MAX_CELLS_PER_SAMPLE) {
         return Plan::General;
@@ -284,6 +326,36 @@ fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Pl
         first,
         lines: lines as usize,
     })
+}
+
+/// The x axis of a simplex octave, or `General` on the scalar reference (which always takes
+/// the per-point path), for a tiling octave (whose vertices are reduced lane by lane), for a
+/// table hash whose size is not a power of two (split lane by lane) and where an x coordinate
+/// is not finite.
+fn simplex_x<L: Lane>(o: &Octave, xs: &[f64]) -> Plan<L> {
+    let vector_words = match &o.hasher {
+        Hasher::Prime(_) => true,
+        Hasher::Table(t) => t.size().is_power_of_two(),
+    };
+    if L::N == 1 || o.canon.is_some() || o.period.iter().any(|&p| p != 0) || !vector_words {
+        return Plan::General;
+    }
+    let n0 = xs.len();
+    let mut u0 = Vec::with_capacity(n0.div_ceil(L::N));
+    let mut max = 0.0f64;
+    for b in 0..n0.div_ceil(L::N) {
+        let mut u = L::scratch(0.0f64);
+        for (i, ui) in u.as_mut().iter_mut().enumerate() {
+            // The same f64 product as `octave_body`.
+            *ui = xs[(b * L::N + i).min(n0 - 1)] * o.freq;
+            if !ui.is_finite() {
+                return Plan::General;
+            }
+            max = max.max(ui.abs());
+        }
+        u0.push(u);
+    }
+    Plan::Simplex(SimplexX { u0, max })
 }
 
 /// The outer axes of a row for one octave, split as `eval_octave` splits them (axis 0 is left
@@ -414,6 +486,23 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
         _ => unreachable!("only kernels with a row form get row tables"),
     }
     true
+}
+
+/// A simplex octave's row: its outer `x[a] * frequency` into `t.u`; `false` (the row goes per
+/// point) when the row's coordinates exceed [`SIMPLEX_ROW_MAX`] or are not finite.
+fn simplex_row<L: Lane, const D: usize>(
+    o: &Octave,
+    x: &[f64; D],
+    sx: &SimplexX<L>,
+    t: &mut Tables,
+) -> bool {
+    let mut sum = sx.max;
+    for (ua, &xa) in t.u.iter_mut().zip(x.iter()).skip(1) {
+        // The same f64 product as `octave_body`.
+        *ua = xa * o.freq;
+        sum += ua.abs();
+    }
+    sum.is_finite() && sum <= SIMPLEX_ROW_MAX
 }
 
 /// The hash words of x-lines `k .. k + N`, lane `i` holding x-line `k + i`.
@@ -549,6 +638,110 @@ fn look<L: Lane>(table: &[f32], win: Option<(u32, u32)>, lane: L::U, shift: usiz
         }
         None => L::gather_f(&table[shift..], lane),
     }
+}
+
+/// One octave of a row by its plan (`Fast` or `Simplex`), each batch's value into `sink`.
+#[inline(always)]
+fn run_octave<L: Lane, const D: usize, S: Sink<L>>(
+    l: &super::Layer,
+    o: &Octave,
+    plan: &Plan<L>,
+    t: &Tables,
+    cache: &mut CellCache<L, D>,
+    sink: &mut S,
+) {
+    match plan {
+        Plan::Fast(xa) => octave::<L, D, S>(l, xa, t, sink),
+        Plan::Simplex(sx) => {
+            let KernelPlan::Simplex { sp, grads } = &l.kernel else {
+                unreachable!("a simplex plan belongs to a simplex layer")
+            };
+            match &o.hasher {
+                Hasher::Prime(h) => {
+                    simplex_octave::<L, _, D, S>(o, sp, grads, h, sx, &t.u, cache, sink)
+                }
+                Hasher::Table(h) => {
+                    simplex_octave::<L, _, D, S>(o, sp, grads, h.as_ref(), sx, &t.u, cache, sink)
+                }
+            }
+        }
+        Plan::General => unreachable!("general octaves are filled per point"),
+    }
+}
+
+/// One simplex octave over a row, batch by batch.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
+    o: &Octave,
+    sp: &SimplexPlan,
+    grads: &Gradients,
+    h: &H,
+    sx: &SimplexX<L>,
+    u: &[f64; 4],
+    cache: &mut CellCache<L, D>,
+    sink: &mut S,
+) {
+    let wm = match &o.hasher {
+        Hasher::Table(th) => Words::Table(th.size()),
+        Hasher::Prime(_) => Words::Prime,
+    };
+    // Locals, so the loop need not reload them after each store.
+    let (skew, skew32, sp) = (o.skew, o.skew32, sp.clone());
+    for b in 0..sx.u0.len() {
+        let v = simplex_batch::<L, H, D>(&sp, skew, skew32, grads, h, wm, &sx.u0[b], u, cache);
+        sink.put(b, v);
+    }
+}
+
+/// One batch of a simplex octave: the skew, split and kernel of `octave_body` and
+/// [`simplex::eval`], the same operations in the same order, on lattice coordinates whose
+/// axis-0 products come from the fill's table and whose outer ones are the row's.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
+    sp: &SimplexPlan,
+    skew: f64,
+    skew32: f32,
+    grads: &Gradients,
+    h: &H,
+    wm: Words,
+    u0: &L::Scratch<f64>,
+    u: &[f64; 4],
+    cache: &mut CellCache<L, D>,
+) -> L::F {
+    let u0 = u0.as_ref();
+    // `s = skew * (0 + u_0 + ... + u_{D-1})`, summed in that order.
+    let mut s = L::scratch(0.0f64);
+    for (si, &x) in s.as_mut().iter_mut().zip(u0.iter()) {
+        let mut t = 0.0 + x;
+        for &ua in u.iter().take(D).skip(1) {
+            t += ua;
+        }
+        *si = t * skew;
+    }
+    let empty = Cell {
+        lo: L::splat_u(0),
+        hi: L::splat_u(0),
+    };
+    let mut p = [Axis::<L> {
+        frac: L::splat(0.0),
+        cells: [empty; 3],
+    }; D];
+    for (a, pa) in p.iter_mut().enumerate() {
+        let mut v = L::scratch(0.0f64);
+        for (i, vi) in v.as_mut().iter_mut().enumerate() {
+            *vi = if a == 0 { u0[i] } else { u[a] } + s.as_ref()[i];
+        }
+        // Every lane is finite and below 2^51 (`simplex_row`), so the vector split applies.
+        let Some((f, lo, hi)) = L::split(&v) else {
+            unreachable!("simplex rows are bounded by SIMPLEX_ROW_MAX")
+        };
+        pa.frac = f;
+        pa.cells = neighbour_words::<L>(lo, hi, wm);
+    }
+    let corners = cache.corners::<H>(h, grads, &p);
+    simplex::eval::<L, H, D, false>(sp, skew32, grads, h, corners, &p).0
 }
 
 /// One fast octave over a row: the kernel finished from the row tables (the same operations,
