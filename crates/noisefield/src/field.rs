@@ -102,32 +102,39 @@ fn neighbour_words<L: Lane>(lo: L::U, hi: L::U, w: Words) -> [Cell<L>; 3] {
 ///
 /// Consecutive batches of a grid row (or of a coherent point array) mostly lie in one cell when
 /// the wavelength spans many samples; they then skip the 2 + 4 + ... + 2^D hash steps of the
-/// cell's corners and their gradient picks. A batch that straddles a cell boundary hashes its
-/// own corners and leaves the cache holding its last lane's cell, where the next batch
-/// usually lies. A hit needs every lane's cell words (offset 0) on
-/// every axis to equal the cached ones; that fixes the +1 cells' words too, because the cache
-/// is only used for octaves that do not tile (for table hashes `(c + 1) mod m` follows from
-/// `c mod m`). The cached gradients are the very numbers the hashing would give, so the output
-/// does not depend on the cache. Octaves whose batches rarely share a cell (fine octaves of a
-/// fractal) stop trying after [`CellCache::TRIAL`] batches. Used on SIMD backends only, so the
-/// scalar reference always hashes.
+/// cell's corners and their gradient picks. A batch that is not wholly in the cached cell
+/// makes its last lane's cell the cached one, whose corner gradients are computed once, in
+/// scalar code (every lane of them is the same number); where the batch lies in the old and
+/// the new cell (a row crossing one cell boundary), each lane takes its cell's gradients by a
+/// select, so that batch needs no per-lane hashing either. Only a batch over three or more
+/// cells hashes its own corners lane by lane. A lane is in a cell when its cell words
+/// (offset 0) on every axis equal the cell's; that fixes the +1 cells' words too, because the
+/// cache is only used for octaves that do not tile (for table hashes `(c + 1) mod m` follows
+/// from `c mod m`). The cached gradients are the very numbers the hashing would give, so the
+/// output does not depend on the cache. Octaves whose batches rarely share cells (fine octaves
+/// of a fractal) stop trying after [`CellCache::TRIAL`] batches. Used on SIMD backends only,
+/// so the scalar reference always hashes.
 #[derive(Clone, Copy)]
 pub(crate) struct CellCache<L: Lane, const D: usize> {
     valid: bool,
-    /// Batches looked up so far, and how many of them hit (both stop counting at `TRIAL`).
+    /// Batches looked up so far, and how many of them needed no per-lane hashing (both stop
+    /// counting at `TRIAL`).
     tries: u32,
     hits: u32,
     /// Per axis the words `cells[1].lo, cells[1].hi` of the cached cell, on every lane.
     key: [[L::U; 2]; D],
     /// Corner `c`'s gradient (see [`simplex::Corners`]), on every lane.
     grads: [[L::F; D]; 16],
-    /// The corner hashes of the last batch that missed (scratch kept here, so a hit does not
-    /// pay for initialising it).
+    /// Per lane, the gradients of the old or the new cell, for a batch over both.
+    mixed: [[L::F; D]; 16],
+    /// The corner hashes of a batch over more cells (scratch kept here, so a hit does not pay
+    /// for initialising it).
     hashes: [L::U; 16],
 }
 
 impl<L: Lane, const D: usize> CellCache<L, D> {
-    /// After this many batches the cache stays in use only if at least a quarter of them hit.
+    /// After this many batches the cache stays in use only if at least a quarter of them
+    /// needed no per-lane hashing.
     const TRIAL: u32 = 64;
 
     fn new() -> Self {
@@ -137,14 +144,25 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
             hits: 0,
             key: [[L::splat_u(0); 2]; D],
             grads: [[L::splat(0.0); D]; 16],
+            mixed: [[L::splat(0.0); D]; 16],
             hashes: [L::splat_u(0); 16],
         }
     }
 
-    /// The corners of the batch `p`: the cached gradients when it is in the cached cell;
-    /// otherwise its corner hashes (kept in `self.hashes`), whose gradients are remembered when
-    /// every lane is in one cell. (No closure: it would be compiled outside the backend's
-    /// target-feature context.)
+    /// The lanes whose cell words `words` are the cell `key`'s.
+    #[inline(always)]
+    fn lanes_in(words: &[[L::U; 2]; D], key: &[[L::U; 2]; D]) -> L::M {
+        let mut m = L::eq_u(words[0][0], key[0][0]);
+        for (w, k) in words.iter().zip(key.iter()) {
+            for i in 0..2 {
+                m = L::and_m(m, L::eq_u(w[i], k[i]));
+            }
+        }
+        m
+    }
+
+    /// The corners of the batch `p` (see the type's documentation). (No closure: it would be
+    /// compiled outside the backend's target-feature context.)
     #[inline(always)]
     fn corners<'a, H: LatticeHash>(
         &'a mut self,
@@ -162,46 +180,71 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
         }
         let counting = self.tries < Self::TRIAL;
         self.tries += counting as u32;
-        if self.valid {
-            let mut hit = L::eq_u(words[0][0], self.key[0][0]);
-            for (w, k) in words.iter().zip(self.key.iter()) {
-                for i in 0..2 {
-                    hit = L::and_m(hit, L::eq_u(w[i], k[i]));
-                }
-            }
-            if L::all(hit) {
-                self.hits += counting as u32;
-                return Corners::Gradients(&self.grads);
-            }
-        }
-        self.hashes = corner_hashes::<L, H, D>(h, p);
-        // The new key is the last lane's cell: where a batch straddles a cell boundary, the
-        // next batch of a row (in either direction of travel) usually lies wholly in the cell
-        // its last lane reached, so caching that cell turns the batch after each crossing
-        // into a hit.
-        let last = L::N - 1;
-        let mut uniform = true;
-        for (w, k) in words.iter().zip(self.key.iter_mut()) {
-            for i in 0..2 {
-                let mut s = L::scratch(0u32);
-                L::store_u(w[i], s.as_mut());
-                k[i] = L::splat_u(s.as_ref()[last]);
-                uniform &= L::all(L::eq_u(w[i], k[i]));
-            }
-        }
-        self.valid = true;
-        if uniform {
-            for (g, &c) in self.grads.iter_mut().zip(self.hashes.iter()).take(1 << D) {
-                *g = grads.pick::<L, D>(h.bits::<L>(c));
-            }
+        let in_old = Self::lanes_in(&words, &self.key);
+        if self.valid && L::all(in_old) {
+            self.hits += counting as u32;
             return Corners::Gradients(&self.grads);
         }
-        // Straddling: this batch takes its own hashes; the cache takes the last lane's corners.
-        for (g, &c) in self.grads.iter_mut().zip(self.hashes.iter()).take(1 << D) {
-            let mut s = L::scratch(0u32);
-            L::store_u(c, s.as_mut());
-            *g = grads.pick::<L, D>(h.bits::<L>(L::splat_u(s.as_ref()[last])));
+        // The last lane's cell becomes the cached one: where a batch crosses a cell boundary,
+        // the next batch of a row (in either direction of travel) usually lies wholly in the
+        // cell its last lane reached. Its corners are hashed and picked once, on one lane.
+        let last = L::N - 1;
+        let mut one = [Axis::<Scalar> {
+            frac: 0.0,
+            cells: [Cell { lo: 0, hi: 0 }; 3],
+        }; D];
+        let mut key = [[L::splat_u(0); 2]; D];
+        for a in 0..D {
+            // Offsets 0 and +1 (simplex reads no other).
+            for c in 1..3 {
+                let mut s = L::scratch(0u32);
+                L::store_u(p[a].cells[c].lo, s.as_mut());
+                one[a].cells[c].lo = s.as_ref()[last];
+                L::store_u(p[a].cells[c].hi, s.as_mut());
+                one[a].cells[c].hi = s.as_ref()[last];
+            }
+            key[a] = [
+                L::splat_u(one[a].cells[1].lo),
+                L::splat_u(one[a].cells[1].hi),
+            ];
         }
+        let hs = corner_hashes::<Scalar, H, D>(h, &one);
+        let mut fresh = [[L::splat(0.0); D]; 16];
+        for (g, &c) in fresh.iter_mut().zip(hs.iter()).take(1 << D) {
+            let gc = grads.pick::<Scalar, D>(h.bits::<Scalar>(c));
+            for (ga, &x) in g.iter_mut().zip(gc.iter()) {
+                *ga = L::splat(x);
+            }
+        }
+        let in_new = Self::lanes_in(&words, &key);
+        let was_valid = self.valid;
+        self.valid = true;
+        self.key = key;
+        if L::all(in_new) {
+            self.hits += counting as u32;
+            self.grads[..1 << D].copy_from_slice(&fresh[..1 << D]);
+            return Corners::Gradients(&self.grads);
+        }
+        // Lanes in the old or the new cell (no `or` of masks among the lane operations: a
+        // select of flags).
+        let flag = L::splat_u(1);
+        let zero = L::splat_u(0);
+        let either = L::eq_u(
+            L::select_u(in_old, flag, L::select_u(in_new, flag, zero)),
+            flag,
+        );
+        if was_valid && L::all(either) {
+            self.hits += counting as u32;
+            for c in 0..1 << D {
+                for a in 0..D {
+                    self.mixed[c][a] = L::select(in_old, self.grads[c][a], fresh[c][a]);
+                }
+            }
+            self.grads[..1 << D].copy_from_slice(&fresh[..1 << D]);
+            return Corners::Gradients(&self.mixed);
+        }
+        self.grads[..1 << D].copy_from_slice(&fresh[..1 << D]);
+        self.hashes = corner_hashes::<L, H, D>(h, p);
         Corners::Hashes(&self.hashes)
     }
 }

@@ -321,6 +321,20 @@ impl Lane for Scalar {
     fn rem_u(a: u32, b: u32) -> u32 {
         a % b
     }
+    /// `a % d` by the multiply-high of the [`Divisor`] (the SIMD backends' formula, one lane):
+    /// the same remainder without a hardware divide, for drivers that pick gradients of one
+    /// cell in scalar code.
+    #[inline(always)]
+    fn rem_by(a: u32, d: Divisor) -> u32 {
+        let (l, m) = d.magic();
+        let d = d.get();
+        if d.is_power_of_two() {
+            return a & (d - 1);
+        }
+        let t = ((a as u64 * m as u64) >> 32) as u32;
+        let q = (t + ((a - t) >> 1)) >> (l - 1);
+        a - q * d
+    }
     #[inline(always)]
     fn gather_u(table: &[u32], idx: u32) -> u32 {
         table[idx as usize]
@@ -328,5 +342,34 @@ impl Lane for Scalar {
     #[inline(always)]
     fn gather_f(table: &[f32], idx: u32) -> f32 {
         table[idx as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hash::SplitMix64;
+
+    #[test]
+    fn scalar_remainder_by_a_divisor_is_the_remainder() {
+        let mut rng = SplitMix64::new(5);
+        let mut ds: Vec<u32> = (1..=300).collect();
+        ds.extend([
+            (1 << 31) - 1,
+            1 << 31,
+            (1 << 31) + 1,
+            3_000_000_007,
+            u32::MAX - 1,
+            u32::MAX,
+        ]);
+        ds.extend((0..200).map(|_| rng.next_u64() as u32 | 1));
+        for &d in &ds {
+            let div = Divisor::new(d);
+            let edges = [0, 1, d - 1, d, d.wrapping_add(1), u32::MAX - 1, u32::MAX];
+            let random = (0..200).map(|_| rng.next_u64() as u32);
+            for a in edges.into_iter().chain(random) {
+                assert_eq!(Scalar::rem_by(a, div), a % d, "{a} % {d}");
+            }
+        }
     }
 }
