@@ -235,9 +235,15 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
         );
         if was_valid && L::all(either) {
             self.hits += counting as u32;
-            for c in 0..1 << D {
-                for a in 0..D {
-                    self.mixed[c][a] = L::select(in_old, self.grads[c][a], fresh[c][a]);
+            for ((m, g), f) in self
+                .mixed
+                .iter_mut()
+                .zip(&self.grads)
+                .zip(&fresh)
+                .take(1 << D)
+            {
+                for ((ma, &ga), &fa) in m.iter_mut().zip(g).zip(f) {
+                    *ma = L::select(in_old, ga, fa);
                 }
             }
             self.grads[..1 << D].copy_from_slice(&fresh[..1 << D]);
