@@ -23,6 +23,14 @@
 //! to the bit (`tests/rows.rs` compares grid fills with point fills of the same coordinates,
 //! which never use row tables, on every backend).
 //!
+//! **Simplex** has no row form: its skew mixes every axis into every skewed coordinate, so
+//! nothing of a row's lattice work but `x * frequency` depends on x alone. Its rows still skip
+//! the per-point driver ([`simplex_batch`]: the same f64 skew and split as `octave_body`, in
+//! the same order, then [`simplex::eval`] with the octave's [`CellCache`] kept from batch to
+//! batch and row to row), which halved its instructions per sample (AVX2: 80 -> 43, simplex
+//! 2D). Only on SIMD backends, for octaves that do not tile, and for rows whose lattice
+//! coordinates sum below 2^49 (so the vector split never falls back).
+//!
 //! An octave takes the fast path when `|step_x * frequency| <= 3` (at most 3 x cells per
 //! sample, so a row table is at most 3 times as long as the row) and every x coordinate splits; other
 //! octaves of the same fill (the fine octaves of an fBm, say) use the per-point path batch by
