@@ -587,7 +587,10 @@ impl<L: Lane> Sink<L> for ToRow<'_> {
 #[derive(Clone, Copy)]
 struct Finish {
     map: Option<(f32, f32)>,
-    clamp: Option<(f32, f32)>,
+    /// The clamp's bounds; `(-inf, inf)` for an unbounded fractal, where the clamp's two
+    /// selects (`v < lo`, `hi < v`, both false for every `v`, NaN included) return `v` itself:
+    /// the same bits as no clamp, without a branch per batch.
+    clamp: (f32, f32),
 }
 
 impl Finish {
@@ -598,7 +601,11 @@ impl Finish {
             (OutputRange::Signed, OutputRange::Unit) => Some((0.5, 0.5)),
             _ => None,
         };
-        let clamp = (!l.fractal.unbounded).then(|| f.range());
+        let clamp = if l.fractal.unbounded {
+            (f32::NEG_INFINITY, f32::INFINITY)
+        } else {
+            f.range()
+        };
         Finish { map, clamp }
     }
 }
@@ -617,10 +624,7 @@ fn finish_batch<L: Lane>(
         Some((k, c)) => v * L::splat(k) + L::splat(c),
         None => v,
     };
-    let v = match fin.clamp {
-        Some((lo, hi)) => clamp::<L>(v, lo, hi),
-        None => v,
-    };
+    let v = clamp::<L>(v, fin.clamp.0, fin.clamp.1);
     if no_nan && chunk.len() == L::N {
         L::store(v, chunk);
         return;
@@ -636,16 +640,28 @@ fn finish_batch<L: Lane>(
     }
 }
 
-/// The table entries `table[cell + shift]` of every lane of a batch with window `win`.
+/// The table entries `table[cell + shift]` of every lane of a batch with window `win`, for
+/// shifts `0..S`. The window's entries for every shift are one slice, so a batch pays one
+/// bounds check per table, not one per shift (with the window's length a constant, the
+/// shifted sub-slices are in bounds by construction).
 #[inline(always)]
-fn look<L: Lane>(table: &[f32], win: Option<(u32, u32)>, lane: L::U, shift: usize) -> L::F {
+fn look<L: Lane, const S: usize>(table: &[f32], win: Option<(u32, u32)>, lane: L::U) -> [L::F; S] {
+    let mut out = [L::splat(0.0); S];
     match win {
         Some((w, n)) => {
-            let w = w as usize + shift;
-            L::gather_f(&table[w..w + n as usize], lane)
+            let (w, n) = (w as usize, n as usize);
+            let span = &table[w..w + n + S - 1];
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = L::gather_f(&span[k..k + n], lane);
+            }
         }
-        None => L::gather_f(&table[shift..], lane),
+        None => {
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = L::gather_f(&table[k..], lane);
+            }
+        }
     }
+    out
 }
 
 /// One octave of a row by its plan (`Fast` or `Simplex`), each batch's value into `sink`.
@@ -762,28 +778,27 @@ fn octave<L: Lane, const D: usize, S: Sink<L>>(
     t: &Tables,
     sink: &mut S,
 ) {
-    // Plain index loops: a chain of zipped chunk iterators here was not inlined and cost
-    // about 40 instructions per batch (callgrind).
-    let nb = xa.batches.len();
+    // The batches by iterator (no index check per batch); a chain of zipped chunk iterators
+    // here was once not inlined and cost about 40 instructions per batch (callgrind).
     match &l.kernel {
         KernelPlan::Value(_) => {
-            for b in 0..nb {
-                match xa.batches[b].win {
+            for (b, xb) in xa.batches.iter().enumerate() {
+                match xb.win {
                     Some((w, n)) if n as usize == L::N => {
-                        sink.put(b, value_batch::<L, D>(xa, t, b, Some((w, L::N as u32))));
+                        sink.put(b, value_batch::<L, D>(xb, t, Some((w, L::N as u32))));
                     }
-                    win => sink.put(b, value_batch::<L, D>(xa, t, b, win)),
+                    win => sink.put(b, value_batch::<L, D>(xb, t, win)),
                 }
             }
         }
         KernelPlan::Perlin { scale, .. } => {
             let k = L::splat(*scale);
-            for b in 0..nb {
-                let v = match xa.batches[b].win {
+            for (b, xb) in xa.batches.iter().enumerate() {
+                let v = match xb.win {
                     Some((w, n)) if n as usize == L::N => {
-                        perlin_batch::<L, D>(xa, t, b, Some((w, L::N as u32)))
+                        perlin_batch::<L, D>(xb, t, Some((w, L::N as u32)))
                     }
-                    win => perlin_batch::<L, D>(xa, t, b, win),
+                    win => perlin_batch::<L, D>(xb, t, win),
                 };
                 sink.put(b, v * k);
             }
@@ -792,15 +807,15 @@ fn octave<L: Lane, const D: usize, S: Sink<L>>(
             // A local copy: its fields are then plainly loop-invariant to the optimiser, which
             // takes the metric's and the return's branches out of the loops.
             let cp = cp.clone();
-            for b in 0..nb {
+            for (b, xb) in xa.batches.iter().enumerate() {
                 // The common window (every lane within N cells) with its length a constant, so
                 // each lookup is one permute; the same code for the others.
-                match xa.batches[b].win {
+                match xb.win {
                     Some((w, n)) if n as usize == L::N => {
-                        let v = cellular_batch::<L, D>(&cp, xa, t, b, Some((w, L::N as u32)));
+                        let v = cellular_batch::<L, D>(&cp, xb, t, Some((w, L::N as u32)));
                         sink.put(b, v);
                     }
-                    win => sink.put(b, cellular_batch::<L, D>(&cp, xa, t, b, win)),
+                    win => sink.put(b, cellular_batch::<L, D>(&cp, xb, t, win)),
                 }
             }
         }
@@ -812,16 +827,13 @@ fn octave<L: Lane, const D: usize, S: Sink<L>>(
 /// the next, blended as [`value::eval`] blends them.
 #[inline(always)]
 fn value_batch<L: Lane, const D: usize>(
-    xa: &XAxis<L>,
+    xb: &XBatch<L>,
     t: &Tables,
-    b: usize,
     win: Option<(u32, u32)>,
 ) -> L::F {
     let zero = L::splat(0.0);
-    let xb = &xa.batches[b];
     let (s, lane) = (xb.s, xb.lane);
-    let a0 = look::<L>(&t.a, win, lane, 0);
-    let a1 = look::<L>(&t.a, win, lane, 1);
+    let [a0, a1] = look::<L, 2>(&t.a, win, lane);
     blend_x::<L, D, false>((a0, [zero; D]), (a1, [zero; D]), s, zero).0
 }
 
@@ -829,19 +841,15 @@ fn value_batch<L: Lane, const D: usize>(
 /// partial sums of the lane's cell and the next, finished as [`perlin::eval`] finishes them.
 #[inline(always)]
 fn perlin_batch<L: Lane, const D: usize>(
-    xa: &XAxis<L>,
+    xb: &XBatch<L>,
     t: &Tables,
-    b: usize,
     win: Option<(u32, u32)>,
 ) -> L::F {
     let zero = L::splat(0.0);
     let one = L::splat(1.0);
-    let xb = &xa.batches[b];
     let (fx, s, lane) = (xb.frac, xb.s, xb.lane);
-    let p0 = look::<L>(&t.a, win, lane, 0);
-    let q0 = look::<L>(&t.b, win, lane, 0);
-    let p1 = look::<L>(&t.a, win, lane, 1);
-    let q1 = look::<L>(&t.b, win, lane, 1);
+    let [p0, p1] = look::<L, 2>(&t.a, win, lane);
+    let [q0, q1] = look::<L, 2>(&t.b, win, lane);
     let n0 = perlin::at::<L, D, false>((p0, [zero; D]), (q0, [zero; D]), fx);
     let n1 = perlin::at::<L, D, false>((p1, [zero; D]), (q1, [zero; D]), fx - one);
     blend_x::<L, D, false>(n0, n1, s, zero).0
@@ -852,26 +860,25 @@ fn perlin_batch<L: Lane, const D: usize>(
 #[inline(always)]
 fn cellular_batch<L: Lane, const D: usize>(
     cp: &cellular::CellularPlan,
-    xa: &XAxis<L>,
+    xb: &XBatch<L>,
     t: &Tables,
-    b: usize,
     win: Option<(u32, u32)>,
 ) -> L::F {
-    let xb = &xa.batches[b];
     let (fx, lane) = (xb.frac, xb.lane);
     let combos = 3usize.pow(D as u32 - 1);
     let mut near = Nearest::<L>::new();
+    // Each neighbour's entries read where they are used (reading the three shifts of a table
+    // at once, as value and perlin do, measured 5-10% slower here on AVX-512).
     for j in 0..combos {
         let row = j * t.stride;
         let (tr, or) = (&t.t[row..], &t.o[row..]);
-        for off0 in -1i32..=1 {
-            let sh = (off0 + 1) as usize;
-            let tj = look::<L>(tr, win, lane, sh);
-            let oj = look::<L>(or, win, lane, sh);
+        for (sh, off0) in (-1i32..=1).enumerate() {
+            let [tj] = look::<L, 1>(&tr[sh..], win, lane);
+            let [oj] = look::<L, 1>(&or[sh..], win, lane);
             let dist =
                 cellular::combine::<L>(cp.metric, oj, cellular::feature_x::<L>(off0, tj) - fx);
             let value = if matches!(cp.returns, CellularReturn::Cell) {
-                look::<L>(&t.v[row..], win, lane, sh)
+                look::<L, 1>(&t.v[row + sh..], win, lane)[0]
             } else {
                 L::splat(0.0)
             };
