@@ -53,7 +53,6 @@ pub struct FractalPlan {
     pub offset: f32,
     /// Ridged: `1 / M^2`.
     pub inv_m2: f32,
-    /// Hybrid: `lo` and `2 / (hi - lo)`.
     /// Hybrid: the lower bound of the raw sum.
     pub lo: f32,
     /// Hybrid: 2 / (upper - lower bound).
