@@ -13,7 +13,10 @@ Run through `bash bench/peers.sh`, which installs the peers first. This script:
 Every workload: float32 out, frequency 0.01 cycles per sample, seed 1, one octave unless fbm8
 (8 octaves, lacunarity 2, gain 0.5); 2D grids 2048 x 2048, 3D grids 256^3 (`--quick`: 512^2
 and 64^3, for checking the harness only). Each figure: one warm-up, then `--runs` (default 5)
-timed fills, the median. A peer that is not installed, or lacks a workload, is listed as such.
+timed fills, the median. The libraries take turns workload by workload, so that one workload's
+figures are timed within about a minute of each other (this machine's speed drifts);
+`--rounds R` repeats the sweep R times and takes the median of all R x runs. A peer that is not
+installed, or lacks a workload, is listed as such.
 """
 
 from __future__ import annotations
@@ -246,12 +249,20 @@ def main() -> int:
     ap.add_argument("--status", default=None, help="install.tsv written by peers.sh")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument(
+        "--rounds",
+        type=int,
+        default=1,
+        help="repeat the sweep over the workloads; each figure is then the median of "
+        "all its runs (rounds x runs)",
+    )
     ap.add_argument("workloads", nargs="*", default=WORKLOADS)
     a = ap.parse_args()
     for w in a.workloads:
         if w not in WORKLOADS:
             ap.error(f"unknown workload {w}; choose from {WORKLOADS}")
-    common = (["--quick"] if a.quick else []) + ["--runs", str(a.runs)] + a.workloads
+    if a.runs < 1 or a.rounds < 1:
+        ap.error(f"--runs {a.runs} and --rounds {a.rounds} must both be at least 1")
     rows, problems = [], []
     status = {}
     if a.status and os.path.exists(a.status):
@@ -265,18 +276,24 @@ def main() -> int:
         f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {os.cpu_count()} CPUs",
         flush=True,
     )
-    for cmd in (
-        [f"{a.bin}/examples/bench_fields", *common],
-        [f"{a.bin}/noisefield-peers", *common],
-    ):
-        print(f"# running {' '.join(cmd)}", flush=True)
-        r, err = run_jsonl(cmd)
-        rows += r
-        if err:
-            problems.append(err)
-    for f in (py_fastnoisesimd, py_fastnoiselite, py_opensimplex):
-        print(f"# timing {f.__name__}", flush=True)
-        rows += f(a.workloads, a.quick, a.runs)
+    # Workload by workload, every library in turn: this machine's speed drifts from minute to
+    # minute, and a workload's libraries are then timed within about a minute of each other
+    # (a sweep of one library over all workloads first put minutes between them).
+    for rnd in range(a.rounds):
+        for w in a.workloads:
+            one = (["--quick"] if a.quick else []) + ["--runs", str(a.runs), w]
+            print(f"# round {rnd + 1}/{a.rounds}: {w}", flush=True)
+            for cmd in (
+                [f"{a.bin}/examples/bench_fields", *one],
+                [f"{a.bin}/noisefield-peers", *one],
+            ):
+                r, err = run_jsonl(cmd)
+                rows += r
+                if err and err not in problems:
+                    problems.append(err)
+            for f in (py_fastnoisesimd, py_fastnoiselite, py_opensimplex):
+                rows += f([w], a.quick, a.runs)
+    rows = merge(rows)
     out = Path(__file__).parent / ".cache/results.jsonl"
     out.parent.mkdir(exist_ok=True)
     with open(out, "w") as fh:
@@ -292,6 +309,27 @@ def main() -> int:
             print(f"  - {p}")
     print(f"\nAll runs: {out}")
     return 0
+
+
+def merge(rows):
+    """One row per (library, path, workload, threads): the runs of every round together and
+    their median; rows without timings (unsupported, unavailable) once each."""
+    timed_rows, other, seen = {}, [], set()
+    for r in rows:
+        if "ns" not in r:
+            key = json.dumps(r, sort_keys=True)
+            if key not in seen:
+                seen.add(key)
+                other.append(r)
+            continue
+        k = (r["lib"], r.get("path"), r["workload"], r["threads"])
+        if k in timed_rows:
+            timed_rows[k]["runs"] += r["runs"]
+        else:
+            timed_rows[k] = dict(r, runs=list(r["runs"]))
+    for r in timed_rows.values():
+        r["ns"] = statistics.median(r["runs"])
+    return list(timed_rows.values()) + other
 
 
 def report(rows, workloads):
