@@ -219,13 +219,29 @@ pub fn gradient_set(d: usize) -> (u32, Vec<[f32; 4]>) {
     (v.len() as u32, v)
 }
 
+/// The length of a dimension's gradient table as the lanes read it: the gradient count
+/// ([`gradient_set`]: 16, 8, 12, 32 for D = 1..4) rounded up to a power of two, a constant
+/// per dimension, so that a pick is a fixed permute (one `vpermps` of 8 or 16 entries, two
+/// for 32) with no run-time length test or masked load. The padding is never read: indices
+/// are remainders by the count.
+pub const fn table_len(d: usize) -> usize {
+    match d {
+        1 => 16,
+        2 => 8,
+        3 => 16,
+        _ => 32,
+    }
+}
+
 /// A gradient set laid out per component for lane gathers.
 #[derive(Clone, Debug)]
 pub struct Gradients {
     /// Number of gradients.
     pub count: u32,
-    /// `comp[a][i]`: component `a` of gradient `i`.
-    pub comp: [Vec<f32>; 4],
+    /// `comp[a][i]`: component `a` of gradient `i`, zero past `count`.
+    pub comp: [[f32; 32]; 4],
+    /// The dimension the set was made for.
+    dims: usize,
     /// `count` as a divisor, for the picks' remainders.
     div: Divisor,
 }
@@ -234,10 +250,17 @@ impl Gradients {
     /// The gradient set of dimension `d`.
     pub fn new(d: usize) -> Self {
         let (count, v) = gradient_set(d);
-        let comp = core::array::from_fn(|a| v.iter().map(|g| g[a]).collect());
+        assert!(v.len() <= table_len(d), "gradient table of {d}D");
+        let mut comp = [[0.0f32; 32]; 4];
+        for (i, g) in v.iter().enumerate() {
+            for (a, c) in comp.iter_mut().enumerate() {
+                c[i] = g[a];
+            }
+        }
         Gradients {
             count,
             comp,
+            dims: d,
             div: Divisor::new(count),
         }
     }
@@ -245,12 +268,17 @@ impl Gradients {
     /// The gradient selected by the hash state `h` (after the hash's `bits`).
     #[inline(always)]
     pub fn pick<L: Lane, const D: usize>(&self, bits: L::U) -> [L::F; D] {
+        debug_assert_eq!(
+            self.dims, D,
+            "a {}D gradient set picked for {D}D",
+            self.dims
+        );
         let i = L::rem_by(bits, self.div);
         // A loop, not `array::from_fn`: a closure handed to library code is compiled outside
         // the SIMD backend's target-feature context, and every lane operation in it becomes a call.
         let mut g = [L::splat(0.0); D];
         for (a, ga) in g.iter_mut().enumerate() {
-            *ga = L::gather_f(&self.comp[a], i);
+            *ga = L::gather_f(&self.comp[a][..table_len(D)], i);
         }
         g
     }
