@@ -83,13 +83,41 @@ pub fn line<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     s: &[L::F; D],
     ds: &[L::F; D],
 ) -> ((L::F, [L::F; D]), (L::F, [L::F; D])) {
+    line_with::<L, D, GRAD>(&line_gradients::<L, H, D>(grads, h, hs), p, s, ds)
+}
+
+/// The gradients of an x-line's 2^(D-1) corners from their hashes `hs` (entry `m` as in
+/// [`line`]): the half of [`line`] that depends only on the cells, which a grid fill keeps
+/// from row to row while the outer cells stay the same (`field::rows`).
+#[inline(always)]
+pub fn line_gradients<L: Lane, H: LatticeHash, const D: usize>(
+    grads: &Gradients,
+    h: &H,
+    hs: &[L::U; 8],
+) -> [[L::F; D]; 8] {
+    let mut g = [[L::splat(0.0); D]; 8];
+    for (gm, &hm) in g.iter_mut().zip(hs.iter()).take(1 << (D - 1)) {
+        *gm = grads.pick::<L, D>(h.bits::<L>(hm));
+    }
+    g
+}
+
+/// [`line`] from the corners' gradients `gs` ([`line_gradients`]).
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+pub fn line_with<L: Lane, const D: usize, const GRAD: bool>(
+    gs: &[[L::F; D]; 8],
+    p: &[Axis<L>; D],
+    s: &[L::F; D],
+    ds: &[L::F; D],
+) -> ((L::F, [L::F; D]), (L::F, [L::F; D])) {
     let zero = L::splat(0.0);
     let one = L::splat(1.0);
     let mut pv = [zero; 8];
     let mut pg = [[zero; D]; 8];
     let mut qv = [zero; 8];
     for m in 0..(1 << (D - 1)) {
-        let gc = grads.pick::<L, D>(h.bits::<L>(hs[m]));
+        let gc = gs[m];
         let mut dot = zero;
         for a in 1..D {
             let d = if (m >> (a - 1)) & 1 == 1 {

@@ -47,10 +47,23 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
 /// axis 0 last. Used by the grid fast path; `eval` computes the same bits per point.
 #[inline(always)]
 pub fn line<L: Lane, H: LatticeHash, const D: usize>(h: &H, hs: &[L::U; 8], s: &[L::F; D]) -> L::F {
-    let zero = L::splat(0.0);
-    let mut v = [zero; 8];
-    for m in 0..(1 << (D - 1)) {
-        v[m] = h.unit::<L>(hs[m]);
+    line_with::<L, D>(&line_values::<L, H, D>(h, hs), s)
+}
+
+/// The lattice values of an x-line's 2^(D-1) corners from their hashes: the half of [`line`]
+/// that depends only on the cells (a grid fill keeps it while the outer cells stay the same).
+#[inline(always)]
+pub fn line_values<L: Lane, H: LatticeHash, const D: usize>(h: &H, hs: &[L::U; 8]) -> [L::F; 8] {
+    let mut v = [L::splat(0.0); 8];
+    for (vm, &hm) in v.iter_mut().zip(hs.iter()).take(1 << (D - 1)) {
+        *vm = h.unit::<L>(hm);
     }
-    blend_outer::<L, D, false>(v, [[zero; D]; 8], s, &[zero; D]).0
+    v
+}
+
+/// [`line`] from the corners' values `v` ([`line_values`]).
+#[inline(always)]
+pub fn line_with<L: Lane, const D: usize>(v: &[L::F; 8], s: &[L::F; D]) -> L::F {
+    let zero = L::splat(0.0);
+    blend_outer::<L, D, false>(*v, [[zero; D]; 8], s, &[zero; D]).0
 }

@@ -126,6 +126,10 @@ struct Tables {
     stride: usize,
     /// Simplex: the row's outer `x[a] * frequency` (axis 0 unused).
     u: [f64; 4],
+    /// Value, perlin: the x-line corners' values or gradients (see `build`), and the outer
+    /// cells they belong to.
+    corner: Vec<f32>,
+    key: Option<CellKey>,
 }
 
 /// The most x cells per sample for which an octave uses row tables: beyond it the tables grow
@@ -376,7 +380,7 @@ fn outer<L: Lane, const D: usize>(
     o: &Octave,
     x: &[f64; D],
     wm: Words,
-) -> Option<([Axis<L>; D], [L::F; D], [L::F; D])> {
+) -> Option<([Axis<L>; D], [L::F; D], [L::F; D], CellKey)> {
     let zero = L::splat(0.0);
     let empty = Cell {
         lo: L::splat_u(0),
@@ -388,6 +392,7 @@ fn outer<L: Lane, const D: usize>(
     }; D];
     let mut s = [zero; D];
     let mut ds = [zero; D];
+    let mut key = [[0u32; 2]; 4];
     for a in 1..D {
         let (c, fr) = split(x[a] * o.freq)?;
         p[a].frac = L::splat(fr);
@@ -397,13 +402,21 @@ fn outer<L: Lane, const D: usize>(
                 lo: L::splat_u(w.lo),
                 hi: L::splat_u(w.hi),
             };
+            if k == 1 {
+                key[a] = [w.lo, w.hi];
+            }
         }
         if let KernelPlan::Value(cv) | KernelPlan::Perlin { interp: cv, .. } = kernel {
             (s[a], ds[a]) = interp::curve::<L>(*cv, p[a].frac);
         }
     }
-    Some((p, s, ds))
+    Some((p, s, ds, key))
 }
+
+/// The hash words of a row's outer cells (offset 0, axes 1..): they fix the words at the other
+/// offsets too (`c + 1` wraps, or is reduced modulo a table size or period, as a function of
+/// `c`'s own words), so rows with the same key have the same corner hashes.
+type CellKey = [[u32; 2]; 4];
 
 /// Room past the last table entry: a window of up to 4N entries (N <= 16) may start at the
 /// last entry, and the builder writes whole batches of N entries.
@@ -425,35 +438,82 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
         Hasher::Table(th) => Words::Table(th.size()),
         Hasher::Prime(_) => Words::Prime,
     };
-    let Some((p, s, ds)) = outer::<L, D>(kernel, o, x, wm) else {
+    let Some((p, s, ds, key)) = outer::<L, D>(kernel, o, x, wm) else {
         return false;
     };
     let len = xa.lines + PAD;
     match kernel {
         KernelPlan::Value(_) | KernelPlan::Perlin { .. } => {
-            // Hash prefixes of the x-line corners: outer axes, outermost first, as
-            // `corner_hashes` builds them; corner m has offset (m >> (a - 1)) & 1 on axis a.
-            let mut pre = [h.start::<L>(); 8];
-            for (m, pm) in pre.iter_mut().enumerate().take(1 << (D - 1)) {
-                for a in (1..D).rev() {
-                    *pm = h.step::<L>(*pm, p[a].cell(((m >> (a - 1)) & 1) as i32));
+            // The x-line corners' lattice values (value) or gradients (perlin) depend only on
+            // the cells: they are kept from row to row while the outer cells stay the same
+            // (about 100 rows at a wavelength of 100 samples), and only the blends over the
+            // outer fractions are redone. Per x-line batch `kb`, corner `m` and (perlin) axis
+            // `a`, one lane vector at `((kb * M + m) * A + a) * N`.
+            let corners = 1usize << (D - 1);
+            let comps = if matches!(kernel, KernelPlan::Perlin { .. }) {
+                D
+            } else {
+                1
+            };
+            let per = corners * comps * L::N;
+            let nb = xa.lines.div_ceil(L::N);
+            if t.key != Some(key) || t.corner.len() != nb * per {
+                // Hash prefixes of the x-line corners: outer axes, outermost first, as
+                // `corner_hashes` builds them; corner m has offset (m >> (a - 1)) & 1 on axis a.
+                let mut pre = [h.start::<L>(); 8];
+                for (m, pm) in pre.iter_mut().enumerate().take(corners) {
+                    for a in (1..D).rev() {
+                        *pm = h.step::<L>(*pm, p[a].cell(((m >> (a - 1)) & 1) as i32));
+                    }
                 }
+                t.corner.resize(nb * per, 0.0);
+                for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
+                    let w = x_words::<L>(xa, o, wm, k);
+                    let mut hs = [L::splat_u(0); 8];
+                    for m in 0..corners {
+                        hs[m] = h.step::<L>(pre[m], w);
+                    }
+                    let at = &mut t.corner[kb * per..(kb + 1) * per];
+                    match kernel {
+                        KernelPlan::Value(_) => {
+                            let v = value::line_values::<L, H, D>(h, &hs);
+                            for m in 0..corners {
+                                L::store(v[m], &mut at[m * L::N..]);
+                            }
+                        }
+                        KernelPlan::Perlin { grads, .. } => {
+                            let g = perlin::line_gradients::<L, H, D>(grads, h, &hs);
+                            for m in 0..corners {
+                                for a in 0..D {
+                                    L::store(g[m][a], &mut at[(m * D + a) * L::N..]);
+                                }
+                            }
+                        }
+                        _ => unreachable!(),
+                    }
+                }
+                t.key = Some(key);
             }
             t.a.resize(len, 0.0);
             t.b.resize(len, 0.0);
-            for k in (0..xa.lines).step_by(L::N) {
-                let w = x_words::<L>(xa, o, wm, k);
-                let mut hs = [L::splat_u(0); 8];
-                for m in 0..(1 << (D - 1)) {
-                    hs[m] = h.step::<L>(pre[m], w);
-                }
+            for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
+                let at = &t.corner[kb * per..(kb + 1) * per];
                 match kernel {
                     KernelPlan::Value(_) => {
-                        L::store(value::line::<L, H, D>(h, &hs, &s), &mut t.a[k..]);
+                        let mut v = [L::splat(0.0); 8];
+                        for m in 0..corners {
+                            v[m] = L::load(&at[m * L::N..]);
+                        }
+                        L::store(value::line_with::<L, D>(&v, &s), &mut t.a[k..]);
                     }
-                    KernelPlan::Perlin { grads, .. } => {
-                        let ((pv, _), (qv, _)) =
-                            perlin::line::<L, H, D, false>(grads, h, &hs, &p, &s, &ds);
+                    KernelPlan::Perlin { .. } => {
+                        let mut g = [[L::splat(0.0); D]; 8];
+                        for m in 0..corners {
+                            for a in 0..D {
+                                g[m][a] = L::load(&at[(m * D + a) * L::N..]);
+                            }
+                        }
+                        let ((pv, _), (qv, _)) = perlin::line_with::<L, D, false>(&g, &p, &s, &ds);
                         L::store(pv, &mut t.a[k..]);
                         L::store(qv, &mut t.b[k..]);
                     }
