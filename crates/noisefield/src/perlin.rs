@@ -87,7 +87,7 @@ pub fn line<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
 }
 
 /// The gradients of an x-line's 2^(D-1) corners from their hashes `hs` (entry `m` as in
-/// [`line`]): the half of [`line`] that depends only on the cells, which a grid fill keeps
+/// [`line()`]): the half of [`line()`] that depends only on the cells, which a grid fill keeps
 /// from row to row while the outer cells stay the same (`field::rows`).
 #[inline(always)]
 pub fn line_gradients<L: Lane, H: LatticeHash, const D: usize>(
@@ -102,7 +102,7 @@ pub fn line_gradients<L: Lane, H: LatticeHash, const D: usize>(
     g
 }
 
-/// [`line`] from the corners' gradients `gs` ([`line_gradients`]).
+/// [`line()`] from the corners' gradients `gs` ([`line_gradients`]).
 #[inline(always)]
 #[allow(clippy::type_complexity)]
 pub fn line_with<L: Lane, const D: usize, const GRAD: bool>(

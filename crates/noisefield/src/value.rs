@@ -50,7 +50,7 @@ pub fn line<L: Lane, H: LatticeHash, const D: usize>(h: &H, hs: &[L::U; 8], s: &
     line_with::<L, D>(&line_values::<L, H, D>(h, hs), s)
 }
 
-/// The lattice values of an x-line's 2^(D-1) corners from their hashes: the half of [`line`]
+/// The lattice values of an x-line's 2^(D-1) corners from their hashes: the half of [`line()`]
 /// that depends only on the cells (a grid fill keeps it while the outer cells stay the same).
 #[inline(always)]
 pub fn line_values<L: Lane, H: LatticeHash, const D: usize>(h: &H, hs: &[L::U; 8]) -> [L::F; 8] {
@@ -61,7 +61,7 @@ pub fn line_values<L: Lane, H: LatticeHash, const D: usize>(h: &H, hs: &[L::U; 8
     v
 }
 
-/// [`line`] from the corners' values `v` ([`line_values`]).
+/// [`line()`] from the corners' values `v` ([`line_values`]).
 #[inline(always)]
 pub fn line_with<L: Lane, const D: usize>(v: &[L::F; 8], s: &[L::F; D]) -> L::F {
     let zero = L::splat(0.0);
