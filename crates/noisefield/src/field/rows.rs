@@ -11,7 +11,10 @@
 //! 2. per row, splits the outer coordinates once and builds a **row table**, one entry per x
 //!    cell the row touches: value: the outer blend `A` of the x-line ([`value::line`]); perlin:
 //!    `P` and `Q` ([`perlin::line`]); cellular: per outer neighbour, the axis-0 jitter `t`, the
-//!    metric over the outer axes, and the cell value ([`cellular::feature_outer`]);
+//!    metric over the outer axes, and the cell value ([`cellular::feature_outer`]). For value
+//!    and perlin the x-line corners' hashes and lattice values or gradients depend only on the
+//!    cells, so they are kept from row to row while the row's outer cells stay the same
+//!    ([`value::line_values`], [`perlin::line_gradients`]), and a row redoes only the blends;
 //! 3. per batch of `L::N` samples, reads the table entries of each lane's cell with `vpermps`
 //!    from a window of `N`, `2N` or `4N` entries (one, two or four permutes; a per-lane gather
 //!    when the batch spans more cells; the common window of `N` has its own copy of the batch
@@ -38,10 +41,12 @@
 //! per-point path, which gives NaN there. Gradients, warps and the other kinds always use the
 //! per-point path.
 //!
-//! Cost, measured with callgrind on 1024 x 1024 fills at frequency 0.01 (AVX2, whole program
-//! per sample, 2026-12-15): value 2D 9.3 instructions, perlin 2D 12.0, cellular 2D 49.5,
-//! 8-octave perlin fBm 137 (the per-point perlin 2D path: about 190). Per row and x cell add `2^(D-1)`
-//! (value, perlin) or `3^(D-1)` (cellular) hash steps and the outer blends, on `N` lanes.
+//! Cost, measured with callgrind at frequency 0.01 (AVX2 instructions per sample, the fill
+//! alone, 1024 x 1024 or 128^3, 2026-12-16): value 2D 6.5, perlin 2D 8.7, cellular 2D 40.2,
+//! 8-octave perlin fBm 116, perlin 3D 12.5, simplex 2D 38.6, simplex 3D 79.4 (the per-point
+//! perlin 2D path: about 190). Per row and x cell add the outer blends (value, perlin; the
+//! `2^(D-1)` hash steps only where the outer cells change) or `3^(D-1)` hash steps (cellular),
+//! on `N` lanes.
 
 use super::{
     CellCache, Field, KernelPlan, Octave, Words, clamp, eval_octave, neighbour_words, split, words,
