@@ -286,8 +286,8 @@ struct Octave {
     /// Period in lattice cells per axis (0: none).
     period: [u64; 4],
     sines: Option<Arc<SinesPlan>>,
-    /// Simplex: the skew c (F, or the tiling skew j/g) in f64 and f32.
-    skew: f64,
+    /// Simplex: the skew (F as float32, or the tiling skew j/g) as a fraction, and `sk.c`.
+    sk: simplex::Skew,
     skew32: f32,
     /// Simplex on a tiling field: `(j, g)` of the skew, for the exact vertex reduction.
     canon: Option<(u64, u64)>,
@@ -1098,13 +1098,13 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
         } else {
             None
         };
-        let (skew, canon) = match (&kernel, tiling) {
-            (KernelPlan::Simplex { .. }, false) => (simplex::skew(d).0, None),
+        let (sk, canon) = match (&kernel, tiling) {
+            (KernelPlan::Simplex { .. }, false) => (simplex::Skew::regular(d), None),
             (KernelPlan::Simplex { .. }, true) => {
                 let (j, g) = simplex::tiling_skew(&period[..d]);
-                (j as f64 / g as f64, Some((j, g)))
+                (simplex::Skew::tiling(j, g), Some((j, g)))
             }
-            _ => (0.0, None),
+            _ => (simplex::Skew { j: 0, g: 1, c: 0.0 }, None),
         };
         octaves.push(Octave {
             freq: f,
@@ -1113,8 +1113,8 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
             hasher,
             period,
             sines,
-            skew,
-            skew32: skew as f32,
+            sk,
+            skew32: sk.c,
             canon,
         });
         freq *= lac;
@@ -1184,8 +1184,7 @@ fn octave_body<L: Lane, const D: usize, const GRAD: bool>(
         (Hasher::Table(t), _) => Words::Table(t.size()),
         (Hasher::Prime(_), _) => Words::Prime,
     };
-    // A tiling simplex octave reduces whole vertices, not axes: split without wrapping.
-    let axis_period = |a: usize| if o.canon.is_some() { 0 } else { o.period[a] };
+    let axis_period = |a: usize| o.period[a];
     // Only the cellular kernel reads the cells at offset -1.
     let first_offset = if matches!(kernel, KernelPlan::Cellular(_)) {
         0
@@ -1196,11 +1195,9 @@ fn octave_body<L: Lane, const D: usize, const GRAD: bool>(
     let mut us = [L::scratch(0.0f64); D];
     let mut compat_v = L::scratch(0.0f32);
     let compat = matches!(kernel, KernelPlan::Perlin2002 | KernelPlan::Gustavson2005);
-    let skewed = matches!(kernel, KernelPlan::Simplex { .. }) && o.skew != 0.0;
-    // Lane-wise f64 loops, which the compiler vectorises; per lane `u = x * freq`, then for a
-    // skewed octave `u += skew * (0 + u_0 + ... + u_{D-1})`, in that order.
-    // (`freq` and `skew` copied to locals so the loops need not reload them after each store.)
-    let (freq, skew) = (o.freq, o.skew);
+    // A lane-wise f64 loop, which the compiler vectorises: per lane `u = x * freq`.
+    // (`freq` copied to a local so the loop need not reload it after each store.)
+    let freq = o.freq;
     for a in 0..D {
         let (ua, xa) = (us[a].as_mut(), x[a].as_ref());
         for i in 0..L::N {
@@ -1225,24 +1222,23 @@ fn octave_body<L: Lane, const D: usize, const GRAD: bool>(
         }
         return (L::load(compat_v.as_ref()), [zero; D]);
     }
-    if skewed {
-        let mut s = L::scratch(0.0f64);
-        let sr = s.as_mut();
-        for ua in us.iter() {
-            let ua = ua.as_ref();
-            for i in 0..L::N {
-                sr[i] += ua[i];
+    if matches!(kernel, KernelPlan::Simplex { .. }) {
+        let (p, ks) = simplex_split::<L, D>(o, &us, words_mode, nan);
+        let (v, mut g) = match &o.hasher {
+            Hasher::Prime(h) => {
+                run_kernel::<L, _, D, GRAD>(kernel, o, h, &p, &ks, words_mode, cache)
+            }
+            Hasher::Table(h) => {
+                run_kernel::<L, _, D, GRAD>(kernel, o, h.as_ref(), &p, &ks, words_mode, cache)
+            }
+        };
+        if GRAD {
+            let f = L::splat(o.freq32);
+            for ga in g.iter_mut() {
+                *ga = *ga * f;
             }
         }
-        for si in sr.iter_mut() {
-            *si *= skew;
-        }
-        for ua in us.iter_mut() {
-            let ua = ua.as_mut();
-            for i in 0..L::N {
-                ua[i] += sr[i];
-            }
-        }
+        return (v, g);
     }
     // 2. Split axis by axis. SIMD backends split all lanes at once where no axis wraps
     // ([`Lane::split`], the same numbers as lane by lane); the scalar reference, wrapping axes
@@ -1322,10 +1318,11 @@ fn octave_body<L: Lane, const D: usize, const GRAD: bool>(
             };
         }
     }
+    let ks = [L::scratch(0i64); D];
     let (v, mut g) = match &o.hasher {
-        Hasher::Prime(h) => run_kernel::<L, _, D, GRAD>(kernel, o, h, &p, &us, words_mode, cache),
+        Hasher::Prime(h) => run_kernel::<L, _, D, GRAD>(kernel, o, h, &p, &ks, words_mode, cache),
         Hasher::Table(h) => {
-            run_kernel::<L, _, D, GRAD>(kernel, o, h.as_ref(), &p, &us, words_mode, cache)
+            run_kernel::<L, _, D, GRAD>(kernel, o, h.as_ref(), &p, &ks, words_mode, cache)
         }
     };
     if GRAD {
@@ -1337,13 +1334,67 @@ fn octave_body<L: Lane, const D: usize, const GRAD: bool>(
     (v, g)
 }
 
+/// A simplex octave's split of a batch, lane by lane ([`simplex::skewed_split`]): per axis the
+/// skewed fraction and the words of the skewed cell (offset 0) and the next (+1), which is all
+/// the simplex kernel reads, and the skewed cells themselves (for a tiling octave's exact
+/// reduction). A lane that does not split is marked in `nan`.
+#[inline(always)]
+fn simplex_split<L: Lane, const D: usize>(
+    o: &Octave,
+    us: &[L::Scratch<f64>; D],
+    wm: Words,
+    nan: &mut L::Scratch<bool>,
+) -> ([Axis<L>; D], [L::Scratch<i64>; D]) {
+    let mut frac = [L::scratch(0.0f32); D];
+    let mut lo = [[L::scratch(0u32); 2]; D];
+    let mut hi = [[L::scratch(0u32); 2]; D];
+    let mut ks = [L::scratch(0i64); D];
+    for i in 0..L::N {
+        let mut u = [0.0f64; D];
+        for a in 0..D {
+            u[a] = us[a].as_ref()[i];
+        }
+        let Some((k, fv)) = simplex::skewed_split::<D>(&u, &o.sk) else {
+            nan.as_mut()[i] = true;
+            continue;
+        };
+        for a in 0..D {
+            frac[a].as_mut()[i] = fv[a];
+            ks[a].as_mut()[i] = k[a];
+            for e in 0..2 {
+                let w = words(k[a] + e as i64, 0, wm);
+                lo[a][e].as_mut()[i] = w.lo;
+                hi[a][e].as_mut()[i] = w.hi;
+            }
+        }
+    }
+    let zero_cell = Cell {
+        lo: L::splat_u(0),
+        hi: L::splat_u(0),
+    };
+    let mut p = [Axis {
+        frac: L::splat(0.0),
+        cells: [zero_cell; 3],
+    }; D];
+    for (a, pa) in p.iter_mut().enumerate() {
+        pa.frac = L::load(frac[a].as_ref());
+        for e in 0..2 {
+            pa.cells[e + 1] = Cell {
+                lo: L::load_u(lo[a][e].as_ref()),
+                hi: L::load_u(hi[a][e].as_ref()),
+            };
+        }
+    }
+    (p, ks)
+}
+
 #[inline(always)]
 fn run_kernel<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     kernel: &KernelPlan,
     o: &Octave,
     h: &H,
     p: &[Axis<L>; D],
-    us: &[L::Scratch<f64>; D],
+    ks: &[L::Scratch<i64>; D],
     w: Words,
     cache: Option<&mut CellCache<L, D>>,
 ) -> (L::F, [L::F; D]) {
@@ -1370,11 +1421,11 @@ fn run_kernel<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
                 Some((j, g)) => {
                     let mut c = [L::scratch(0u32); 16];
                     for i in 0..L::N {
-                        let mut u = [0.0f64; D];
+                        let mut k = [0i64; D];
                         for a in 0..D {
-                            u[a] = us[a].as_ref()[i];
+                            k[a] = ks[a].as_ref()[i];
                         }
-                        let ci = canonical_corner_hashes::<H, D>(h, &u, j, g, &o.period, w);
+                        let ci = canonical_corner_hashes::<H, D>(h, &k, j, g, &o.period, w);
                         for k in 0..(1 << D) {
                             c[k].as_mut()[i] = ci[k];
                         }
@@ -1395,17 +1446,16 @@ fn run_kernel<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     }
 }
 
-/// Corner hashes of a tiling simplex cell: each corner reduced modulo the period lattice first
-/// ([`simplex::canonical_cell`]), then hashed innermost axis first.
+/// Corner hashes of the tiling simplex cell `base`: each corner reduced modulo the period
+/// lattice first ([`simplex::canonical_cell`]), then hashed innermost axis first.
 fn canonical_corner_hashes<H: LatticeHash, const D: usize>(
     h: &H,
-    v: &[f64; D],
+    base: &[i64; D],
     j: u64,
     g: u64,
     period: &[u64; 4],
     w: Words,
 ) -> [u32; 16] {
-    let base: [i64; D] = core::array::from_fn(|a| split(v[a]).map_or(0, |(c, _)| c));
     let mut out = [0u32; 16];
     for (c, o) in out.iter_mut().enumerate().take(1 << D) {
         let k: [i64; D] = core::array::from_fn(|a| base[a] + ((c >> a) & 1) as i64);

@@ -140,6 +140,8 @@ pub trait Lane: Copy + 'static {
     fn all(m: Self::M) -> bool;
     /// Exact conversion of an integer below 2^24 to float.
     fn u_to_f(a: Self::U) -> Self::F;
+    /// Exact conversion of a whole float in [0, 2^24) to an integer.
+    fn f_to_u(a: Self::F) -> Self::U;
     /// Unsigned remainder `a % b` (`b` is the same for every lane; never 0).
     fn rem_u(a: Self::U, b: u32) -> Self::U;
     /// Per-lane table lookup `table[idx]`; every index is in range by construction.
@@ -316,6 +318,10 @@ impl Lane for Scalar {
     #[inline(always)]
     fn u_to_f(a: u32) -> f32 {
         a as f32
+    }
+    #[inline(always)]
+    fn f_to_u(a: f32) -> u32 {
+        a as u32
     }
     #[inline(always)]
     fn rem_u(a: u32, b: u32) -> u32 {

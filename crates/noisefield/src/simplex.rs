@@ -89,6 +89,107 @@ pub fn canonical_cell<const D: usize>(k: &[i64; D], j: u64, g: u64, p: &[u64]) -
     core::array::from_fn(|a| ((n[a] * g + j * sn) / (den * g)) as i64)
 }
 
+/// The skew of one octave as an exact fraction `j / g` (see [`skewed_split`]).
+///
+/// Without tiling it is the skew `F` rounded to float32, which for every D = 1..4 lies in
+/// [1/4, 1/2) and so is `j / 2^25` with a 24-bit `j` ([`SKEW_BITS`]): `j` = 13898701,
+/// 12281775, 11184811, 10368890. A tiling octave uses [`tiling_skew`]'s `j / g`. `c` is the
+/// fraction rounded to float32 (for the untiled skew exactly `j / 2^25`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Skew {
+    /// Numerator.
+    pub j: u64,
+    /// Denominator.
+    pub g: u64,
+    /// `j / g` as float32.
+    pub c: f32,
+}
+
+/// The untiled skew's denominator is `2^SKEW_BITS` (see [`Skew`]).
+pub const SKEW_BITS: u32 = 25;
+
+impl Skew {
+    /// The untiled skew of `d` dimensions: `F` as float32, as a fraction over `2^25`.
+    pub fn regular(d: usize) -> Skew {
+        let c = skew(d).0 as f32;
+        let j = (c as f64 * (1u64 << SKEW_BITS) as f64) as u64;
+        debug_assert_eq!(j as f64 / (1u64 << SKEW_BITS) as f64, c as f64);
+        Skew {
+            j,
+            g: 1 << SKEW_BITS,
+            c,
+        }
+    }
+
+    /// The skew `j / g` of a tiling octave ([`tiling_skew`]).
+    pub fn tiling(j: u64, g: u64) -> Skew {
+        Skew {
+            j,
+            g,
+            c: (j as f64 / g as f64) as f32,
+        }
+    }
+
+    /// The skew of the cell sum `s`: `(n, r)` with `n = floor(j s / g)` and
+    /// `r = floor(((j s) mod g) 2^24 / g) / 2^24`, the fraction of `j s / g` truncated to 24
+    /// bits (so exactly a float32, in [0, 1)). Exact integer arithmetic at any `s`.
+    #[inline(always)]
+    pub fn of_sum(&self, s: i64) -> (i64, f32) {
+        let js = self.j as i128 * s as i128;
+        if self.g == 1 << SKEW_BITS {
+            let t = (js & ((1 << SKEW_BITS) - 1)) as u32;
+            (
+                (js >> SKEW_BITS) as i64,
+                (t >> (SKEW_BITS - 24)) as f32 * R24,
+            )
+        } else {
+            let g = self.g as i128;
+            let t = js.rem_euclid(g);
+            (js.div_euclid(g) as i64, ((t << 24) / g) as f32 * R24)
+        }
+    }
+}
+
+/// 2^-24.
+const R24: f32 = 1.0 / 16_777_216.0;
+
+/// Split a point `u` (lattice coordinates, f64) into its skewed cell `k` and the skewed
+/// fraction `fv` in [0, 1)^D, exactly at any distance from the origin:
+///
+/// 1. each axis is split as the other kinds split it, `u_a -> (c_a, f_a)` ([`crate::lattice::split`]);
+/// 2. the cells' skew, `j / g` times `S = c_0 + ... + c_{D-1}`, is `n + r`
+///    ([`Skew::of_sum`], integers);
+/// 3. in float32, `sigma = ((0 + f_1) + ... + f_{D-1}) + f_0` (axis 0 last, so that a grid
+///    row shares the outer part), `w_a = (f_a + r) + c * sigma`, `o_a = floor(w_a)`,
+///    `fv_a = w_a - o_a` (exact), and `k_a = c_a + n + o_a`.
+///
+/// `k + fv` is the skewed point `u + c sum(u)` up to float32 rounding of the small terms; no
+/// large number enters a float operation. `None` where an axis does not split.
+#[inline(always)]
+pub fn skewed_split<const D: usize>(u: &[f64; D], sk: &Skew) -> Option<([i64; D], [f32; D])> {
+    let mut c = [0i64; D];
+    let mut f = [0f32; D];
+    for a in 0..D {
+        (c[a], f[a]) = crate::lattice::split(u[a])?;
+    }
+    let (n, r) = sk.of_sum(c.iter().sum());
+    let mut sigma = 0.0f32;
+    for &x in f.iter().skip(1) {
+        sigma += x;
+    }
+    sigma += f[0];
+    let cs = sk.c * sigma;
+    let mut k = [0i64; D];
+    let mut fv = [0f32; D];
+    for a in 0..D {
+        let w = (f[a] + r) + cs;
+        let o = w.floor();
+        fv[a] = w - o;
+        k[a] = c[a] + n + o as i64;
+    }
+    Some((k, fv))
+}
+
 /// Per-field simplex constants.
 #[derive(Clone, Debug)]
 pub struct SimplexPlan {

@@ -48,9 +48,7 @@
 //! `2^(D-1)` hash steps only where the outer cells change) or `3^(D-1)` hash steps (cellular),
 //! on `N` lanes.
 
-use super::{
-    CellCache, Field, KernelPlan, Octave, Words, clamp, eval_octave, neighbour_words, split, words,
-};
+use super::{CellCache, Field, KernelPlan, Octave, Words, clamp, eval_octave, split, words};
 use crate::cellular::{self, Nearest};
 use crate::fractal::Acc;
 use crate::grid::Grid;
@@ -101,20 +99,35 @@ enum Plan<L: Lane> {
     Simplex(SimplexX<L>),
 }
 
-/// The x axis of a simplex octave. The skew mixes every axis into every skewed coordinate, so
-/// no lattice work is shared along a row but the product `x * frequency` (and, through the
-/// [`CellCache`], the corner gradients of consecutive batches in one cell).
+/// The x axis of a simplex octave, split once for the whole fill: per batch what
+/// [`simplex::skewed_split`] computes from axis 0 alone (see [`simplex_batch`]).
 struct SimplexX<L: Lane> {
-    /// Per batch, `x * frequency` of its lanes (lanes past the end repeat the last sample).
-    u0: Vec<L::Scratch<f64>>,
-    /// The largest `|x * frequency|`.
-    max: f64,
+    batches: Vec<SimplexXBatch<L>>,
 }
 
-/// Beyond this bound on the sum of a row's `|x * frequency|` over the axes, a simplex row goes
-/// per point: below it every skewed coordinate is under `2^49 (1 + F) < 2^51`, inside
-/// [`Lane::split`]'s range, so the batch split never falls back.
-const SIMPLEX_ROW_MAX: f64 = 562_949_953_421_312.0; // 2^49
+/// One batch of a simplex octave's x axis: with `(c_0, f_0)` the split of `x * frequency` and
+/// `j c_0 = n_0 2^25 + t_0` (the untiled skew, [`simplex::Skew`]).
+#[derive(Clone, Copy)]
+struct SimplexXBatch<L: Lane> {
+    f0: L::F,
+    t0: L::U,
+    /// The low and high words of `c_0 + n_0` and of `n_0`.
+    k0: [L::U; 2],
+    n0: [L::U; 2],
+}
+
+/// What a simplex octave's row adds to its x axis: with `(c_a, f_a)` the splits of the outer
+/// axes, `S' = c_1 + ... + c_{D-1}` and `j S' = n' 2^25 + t'`.
+#[derive(Clone, Copy, Default)]
+struct SimplexRow {
+    /// `(0 + f_1) + ... + f_{D-1}`.
+    sigma: f32,
+    f: [f32; 4],
+    t: u32,
+    /// Per axis the words of the row's part of the skewed cell: `n'` on axis 0, `c_a + n'` on
+    /// the outer axes.
+    base: [[u32; 2]; 4],
+}
 
 /// One octave's row tables (reused from row to row).
 #[derive(Default)]
@@ -129,8 +142,8 @@ struct Tables {
     o: Vec<f32>,
     v: Vec<f32>,
     stride: usize,
-    /// Simplex: the row's outer `x[a] * frequency` (axis 0 unused).
-    u: [f64; 4],
+    /// Simplex: the row's part of the skew.
+    simplex: SimplexRow,
     /// Value, perlin: the x-line corners' values or gradients (see `build`), and the outer
     /// cells they belong to.
     corner: Vec<f32>,
@@ -204,7 +217,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                     Hasher::Prime(h) => build::<L, _, D>(&l.kernel, o, h, &x, xa, t),
                     Hasher::Table(h) => build::<L, _, D>(&l.kernel, o, h.as_ref(), &x, xa, t),
                 },
-                Plan::Simplex(sx) => simplex_row::<L, D>(o, &x, sx, t),
+                Plan::Simplex(_) => simplex_row::<D>(o, &x, t),
                 Plan::General => true,
             };
         }
@@ -347,8 +360,8 @@ fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Pl
 
 /// The x axis of a simplex octave, or `General` on the scalar reference (which always takes
 /// the per-point path), for a tiling octave (whose vertices are reduced lane by lane), for a
-/// table hash whose size is not a power of two (split lane by lane) and where an x coordinate
-/// is not finite.
+/// table hash whose size is not a power of two (reduced lane by lane) and where an x
+/// coordinate does not split.
 fn simplex_x<L: Lane>(o: &Octave, xs: &[f64]) -> Plan<L> {
     let vector_words = match &o.hasher {
         Hasher::Prime(_) => true,
@@ -357,22 +370,43 @@ fn simplex_x<L: Lane>(o: &Octave, xs: &[f64]) -> Plan<L> {
     if L::N == 1 || o.canon.is_some() || o.period.iter().any(|&p| p != 0) || !vector_words {
         return Plan::General;
     }
+    debug_assert_eq!(o.sk.g, 1 << simplex::SKEW_BITS);
     let n0 = xs.len();
-    let mut u0 = Vec::with_capacity(n0.div_ceil(L::N));
-    let mut max = 0.0f64;
+    let mut batches = Vec::with_capacity(n0.div_ceil(L::N));
     for b in 0..n0.div_ceil(L::N) {
-        let mut u = L::scratch(0.0f64);
-        for (i, ui) in u.as_mut().iter_mut().enumerate() {
-            // The same f64 product as `octave_body`.
-            *ui = xs[(b * L::N + i).min(n0 - 1)] * o.freq;
-            if !ui.is_finite() {
+        let mut f0 = L::scratch(0.0f32);
+        let mut t0 = L::scratch(0u32);
+        let mut k0 = [L::scratch(0u32); 2];
+        let mut nw = [L::scratch(0u32); 2];
+        for i in 0..L::N {
+            // The same f64 product and split as `octave_body` and `skewed_split`.
+            let Some((c, f)) = split(xs[(b * L::N + i).min(n0 - 1)] * o.freq) else {
                 return Plan::General;
-            }
-            max = max.max(ui.abs());
+            };
+            let (n, t) = skew_parts(&o.sk, c);
+            f0.as_mut()[i] = f;
+            t0.as_mut()[i] = t;
+            let k = c + n;
+            (k0[0].as_mut()[i], k0[1].as_mut()[i]) = (k as u32, (k >> 32) as u32);
+            (nw[0].as_mut()[i], nw[1].as_mut()[i]) = (n as u32, (n >> 32) as u32);
         }
-        u0.push(u);
+        batches.push(SimplexXBatch {
+            f0: L::load(f0.as_ref()),
+            t0: L::load_u(t0.as_ref()),
+            k0: [L::load_u(k0[0].as_ref()), L::load_u(k0[1].as_ref())],
+            n0: [L::load_u(nw[0].as_ref()), L::load_u(nw[1].as_ref())],
+        });
     }
-    Plan::Simplex(SimplexX { u0, max })
+    Plan::Simplex(SimplexX { batches })
+}
+
+/// `(n, t)` with `j s = n 2^25 + t`, `0 <= t < 2^25`, for the untiled skew `j / 2^25`.
+fn skew_parts(sk: &simplex::Skew, s: i64) -> (i64, u32) {
+    let js = sk.j as i128 * s as i128;
+    (
+        (js >> simplex::SKEW_BITS) as i64,
+        (js & ((1 << simplex::SKEW_BITS) - 1)) as u32,
+    )
 }
 
 /// The outer axes of a row for one octave, split as `eval_octave` splits them (axis 0 is left
@@ -561,21 +595,27 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     true
 }
 
-/// A simplex octave's row: its outer `x[a] * frequency` into `t.u`; `false` (the row goes per
-/// point) when the row's coordinates exceed [`SIMPLEX_ROW_MAX`] or are not finite.
-fn simplex_row<L: Lane, const D: usize>(
-    o: &Octave,
-    x: &[f64; D],
-    sx: &SimplexX<L>,
-    t: &mut Tables,
-) -> bool {
-    let mut sum = sx.max;
-    for (ua, &xa) in t.u.iter_mut().zip(x.iter()).skip(1) {
-        // The same f64 product as `octave_body`.
-        *ua = xa * o.freq;
-        sum += ua.abs();
+/// A simplex octave's row: the outer axes' part of the skewed split into `t.simplex`;
+/// `false` (the row goes per point) when an outer coordinate does not split.
+fn simplex_row<const D: usize>(o: &Octave, x: &[f64; D], t: &mut Tables) -> bool {
+    let mut c = [0i64; 4];
+    let mut row = SimplexRow::default();
+    for a in 1..D {
+        // The same f64 product and split as `octave_body`.
+        let Some((ca, fa)) = split(x[a] * o.freq) else {
+            return false;
+        };
+        (c[a], row.f[a]) = (ca, fa);
+        row.sigma += fa;
     }
-    sum.is_finite() && sum <= SIMPLEX_ROW_MAX
+    let (n, tt) = skew_parts(&o.sk, c.iter().sum());
+    row.t = tt;
+    for (a, (base, &ca)) in row.base.iter_mut().zip(c.iter()).take(D).enumerate() {
+        let b = if a == 0 { n } else { ca + n };
+        *base = [b as u32, (b >> 32) as u32];
+    }
+    t.simplex = row;
+    true
 }
 
 /// The hash words of x-lines `k .. k + N`, lane `i` holding x-line `k + i`.
@@ -747,10 +787,11 @@ fn run_octave<L: Lane, const D: usize, S: Sink<L>>(
             };
             match &o.hasher {
                 Hasher::Prime(h) => {
-                    simplex_octave::<L, _, D, S>(o, sp, grads, h, sx, &t.u, cache, sink)
+                    simplex_octave::<L, _, D, S>(o, sp, grads, h, sx, &t.simplex, cache, sink)
                 }
                 Hasher::Table(h) => {
-                    simplex_octave::<L, _, D, S>(o, sp, grads, h.as_ref(), sx, &t.u, cache, sink)
+                    let h = h.as_ref();
+                    simplex_octave::<L, _, D, S>(o, sp, grads, h, sx, &t.simplex, cache, sink)
                 }
             }
         }
@@ -767,7 +808,7 @@ fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
     grads: &Gradients,
     h: &H,
     sx: &SimplexX<L>,
-    u: &[f64; 4],
+    row: &SimplexRow,
     cache: &mut CellCache<L, D>,
     sink: &mut S,
 ) {
@@ -776,39 +817,45 @@ fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
         Hasher::Prime(_) => Words::Prime,
     };
     // Locals, so the loop need not reload them after each store.
-    let (skew, skew32, sp) = (o.skew, o.skew32, sp.clone());
-    for b in 0..sx.u0.len() {
-        let v = simplex_batch::<L, H, D>(&sp, skew, skew32, grads, h, wm, &sx.u0[b], u, cache);
+    let (skew32, sp, row) = (o.skew32, sp.clone(), *row);
+    for (b, xb) in sx.batches.iter().enumerate() {
+        let v = simplex_batch::<L, H, D>(&sp, skew32, grads, h, wm, xb, &row, cache);
         sink.put(b, v);
     }
 }
 
-/// One batch of a simplex octave: the skew, split and kernel of `octave_body` and
-/// [`simplex::eval`], the same operations in the same order, on lattice coordinates whose
-/// axis-0 products come from the fill's table and whose outer ones are the row's.
+/// `a + b` on 64-bit numbers held as low and high words.
+#[inline(always)]
+fn add64<L: Lane>(a: [L::U; 2], b: [L::U; 2]) -> [L::U; 2] {
+    let lo = L::add_u(a[0], b[0]);
+    // A carry out of the low word exactly when the sum is below an addend.
+    let carry = L::select_u(L::ge_u(lo, b[0]), L::splat_u(0), L::splat_u(1));
+    [lo, L::add_u(L::add_u(a[1], b[1]), carry)]
+}
+
+/// One batch of a simplex octave: [`simplex::skewed_split`] from the x axis's and the row's
+/// parts, then [`simplex::eval`] (with the octave's [`CellCache`]), the same numbers as
+/// `octave_body`. With `j c_0 = n_0 2^25 + t_0` and `j S' = n' 2^25 + t'`, the skew of the
+/// cell sum is `j S = (n_0 + n' + carry) 2^25 + t`, where `t_0 + t' = carry 2^25 + t`; so
+/// `r = (t >> 1) 2^-24` and `k_a = c_a + n_0 + n' + carry + o_a`, added in 64-bit words.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
     sp: &SimplexPlan,
-    skew: f64,
     skew32: f32,
     grads: &Gradients,
     h: &H,
     wm: Words,
-    u0: &L::Scratch<f64>,
-    u: &[f64; 4],
+    xb: &SimplexXBatch<L>,
+    row: &SimplexRow,
     cache: &mut CellCache<L, D>,
 ) -> L::F {
-    let u0 = u0.as_ref();
-    // `s = skew * (0 + u_0 + ... + u_{D-1})`, summed in that order.
-    let mut s = L::scratch(0.0f64);
-    for (si, &x) in s.as_mut().iter_mut().zip(u0.iter()) {
-        let mut t = 0.0 + x;
-        for &ua in u.iter().take(D).skip(1) {
-            t += ua;
-        }
-        *si = t * skew;
-    }
+    let tt = L::add_u(xb.t0, L::splat_u(row.t));
+    let carry = L::shr_u(tt, simplex::SKEW_BITS);
+    let t = tt & L::splat_u((1 << simplex::SKEW_BITS) - 1);
+    let r = L::u_to_f(L::shr_u(t, simplex::SKEW_BITS - 24)) * L::splat(1.0 / 16_777_216.0);
+    let sigma = L::splat(row.sigma) + xb.f0;
+    let cs = L::splat(skew32) * sigma;
     let empty = Cell {
         lo: L::splat_u(0),
         hi: L::splat_u(0),
@@ -817,17 +864,31 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
         frac: L::splat(0.0),
         cells: [empty; 3],
     }; D];
+    let zero = L::splat_u(0);
     for (a, pa) in p.iter_mut().enumerate() {
-        let mut v = L::scratch(0.0f64);
-        for (i, vi) in v.as_mut().iter_mut().enumerate() {
-            *vi = if a == 0 { u0[i] } else { u[a] } + s.as_ref()[i];
-        }
-        // Every lane is finite and below 2^51 (`simplex_row`), so the vector split applies.
-        let Some((f, lo, hi)) = L::split(&v) else {
-            unreachable!("simplex rows are bounded by SIMPLEX_ROW_MAX")
+        let fa = if a == 0 { xb.f0 } else { L::splat(row.f[a]) };
+        let w = (fa + r) + cs;
+        let o = L::floor(w);
+        pa.frac = w - o;
+        let x = if a == 0 { xb.k0 } else { xb.n0 };
+        let base = [L::splat_u(row.base[a][0]), L::splat_u(row.base[a][1])];
+        let small = [L::add_u(carry, L::f_to_u(o)), zero];
+        let k = add64::<L>(add64::<L>(x, base), small);
+        let k1 = add64::<L>(k, [L::splat_u(1), zero]);
+        pa.cells[1] = Cell { lo: k[0], hi: k[1] };
+        pa.cells[2] = Cell {
+            lo: k1[0],
+            hi: k1[1],
         };
-        pa.frac = f;
-        pa.cells = neighbour_words::<L>(lo, hi, wm);
+        if let Words::Table(m) = wm {
+            let mask = L::splat_u(m - 1);
+            for c in pa.cells[1..].iter_mut() {
+                *c = Cell {
+                    lo: c.lo & mask,
+                    hi: zero,
+                };
+            }
+        }
     }
     let corners = cache.corners::<H>(h, grads, &p);
     simplex::eval::<L, H, D, false>(sp, skew32, grads, h, corners, &p).0

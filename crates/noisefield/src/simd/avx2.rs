@@ -332,6 +332,10 @@ impl Lane for Avx2 {
     fn u_to_f(a: U32x8) -> F32x8 {
         F32x8(unsafe { _mm256_cvtepi32_ps(a.0) })
     }
+    #[inline(always)]
+    fn f_to_u(a: F32x8) -> U32x8 {
+        U32x8(unsafe { _mm256_cvttps_epi32(a.0) })
+    }
     /// `a % d` for every u32 `a`, `d != 0` (panics on 0, like the scalar `%`).
     ///
     /// Powers of two: `a & (d - 1)`. Otherwise Granlund and Montgomery (1994), figure 4.1:

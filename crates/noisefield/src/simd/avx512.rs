@@ -347,6 +347,10 @@ impl Lane for Avx512 {
     fn u_to_f(a: U32x16) -> F32x16 {
         F32x16(unsafe { _mm512_cvtepu32_ps(a.0) })
     }
+    #[inline(always)]
+    fn f_to_u(a: F32x16) -> U32x16 {
+        U32x16(unsafe { _mm512_cvttps_epi32(a.0) })
+    }
     /// `a % d` for every u32 `a`, `d != 0` (panics on 0, like the scalar `%`).
     ///
     /// Powers of two: `a & (d - 1)`. Otherwise Granlund and Montgomery (1994), figure 4.1, as in
