@@ -1,11 +1,12 @@
 //! Time `Field::fill_grid` of any recipe on one thread, for A/B comparisons of two builds.
 //!
-//! `cargo run --release -p noisefield --example bench_recipe -- RECIPE_JSON [SIDE] [RUNS]`
+//! `cargo run --release -p noisefield --example bench_recipe -- RECIPE_JSON [SIDE] [RUNS] [points]`
 //!
 //! Fills a grid of `SIDE` samples per axis (default 1024; the recipe's `dims` axes) `RUNS`
 //! times (default 5) after one warm-up, and prints the median and the fastest run in ns per
 //! sample, and the sum of the samples (a checksum: two builds that agree to the bit print the
-//! same sum). The project machine drifts from minute to minute, so compare two builds by
+//! same sum). With `points`, the same samples are given as a point array to
+//! `Field::fill_points` (the per-point path, which never uses row tables). The project machine drifts from minute to minute, so compare two builds by
 //! running their binaries alternately, several times each (docs/PERFORMANCE.md, Method).
 
 use noisefield::{Field, Grid};
@@ -14,7 +15,15 @@ use std::time::Instant;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: bench_recipe RECIPE_JSON [SIDE] [RUNS]";
+    let usage = "usage: bench_recipe RECIPE_JSON [SIDE] [RUNS] [points]";
+    let points = match args.get(3).map(String::as_str) {
+        None => false,
+        Some("points") => true,
+        Some(other) => {
+            eprintln!("bench_recipe: the fourth argument must be `points`, got {other:?}\n{usage}");
+            return ExitCode::from(2);
+        }
+    };
     let Some(recipe) = args.first() else {
         eprintln!("{usage}");
         return ExitCode::from(2);
@@ -52,10 +61,28 @@ fn main() -> ExitCode {
         }
     };
     let mut out = vec![0.0f32; grid.len()];
+    // The grid's coordinates, axis 0 fastest, as one point array (only for `points`).
+    let d = field.dims();
+    let mut pts = Vec::new();
+    if points {
+        pts.reserve(grid.len() * d);
+        for i in 0..grid.len() {
+            let mut rest = i;
+            for a in 0..d {
+                pts.push(grid.coord(a, rest % side));
+                rest /= side;
+            }
+        }
+    }
     let mut ns = Vec::with_capacity(runs);
     for run in 0..=runs {
         let t = Instant::now();
-        if let Err(e) = field.fill_grid(&grid, &mut out) {
+        let filled = if points {
+            field.fill_points(&pts, &mut out)
+        } else {
+            field.fill_grid(&grid, &mut out)
+        };
+        if let Err(e) = filled {
             eprintln!("bench_recipe: {e}");
             return ExitCode::FAILURE;
         }

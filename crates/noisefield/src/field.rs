@@ -1223,7 +1223,8 @@ fn octave_body<L: Lane, const D: usize, const GRAD: bool>(
         return (L::load(compat_v.as_ref()), [zero; D]);
     }
     if matches!(kernel, KernelPlan::Simplex { .. }) {
-        let (p, ks) = simplex_split::<L, D>(o, &us, words_mode, nan);
+        let mut ks = [L::scratch(0i64); D];
+        let p = simplex_split::<L, D>(o, &us, words_mode, nan, &mut ks);
         let (v, mut g) = match &o.hasher {
             Hasher::Prime(h) => {
                 run_kernel::<L, _, D, GRAD>(kernel, o, h, &p, &ks, words_mode, cache)
@@ -1337,18 +1338,30 @@ fn octave_body<L: Lane, const D: usize, const GRAD: bool>(
 /// A simplex octave's split of a batch, lane by lane ([`simplex::skewed_split`]): per axis the
 /// skewed fraction and the words of the skewed cell (offset 0) and the next (+1), which is all
 /// the simplex kernel reads, and the skewed cells themselves (for a tiling octave's exact
-/// reduction). A lane that does not split is marked in `nan`.
+/// reduction, into `ks`, on the lane-by-lane path only). A lane that does not split is marked
+/// in `nan`.
 #[inline(always)]
 fn simplex_split<L: Lane, const D: usize>(
     o: &Octave,
     us: &[L::Scratch<f64>; D],
     wm: Words,
     nan: &mut L::Scratch<bool>,
-) -> ([Axis<L>; D], [L::Scratch<i64>; D]) {
+    ks: &mut [L::Scratch<i64>; D],
+) -> [Axis<L>; D] {
+    let vector_words = match wm {
+        Words::Prime => true,
+        Words::Table(m) => m.is_power_of_two(),
+    };
+    if L::N > 1
+        && o.sk.g == 1 << simplex::SKEW_BITS
+        && vector_words
+        && let Some(p) = simplex_split_lanes::<L, D>(o, us, wm)
+    {
+        return p;
+    }
     let mut frac = [L::scratch(0.0f32); D];
     let mut lo = [[L::scratch(0u32); 2]; D];
     let mut hi = [[L::scratch(0u32); 2]; D];
-    let mut ks = [L::scratch(0i64); D];
     for i in 0..L::N {
         let mut u = [0.0f64; D];
         for a in 0..D {
@@ -1385,7 +1398,108 @@ fn simplex_split<L: Lane, const D: usize>(
             };
         }
     }
-    (p, ks)
+    p
+}
+
+/// Below this bound on `|u_0| + ... + |u_{D-1}|` a batch's skewed split runs on all lanes at
+/// once ([`simplex_split_lanes`]): every integer it forms is then exact in f64 and every
+/// skewed cell `|k_a| < (1 + F) 2^50 + 3` is inside [`Lane::split`]'s range.
+const SIMPLEX_LANES_MAX: f64 = 1_125_899_906_842_624.0; // 2^50
+
+/// [`simplex::skewed_split`] on every lane at once, for the untiled skew `j / 2^25`, with the
+/// integers held in f64 (lane-wise loops, which the compiler vectorises), exactly: with
+/// `S = S_hi 2^25 + S_lo` (`S_hi = floor(S 2^-25)`), `j S_lo = q 2^25 + t` gives
+/// `n = j S_hi + q` and the remainder `t`, every product below 2^53. The cell words then come
+/// from [`Lane::split`] of the (whole) skewed cells. `None`, having changed nothing, when a
+/// lane is not finite or beyond [`SIMPLEX_LANES_MAX`] (the caller splits lane by lane).
+#[inline(always)]
+fn simplex_split_lanes<L: Lane, const D: usize>(
+    o: &Octave,
+    us: &[L::Scratch<f64>; D],
+    wm: Words,
+) -> Option<[Axis<L>; D]> {
+    let mut total = L::scratch(0.0f64);
+    for ua in us.iter() {
+        for (t, &u) in total.as_mut().iter_mut().zip(ua.as_ref()) {
+            *t += u.abs();
+        }
+    }
+    let mut ok = true;
+    for &t in total.as_ref().iter() {
+        ok &= t < SIMPLEX_LANES_MAX; // false for NaN
+    }
+    if !ok {
+        return None;
+    }
+    // 1. The axis splits, as `lattice::split`: floor, the fraction rounded to f32, and a
+    //    fraction that rounds up to 1 moved to the next cell.
+    let mut cf = [L::scratch(0.0f64); D];
+    let mut ff = [L::scratch(0.0f32); D];
+    for a in 0..D {
+        let (ua, ca, fa) = (us[a].as_ref(), cf[a].as_mut(), ff[a].as_mut());
+        for i in 0..L::N {
+            let c = ua[i].floor();
+            let f = (ua[i] - c) as f32;
+            let up = f >= 1.0;
+            fa[i] = if up { 0.0 } else { f };
+            ca[i] = if up { c + 1.0 } else { c };
+        }
+    }
+    // 2. The skew of the cell sum, n and r.
+    let j = o.sk.j as f64;
+    const TWO25: f64 = (1u64 << simplex::SKEW_BITS) as f64;
+    let mut nf = L::scratch(0.0f64);
+    let mut rf = L::scratch(0.0f32);
+    for i in 0..L::N {
+        let mut s = 0.0f64;
+        for ca in cf.iter() {
+            s += ca.as_ref()[i];
+        }
+        let s_hi = (s * (1.0 / TWO25)).floor();
+        let s_lo = s - s_hi * TWO25;
+        let p = j * s_lo;
+        let q = (p * (1.0 / TWO25)).floor();
+        let t = p - q * TWO25;
+        nf.as_mut()[i] = j * s_hi + q;
+        rf.as_mut()[i] = ((t * 0.5).floor() * (1.0 / 16_777_216.0)) as f32;
+    }
+    // 3. The skewed fractions in f32, as `skewed_split` orders them.
+    let r = L::load(rf.as_ref());
+    let mut f = [L::splat(0.0); D];
+    for (fa, s) in f.iter_mut().zip(ff.iter()) {
+        *fa = L::load(s.as_ref());
+    }
+    let mut sigma = L::splat(0.0);
+    for &fa in f.iter().skip(1) {
+        sigma = sigma + fa;
+    }
+    sigma = sigma + f[0];
+    let cs = L::splat(o.sk.c) * sigma;
+    let zero_cell = Cell {
+        lo: L::splat_u(0),
+        hi: L::splat_u(0),
+    };
+    let mut p = [Axis {
+        frac: L::splat(0.0),
+        cells: [zero_cell; 3],
+    }; D];
+    for a in 0..D {
+        let w = (f[a] + r) + cs;
+        let ofl = L::floor(w);
+        p[a].frac = w - ofl;
+        let mut os = L::scratch(0.0f32);
+        L::store(ofl, os.as_mut());
+        // 4. The skewed cell `c_a + n + o_a`, a whole number below 2^51.
+        let mut k = L::scratch(0.0f64);
+        for i in 0..L::N {
+            k.as_mut()[i] = cf[a].as_ref()[i] + nf.as_ref()[i] + os.as_ref()[i] as f64;
+        }
+        let (_, lo, hi) = L::split(&k)?;
+        let c = neighbour_words::<L>(lo, hi, wm);
+        p[a].cells[1] = c[1];
+        p[a].cells[2] = c[2];
+    }
+    Some(p)
 }
 
 #[inline(always)]

@@ -230,8 +230,9 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     for (x, pa) in fv.iter_mut().zip(p.iter()) {
         *x = pa.frac;
     }
-    let mut sum = zero;
-    for &x in fv.iter() {
+    // From the first term: every fraction is +0 or positive, so `0 + fv_0` is `fv_0`.
+    let mut sum = fv[0];
+    for &x in fv.iter().skip(1) {
         sum = sum + x;
     }
     let gs = g * sum;
@@ -240,13 +241,18 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         *x = f - gs;
     }
     // rank[a]: how many axes step before axis a (larger fraction first, ties by lower index).
+    // In 2D only the middle vertex asks, and one compare answers: axis 1 steps first exactly
+    // when `fv_0 < fv_1` (see `vertex`).
     let mut rank = [zero; D];
-    for a in 0..D {
-        for b in 0..D {
-            if b < a {
-                rank[a] = rank[a] + L::select(L::lt(fv[b], fv[a]), zero, one);
-            } else if b > a {
-                rank[a] = rank[a] + L::select(L::lt(fv[a], fv[b]), one, zero);
+    let first1 = L::lt(fv[0], fv[D - 1]);
+    if D > 2 {
+        for a in 0..D {
+            for b in 0..D {
+                if b < a {
+                    rank[a] = rank[a] + L::select(L::lt(fv[b], fv[a]), zero, one);
+                } else if b > a {
+                    rank[a] = rank[a] + L::select(L::lt(fv[a], fv[b]), one, zero);
+                }
             }
         }
     }
@@ -261,6 +267,7 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         corners,
         d0: &d0,
         rank: &rank,
+        first1,
     };
     vertex::<L, H, D, GRAD>(&k, 0, &mut value, &mut grad);
     vertex::<L, H, D, GRAD>(&k, 1, &mut value, &mut grad);
@@ -305,8 +312,10 @@ struct Kernel<'a, L: Lane, H, const D: usize> {
     corners: Corners<'a, L, D>,
     /// The offset from vertex 0 in unskewed space.
     d0: &'a [L::F; D],
-    /// Per axis, how many axes step before it.
+    /// Per axis, how many axes step before it (D > 2).
     rank: &'a [L::F; D],
+    /// D = 2: whether axis 1 steps first.
+    first1: L::M,
 }
 
 /// Vertex `j`'s contribution `max(0, r2 - |d_j|^2)^4 (g_j . d_j)` added to `value` (and its
@@ -335,50 +344,87 @@ fn vertex<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         } else {
             ((1 << D) - 1, one)
         };
-        for a in 0..D {
-            d[a] = d0[a] - step + jg;
+        if j == 0 {
+            // `d0 - 0 + 0` but for the sign of a zero (see the sums below).
+            d = *d0;
+        } else {
+            for a in 0..D {
+                d[a] = d0[a] - step + jg;
+            }
         }
         match corners {
             Corners::Hashes(hs) => grads.pick::<L, D>(h.bits::<L>(hs[c])),
             Corners::Gradients(cg) => cg[c],
         }
     } else {
+        // Per axis whether it has stepped by vertex j, and the step as 0 or 1.
         let mut stepped = [L::lt(zero, zero); D];
+        let mut step = [zero; D];
+        if D == 2 {
+            // j = 1: axis 1 has stepped exactly when it steps first, axis 0 otherwise (its
+            // mask is not needed: the mux below reads axis 1's).
+            step[1] = L::select(k.first1, one, zero);
+            step[0] = one - step[1];
+            stepped[1] = k.first1;
+        } else {
+            for a in 0..D {
+                stepped[a] = L::lt(rank[a], jf);
+                step[a] = L::select(stepped[a], one, zero);
+            }
+        }
         for a in 0..D {
-            stepped[a] = L::lt(rank[a], jf);
-            d[a] = d0[a] - L::select(stepped[a], one, zero) + jg;
+            d[a] = d0[a] - step[a] + jg;
+        }
+        // The vertex's corner has exactly j axes stepped, so it is one of the C(D, j) corners
+        // with j bits set: a chain of selects over those, the last candidate the default.
+        // Candidate `c` is the vertex's corner when all its j axes have stepped, or, for
+        // j = D - 1, when its one missing axis has not.
+        let mut idx = [0usize; 16];
+        let mut n = 0;
+        for c in 0..1usize << D {
+            if c.count_ones() as usize == j {
+                idx[n] = c;
+                n += 1;
+            }
         }
         match corners {
             Corners::Hashes(hs) => {
-                let mut hs = *hs;
-                let mut n = 1usize << D;
-                for &st in stepped.iter() {
-                    n /= 2;
-                    for i in 0..n {
-                        hs[i] = L::select_u(st, hs[2 * i + 1], hs[2 * i]);
+                let mut out = hs[idx[n - 1]];
+                for &c in idx[..n - 1].iter() {
+                    if j == D - 1 {
+                        let m = (!c & ((1 << D) - 1)).trailing_zeros() as usize;
+                        out = L::select_u(stepped[m], out, hs[c]);
+                    } else {
+                        out = L::select_u(all_stepped::<L, D>(&stepped, c), hs[c], out);
                     }
                 }
-                grads.pick::<L, D>(h.bits::<L>(hs[0]))
+                grads.pick::<L, D>(h.bits::<L>(out))
             }
             Corners::Gradients(cg) => {
-                let mut gs = *cg;
-                let mut n = 1usize << D;
-                for &st in stepped.iter() {
-                    n /= 2;
-                    for i in 0..n {
-                        let (g1, g0) = (gs[2 * i + 1], gs[2 * i]);
-                        for (a, g) in gs[i].iter_mut().enumerate() {
-                            *g = L::select(st, g1[a], g0[a]);
+                let mut out = cg[idx[n - 1]];
+                for &c in idx[..n - 1].iter() {
+                    if j == D - 1 {
+                        let m = (!c & ((1 << D) - 1)).trailing_zeros() as usize;
+                        for a in 0..D {
+                            out[a] = L::select(stepped[m], out[a], cg[c][a]);
+                        }
+                    } else {
+                        let is = all_stepped::<L, D>(&stepped, c);
+                        for a in 0..D {
+                            out[a] = L::select(is, cg[c][a], out[a]);
                         }
                     }
                 }
-                gs[0]
+                out
             }
         }
     };
-    let mut dot = zero;
-    let mut dd = zero;
-    for a in 0..D {
+    // The sums start from their first term, not from 0: that differs only in the sign of a
+    // zero sum, which the value and gradient accumulators (starting from +0) absorb, so the
+    // output bits are the same either way.
+    let mut dot = gv[0] * d[0];
+    let mut dd = d[0] * d[0];
+    for a in 1..D {
         dot = dot + gv[a] * d[a];
         dd = dd + d[a] * d[a];
     }
@@ -393,6 +439,21 @@ fn vertex<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
             grad[a] = grad[a] + (t4 * gv[a] - k * d[a]);
         }
     }
+}
+
+/// Whether every axis of corner `c` has stepped.
+#[inline(always)]
+fn all_stepped<L: Lane, const D: usize>(stepped: &[L::M; D], c: usize) -> L::M {
+    let mut m: Option<L::M> = None;
+    for (a, &st) in stepped.iter().enumerate() {
+        if c >> a & 1 == 1 {
+            m = Some(match m {
+                None => st,
+                Some(x) => L::and_m(x, st),
+            });
+        }
+    }
+    m.expect("a middle vertex's corner has an axis")
 }
 
 #[cfg(test)]

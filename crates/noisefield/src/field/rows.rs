@@ -48,7 +48,7 @@
 //! `2^(D-1)` hash steps only where the outer cells change) or `3^(D-1)` hash steps (cellular),
 //! on `N` lanes.
 
-use super::{CellCache, Field, KernelPlan, Octave, Words, clamp, eval_octave, split, words};
+use super::{Field, KernelPlan, Octave, Words, clamp, eval_octave, split, words};
 use crate::cellular::{self, Nearest};
 use crate::fractal::Acc;
 use crate::grid::Grid;
@@ -56,10 +56,10 @@ use crate::hash::{Cell, Hasher, LatticeHash};
 use crate::interp;
 use crate::lanes::{Lane, Scalar};
 use crate::lattice::Gradients;
-use crate::lattice::{Axis, blend_x};
+use crate::lattice::{Axis, blend_x, corner_hashes};
 use crate::perlin;
 use crate::recipe::{CellularReturn, OutputRange};
-use crate::simplex::{self, SimplexPlan};
+use crate::simplex::{self, Corners, SimplexPlan};
 use crate::value;
 
 /// The x axis of one octave, split once for the whole fill. Per-lane vectors hold
@@ -103,6 +103,9 @@ enum Plan<L: Lane> {
 /// [`simplex::skewed_split`] computes from axis 0 alone (see [`simplex_batch`]).
 struct SimplexX<L: Lane> {
     batches: Vec<SimplexXBatch<L>>,
+    /// Whether batches mostly lie in one or two skewed cells, so that the corner gradients
+    /// are worth keeping from batch to batch ([`RowCache`]); else every batch hashes.
+    cached: bool,
 }
 
 /// One batch of a simplex octave's x axis: with `(c_0, f_0)` the split of `x * frequency` and
@@ -114,6 +117,8 @@ struct SimplexXBatch<L: Lane> {
     /// The low and high words of `c_0 + n_0` and of `n_0`.
     k0: [L::U; 2],
     n0: [L::U; 2],
+    /// `c_0 + n_0` and `n_0` of the batch's last lane.
+    last: [i64; 2],
 }
 
 /// What a simplex octave's row adds to its x axis: with `(c_a, f_a)` the splits of the outer
@@ -190,9 +195,8 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     }
     let general = plans.iter().any(|p| matches!(p, Plan::General));
     let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
-    // Simplex octaves' corner gradients of the last cell, kept from batch to batch and row to
-    // row (the per-point path keeps them the same way).
-    let mut caches: Vec<CellCache<L, D>> = plans.iter().map(|_| CellCache::new()).collect();
+    // Simplex octaves' corner gradients of the last cell, kept from batch to batch.
+    let mut caches: Vec<RowCache<L, D>> = plans.iter().map(|_| RowCache::new()).collect();
     let rows = out.len() / n0;
     let mut pts = [L::scratch(0.0f64); D];
     let zero = L::splat(0.0);
@@ -284,7 +288,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
 /// more than one cell per sample or a coordinate does not split.
 fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
     if let KernelPlan::Simplex { .. } = kernel {
-        return simplex_x::<L>(o, xs);
+        return simplex_x::<L>(o, xs, step);
     }
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !((step * o.freq).abs() <= MAX_CELLS_PER_SAMPLE) {
@@ -362,7 +366,7 @@ fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Pl
 /// the per-point path), for a tiling octave (whose vertices are reduced lane by lane), for a
 /// table hash whose size is not a power of two (reduced lane by lane) and where an x
 /// coordinate does not split.
-fn simplex_x<L: Lane>(o: &Octave, xs: &[f64]) -> Plan<L> {
+fn simplex_x<L: Lane>(o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
     let vector_words = match &o.hasher {
         Hasher::Prime(_) => true,
         Hasher::Table(t) => t.size().is_power_of_two(),
@@ -378,6 +382,7 @@ fn simplex_x<L: Lane>(o: &Octave, xs: &[f64]) -> Plan<L> {
         let mut t0 = L::scratch(0u32);
         let mut k0 = [L::scratch(0u32); 2];
         let mut nw = [L::scratch(0u32); 2];
+        let mut last = [0i64; 2];
         for i in 0..L::N {
             // The same f64 product and split as `octave_body` and `skewed_split`.
             let Some((c, f)) = split(xs[(b * L::N + i).min(n0 - 1)] * o.freq) else {
@@ -389,16 +394,24 @@ fn simplex_x<L: Lane>(o: &Octave, xs: &[f64]) -> Plan<L> {
             let k = c + n;
             (k0[0].as_mut()[i], k0[1].as_mut()[i]) = (k as u32, (k >> 32) as u32);
             (nw[0].as_mut()[i], nw[1].as_mut()[i]) = (n as u32, (n >> 32) as u32);
+            last = [k, n];
         }
         batches.push(SimplexXBatch {
             f0: L::load(f0.as_ref()),
             t0: L::load_u(t0.as_ref()),
             k0: [L::load_u(k0[0].as_ref()), L::load_u(k0[1].as_ref())],
             n0: [L::load_u(nw[0].as_ref()), L::load_u(nw[1].as_ref())],
+            last,
         });
     }
-    Plan::Simplex(SimplexX { batches })
+    // A batch spans about `N |step frequency|` cells along axis 0 (and fewer on the others).
+    let cached = L::N as f64 * (step * o.freq).abs() <= ROW_CACHE_SPAN;
+    Plan::Simplex(SimplexX { batches, cached })
 }
+
+/// Octaves whose batches span more x cells than this hash every batch lane by lane: the
+/// [`RowCache`] would mostly miss.
+const ROW_CACHE_SPAN: f64 = 2.0;
 
 /// `(n, t)` with `j s = n 2^25 + t`, `0 <= t < 2^25`, for the untiled skew `j / 2^25`.
 fn skew_parts(sk: &simplex::Skew, s: i64) -> (i64, u32) {
@@ -776,7 +789,7 @@ fn run_octave<L: Lane, const D: usize, S: Sink<L>>(
     o: &Octave,
     plan: &Plan<L>,
     t: &Tables,
-    cache: &mut CellCache<L, D>,
+    cache: &mut RowCache<L, D>,
     sink: &mut S,
 ) {
     match plan {
@@ -809,7 +822,7 @@ fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
     h: &H,
     sx: &SimplexX<L>,
     row: &SimplexRow,
-    cache: &mut CellCache<L, D>,
+    cache: &mut RowCache<L, D>,
     sink: &mut S,
 ) {
     let wm = match &o.hasher {
@@ -818,9 +831,26 @@ fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
     };
     // Locals, so the loop need not reload them after each store.
     let (skew32, sp, row) = (o.skew32, sp.clone(), *row);
-    for (b, xb) in sx.batches.iter().enumerate() {
-        let v = simplex_batch::<L, H, D>(&sp, skew32, grads, h, wm, xb, &row, cache);
-        sink.put(b, v);
+    // A row's cells are told apart by their low words only (see `RowCache`), so nothing is
+    // kept from the row before.
+    cache.valid = false;
+    // (No closure for the batch: it would be compiled outside the backend's target-feature
+    // context.)
+    if sx.cached {
+        for (b, xb) in sx.batches.iter().enumerate() {
+            let c = Some(&mut *cache);
+            sink.put(
+                b,
+                simplex_batch::<L, H, D>(&sp, skew32, grads, h, wm, xb, &row, c),
+            );
+        }
+    } else {
+        for (b, xb) in sx.batches.iter().enumerate() {
+            sink.put(
+                b,
+                simplex_batch::<L, H, D>(&sp, skew32, grads, h, wm, xb, &row, None),
+            );
+        }
     }
 }
 
@@ -833,47 +863,62 @@ fn add64<L: Lane>(a: [L::U; 2], b: [L::U; 2]) -> [L::U; 2] {
     [lo, L::add_u(L::add_u(a[1], b[1]), carry)]
 }
 
-/// One batch of a simplex octave: [`simplex::skewed_split`] from the x axis's and the row's
-/// parts, then [`simplex::eval`] (with the octave's [`CellCache`]), the same numbers as
-/// `octave_body`. With `j c_0 = n_0 2^25 + t_0` and `j S' = n' 2^25 + t'`, the skew of the
-/// cell sum is `j S = (n_0 + n' + carry) 2^25 + t`, where `t_0 + t' = carry 2^25 + t`; so
-/// `r = (t >> 1) 2^-24` and `k_a = c_a + n_0 + n' + carry + o_a`, added in 64-bit words.
+/// The corner gradients of the skewed cell the last lane of the last batch that missed fell
+/// in, for one simplex octave along one row: [`CellCache`](super::CellCache)'s scheme, with the cells told apart
+/// by the low words of their coordinates, which within one row is exact: the cached cell is
+/// always within two batches' span of the lanes it is compared with (at most
+/// `2 N ROW_CACHE_SPAN (1 + F D)` cells, far below 2^32), and the cache is emptied at each
+/// row's start. The full 64-bit words are formed only on a miss.
+#[derive(Clone, Copy)]
+pub(super) struct RowCache<L: Lane, const D: usize> {
+    valid: bool,
+    /// Per axis the low word of the cached cell, on every lane.
+    key: [L::U; D],
+    grads: [[L::F; D]; 16],
+    /// Per lane, the gradients of the old or the new cell, for a batch over both.
+    mixed: [[L::F; D]; 16],
+    hashes: [L::U; 16],
+}
+
+impl<L: Lane, const D: usize> RowCache<L, D> {
+    fn new() -> Self {
+        RowCache {
+            valid: false,
+            key: [L::splat_u(0); D],
+            grads: [[L::splat(0.0); D]; 16],
+            mixed: [[L::splat(0.0); D]; 16],
+            hashes: [L::splat_u(0); 16],
+        }
+    }
+
+    /// The lanes whose low words `id` are the cell `key`'s.
+    #[inline(always)]
+    fn lanes_in(id: &[L::U; D], key: &[L::U; D]) -> L::M {
+        // An index loop: this iterator chain was once compiled as a call.
+        let mut m = L::eq_u(id[0], key[0]);
+        #[allow(clippy::needless_range_loop)]
+        for a in 1..D {
+            m = L::and_m(m, L::eq_u(id[a], key[a]));
+        }
+        m
+    }
+}
+
+/// The hash words of every lane's skewed cell and the next, per axis, in `p`: `k_a = x_a +
+/// base_a + small_a` in 64 bits (`x` from the batch, `base` from the row), masked to a table.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
-    sp: &SimplexPlan,
-    skew32: f32,
-    grads: &Gradients,
-    h: &H,
-    wm: Words,
+fn full_words<L: Lane, const D: usize>(
     xb: &SimplexXBatch<L>,
     row: &SimplexRow,
-    cache: &mut CellCache<L, D>,
-) -> L::F {
-    let tt = L::add_u(xb.t0, L::splat_u(row.t));
-    let carry = L::shr_u(tt, simplex::SKEW_BITS);
-    let t = tt & L::splat_u((1 << simplex::SKEW_BITS) - 1);
-    let r = L::u_to_f(L::shr_u(t, simplex::SKEW_BITS - 24)) * L::splat(1.0 / 16_777_216.0);
-    let sigma = L::splat(row.sigma) + xb.f0;
-    let cs = L::splat(skew32) * sigma;
-    let empty = Cell {
-        lo: L::splat_u(0),
-        hi: L::splat_u(0),
-    };
-    let mut p = [Axis::<L> {
-        frac: L::splat(0.0),
-        cells: [empty; 3],
-    }; D];
+    small: &[L::U; D],
+    wm: Words,
+    p: &mut [Axis<L>; D],
+) {
     let zero = L::splat_u(0);
     for (a, pa) in p.iter_mut().enumerate() {
-        let fa = if a == 0 { xb.f0 } else { L::splat(row.f[a]) };
-        let w = (fa + r) + cs;
-        let o = L::floor(w);
-        pa.frac = w - o;
         let x = if a == 0 { xb.k0 } else { xb.n0 };
         let base = [L::splat_u(row.base[a][0]), L::splat_u(row.base[a][1])];
-        let small = [L::add_u(carry, L::f_to_u(o)), zero];
-        let k = add64::<L>(add64::<L>(x, base), small);
+        let k = add64::<L>(add64::<L>(x, base), [small[a], zero]);
         let k1 = add64::<L>(k, [L::splat_u(1), zero]);
         pa.cells[1] = Cell { lo: k[0], hi: k[1] };
         pa.cells[2] = Cell {
@@ -890,8 +935,126 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
             }
         }
     }
-    let corners = cache.corners::<H>(h, grads, &p);
-    simplex::eval::<L, H, D, false>(sp, skew32, grads, h, corners, &p).0
+}
+
+/// One batch of a simplex octave: [`simplex::skewed_split`] from the x axis's and the row's
+/// parts, then [`simplex::eval`], the same numbers as `octave_body`. With
+/// `j c_0 = n_0 2^25 + t_0` and `j S' = n' 2^25 + t'`, the skew of the cell sum is
+/// `j S = (n_0 + n' + carry) 2^25 + t`, where `t_0 + t' = carry 2^25 + t`; so
+/// `r = (t >> 1) 2^-24` and `k_a = c_a + n_0 + n' + carry + o_a`. The corners come from the
+/// row cache where given, else every lane hashes its own.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
+    sp: &SimplexPlan,
+    skew32: f32,
+    grads: &Gradients,
+    h: &H,
+    wm: Words,
+    xb: &SimplexXBatch<L>,
+    row: &SimplexRow,
+    cache: Option<&mut RowCache<L, D>>,
+) -> L::F {
+    let tt = L::add_u(xb.t0, L::splat_u(row.t));
+    let carry = L::shr_u(tt, simplex::SKEW_BITS);
+    let t = tt & L::splat_u((1 << simplex::SKEW_BITS) - 1);
+    let r = L::u_to_f(L::shr_u(t, simplex::SKEW_BITS - 24)) * L::splat(1.0 / 16_777_216.0);
+    let sigma = L::splat(row.sigma) + xb.f0;
+    let cs = L::splat(skew32) * sigma;
+    let empty = Cell {
+        lo: L::splat_u(0),
+        hi: L::splat_u(0),
+    };
+    let mut p = [Axis::<L> {
+        frac: L::splat(0.0),
+        cells: [empty; 3],
+    }; D];
+    let mut small = [L::splat_u(0); D];
+    for (a, (pa, sa)) in p.iter_mut().zip(small.iter_mut()).enumerate() {
+        let fa = if a == 0 { xb.f0 } else { L::splat(row.f[a]) };
+        let w = (fa + r) + cs;
+        let o = L::floor(w);
+        pa.frac = w - o;
+        *sa = L::add_u(carry, L::f_to_u(o));
+    }
+    let Some(cache) = cache else {
+        full_words::<L, D>(xb, row, &small, wm, &mut p);
+        let hashes = corner_hashes::<L, H, D>(h, &p);
+        return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Hashes(&hashes), &p)
+            .0;
+    };
+    // The low words of the cells, `k_a mod 2^32`.
+    let mut id = [L::splat_u(0); D];
+    for (a, (i, &sa)) in id.iter_mut().zip(small.iter()).enumerate() {
+        let x = if a == 0 { xb.k0[0] } else { xb.n0[0] };
+        *i = L::add_u(L::add_u(x, L::splat_u(row.base[a][0])), sa);
+    }
+    let in_old = RowCache::<L, D>::lanes_in(&id, &cache.key);
+    if cache.valid && L::all(in_old) {
+        return simplex::eval::<L, H, D, false>(
+            sp,
+            skew32,
+            grads,
+            h,
+            Corners::Gradients(&cache.grads),
+            &p,
+        )
+        .0;
+    }
+    // A miss: the last lane's cell becomes the cached one, hashed once in scalar code.
+    let last = L::N - 1;
+    let mut one = [Axis::<Scalar> {
+        frac: 0.0,
+        cells: [Cell { lo: 0, hi: 0 }; 3],
+    }; D];
+    let mut key = [L::splat_u(0); D];
+    for a in 0..D {
+        let mut sc = L::scratch(0u32);
+        L::store_u(small[a], sc.as_mut());
+        let x = if a == 0 { xb.last[0] } else { xb.last[1] };
+        let b = (row.base[a][0] as u64 | (row.base[a][1] as u64) << 32) as i64;
+        let k = x.wrapping_add(b).wrapping_add(sc.as_ref()[last] as i64);
+        one[a].cells[1] = words(k, 0, wm);
+        one[a].cells[2] = words(k.wrapping_add(1), 0, wm);
+        key[a] = L::splat_u(k as u32);
+    }
+    let hs = corner_hashes::<Scalar, H, D>(h, &one);
+    let mut fresh = [[L::splat(0.0); D]; 16];
+    for (g, &c) in fresh.iter_mut().zip(hs.iter()).take(1 << D) {
+        let gc = grads.pick::<Scalar, D>(h.bits::<Scalar>(c));
+        for (ga, &x) in g.iter_mut().zip(gc.iter()) {
+            *ga = L::splat(x);
+        }
+    }
+    let in_new = RowCache::<L, D>::lanes_in(&id, &key);
+    let was_valid = cache.valid;
+    cache.valid = true;
+    cache.key = key;
+    // Lanes in the old or the new cell (a select of flags: no `or` of masks among the lane
+    // operations).
+    let flag = L::splat_u(1);
+    let either = L::eq_u(
+        L::select_u(in_old, flag, L::select_u(in_new, flag, L::splat_u(0))),
+        flag,
+    );
+    let mixed = !L::all(in_new) && was_valid && L::all(either);
+    if mixed {
+        // Index loops: iterator chains here risk being compiled as calls (see `lanes_in`).
+        #[allow(clippy::needless_range_loop)]
+        for c in 0..1 << D {
+            for a in 0..D {
+                cache.mixed[c][a] = L::select(in_old, cache.grads[c][a], fresh[c][a]);
+            }
+        }
+    }
+    cache.grads[..1 << D].copy_from_slice(&fresh[..1 << D]);
+    if L::all(in_new) || mixed {
+        let g = if mixed { &cache.mixed } else { &cache.grads };
+        return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Gradients(g), &p).0;
+    }
+    full_words::<L, D>(xb, row, &small, wm, &mut p);
+    cache.hashes = corner_hashes::<L, H, D>(h, &p);
+    simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Hashes(&cache.hashes), &p).0
 }
 
 /// One fast octave over a row: the kernel finished from the row tables (the same operations,
