@@ -1,8 +1,10 @@
 //! Simplex noise (Perlin 2001, as explained by Gustavson 2005), one implementation for 1D to 4D.
 //!
 //! The input lattice coordinate `u` is skewed, `v = u + c * sum(u)`, so that the simplices of the
-//! regular simplex lattice become the Kuhn simplices of the unit cube; the driver does this in
-//! f64 and splits `v` into the integer cell `k` and the fraction `fv`. The point then lies in the
+//! regular simplex lattice become the Kuhn simplices of the unit cube. [`skewed_split`] does
+//! this exactly at any distance: it splits each axis of `u` first and skews the integer cells
+//! in integers and only the small fractions in float32, giving the skewed cell `k` and the
+//! fraction `fv`. The point then lies in the
 //! simplex whose vertices are reached from `k` by stepping along the axes in decreasing order of
 //! `fv`. Vertex `j` (0..=D) contributes `max(0, r2 - |d_j|^2)^4 * (g_j . d_j)`, where `d_j` is the
 //! offset from the vertex in unskewed space: `d_0 = fv - G * sum(fv)` (the unskew of the
@@ -333,8 +335,8 @@ fn vertex<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     let r2 = L::splat(R2);
     let jf = L::splat(j as f32);
     let jg = L::splat(j as f32 * sp.g);
-    // The vertex's corner: a binary mux over the axes, axis 0 first, of the corner hashes
-    // (then the gradient it selects) or of the corner gradients. Vertex 0 is corner 0 and
+    // The vertex's corner: a chain of selects among the corners it can be (below), of the
+    // corner hashes (then the gradient it selects) or of the corner gradients. Vertex 0 is corner 0 and
     // vertex D the far corner on every lane (no axis / every axis stepped), so those take
     // their corner and step directly: the same numbers without the selects.
     let mut d = [zero; D];

@@ -26,13 +26,15 @@
 //! to the bit (`tests/rows.rs` compares grid fills with point fills of the same coordinates,
 //! which never use row tables, on every backend).
 //!
-//! **Simplex** has no row form: its skew mixes every axis into every skewed coordinate, so
-//! nothing of a row's lattice work but `x * frequency` depends on x alone. Its rows still skip
-//! the per-point driver ([`simplex_batch`]: the same f64 skew and split as `octave_body`, in
-//! the same order, then [`simplex::eval`] with the octave's [`CellCache`] kept from batch to
-//! batch and row to row), which halved its instructions per sample (AVX2: 80 -> 43, simplex
-//! 2D). Only on SIMD backends, for octaves that do not tile, and for rows whose lattice
-//! coordinates sum below 2^49 (so the vector split never falls back).
+//! **Simplex** rows share the skew ([`simplex_batch`]). The skewed split
+//! ([`simplex::skewed_split`]) skews the integer cells exactly, `j S = j c_0 + j (c_1 + ...)`:
+//! the first part is split into `n_0 2^25 + t_0` once per fill (per x sample), the second once
+//! per row, and a batch adds them in 32-bit words, then finishes the float32 fractions and
+//! runs [`simplex::eval`]. The corner gradients of the last cell are kept from batch to batch
+//! in a [`RowCache`] (cells told apart by their low words, exact within a row; emptied at each
+//! row's start). Only on SIMD backends, for octaves that do not tile and for table sizes that
+//! are powers of two. Octaves whose batches span more than 2 x cells (fine fBm octaves) hash
+//! every batch lane by lane.
 //!
 //! An octave takes the fast path when `|step_x * frequency| <= 3` (at most 3 x cells per
 //! sample, so a row table is at most 3 times as long as the row) and every x coordinate splits; other
@@ -43,7 +45,8 @@
 //!
 //! Cost, measured with callgrind at frequency 0.01 (AVX2 instructions per sample, the fill
 //! alone, 1024 x 1024 or 128^3, 2026-12-16): value 2D 6.5, perlin 2D 8.7, cellular 2D 40.2,
-//! 8-octave perlin fBm 116, perlin 3D 12.5, simplex 2D 38.6, simplex 3D 79.4 (the per-point
+//! 8-octave perlin fBm 116, perlin 3D 12.5, simplex 2D 16.4 (512 x 512; 38.6 with the
+//! float64 skew of the old definition), simplex 3D 79.4 (old definition) (the per-point
 //! perlin 2D path: about 190). Per row and x cell add the outer blends (value, perlin; the
 //! `2^(D-1)` hash steps only where the outer cells change) or `3^(D-1)` hash steps (cellular),
 //! on `N` lanes.
