@@ -108,7 +108,7 @@ fn neighbour_words<L: Lane>(lo: L::U, hi: L::U, w: Words) -> [Cell<L>; 3] {
 /// scalar code (every lane of them is the same number); where the batch lies in the old and
 /// the new cell (a row crossing one cell boundary), each lane takes its cell's gradients by a
 /// select, so that batch needs no per-lane hashing either. Only a batch over three or more
-/// cells hashes its own corners lane by lane. A lane is in a cell when its cell words
+/// cells hashes its own vertices' corners lane by lane ([`simplex::vertex_hashes`]). A lane is in a cell when its cell words
 /// (offset 0) on every axis equal the cell's; that fixes the +1 cells' words too, because the
 /// cache is only used for octaves that do not tile (for table hashes `(c + 1) mod m` follows
 /// from `c mod m`). The cached gradients are the very numbers the hashing would give, so the
@@ -128,9 +128,6 @@ pub(crate) struct CellCache<L: Lane, const D: usize> {
     grads: [[L::F; D]; 16],
     /// Per lane, the gradients of the old or the new cell, for a batch over both.
     mixed: [[L::F; D]; 16],
-    /// The corner hashes of a batch over more cells (scratch kept here, so a hit does not pay
-    /// for initialising it).
-    hashes: [L::U; 16],
 }
 
 impl<L: Lane, const D: usize> CellCache<L, D> {
@@ -146,7 +143,6 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
             key: [[L::splat_u(0); 2]; D],
             grads: [[L::splat(0.0); D]; 16],
             mixed: [[L::splat(0.0); D]; 16],
-            hashes: [L::splat_u(0); 16],
         }
     }
 
@@ -172,8 +168,7 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
         p: &[Axis<L>; D],
     ) -> Corners<'a, L, D> {
         if self.tries >= Self::TRIAL && self.hits < Self::TRIAL / 4 {
-            self.hashes = corner_hashes::<L, H, D>(h, p);
-            return Corners::Hashes(&self.hashes);
+            return Corners::Lattice(uniform_hi::<L, D>(p));
         }
         let mut words = [[L::splat_u(0); 2]; D];
         for (w, pa) in words.iter_mut().zip(p.iter()) {
@@ -251,9 +246,28 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
             return Corners::Gradients(&self.mixed);
         }
         self.grads[..1 << D].copy_from_slice(&fresh[..1 << D]);
-        self.hashes = corner_hashes::<L, H, D>(h, p);
-        Corners::Hashes(&self.hashes)
+        Corners::Lattice(uniform_hi::<L, D>(p))
     }
+}
+
+/// The high words of every axis' cells at offsets 0 and +1, when they are the same on every
+/// lane (see [`simplex::Corners::Lattice`]); `None` otherwise.
+#[inline(always)]
+fn uniform_hi<L: Lane, const D: usize>(p: &[Axis<L>; D]) -> Option<[u32; 4]> {
+    let mut hi = [0u32; 4];
+    for (w, pa) in hi.iter_mut().zip(p.iter()) {
+        let mut s = L::scratch(0u32);
+        L::store_u(pa.cells[1].hi, s.as_mut());
+        *w = s.as_ref()[0];
+        let all = L::splat_u(*w);
+        if !L::all(L::and_m(
+            L::eq_u(pa.cells[1].hi, all),
+            L::eq_u(pa.cells[2].hi, all),
+        )) {
+            return None;
+        }
+    }
+    Some(hi)
 }
 
 /// The compiled kernel of a layer (shared by its octaves).
@@ -1528,10 +1542,14 @@ fn run_kernel<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
             let corners = match o.canon {
                 None => match cache {
                     Some(c) => c.corners::<H>(h, grads, p),
-                    None => {
+                    // The scalar reference hashes all the cell's corners and selects among
+                    // them: a second route to the same states that the SIMD backends (the
+                    // vertices' corners only) are tested against.
+                    None if L::N == 1 => {
                         hashes = corner_hashes::<L, H, D>(h, p);
                         Corners::Hashes(&hashes)
                     }
+                    None => Corners::Lattice(uniform_hi::<L, D>(p)),
                 },
                 Some((j, g)) => {
                     let mut c = [L::scratch(0u32); 16];

@@ -57,9 +57,22 @@ const PRIME_INIT: u32 = 0x6e6f_6973;
 /// One MurmurHash3 block step: mix the word `k` into the state `h`.
 #[inline(always)]
 pub fn murmur_round<L: Lane>(h: L::U, k: L::U) -> L::U {
+    murmur_state::<L>(h, murmur_word::<L>(k))
+}
+
+/// The half of a MurmurHash3 block step that depends only on the word:
+/// `rotl(k C1, 15) C2`. A word that is the same on every lane is scrambled once, in scalar
+/// code ([`LatticeHash::step_hi`]).
+#[inline(always)]
+pub fn murmur_word<L: Lane>(k: L::U) -> L::U {
     let k = L::mul_u(k, L::splat_u(MURMUR_C1));
     let k = L::rotl_u(k, 15);
-    let k = L::mul_u(k, L::splat_u(MURMUR_C2));
+    L::mul_u(k, L::splat_u(MURMUR_C2))
+}
+
+/// The other half: mix the scrambled word `k` into the state, `rotl(h ^ k, 13) 5 + N`.
+#[inline(always)]
+pub fn murmur_state<L: Lane>(h: L::U, k: L::U) -> L::U {
     let h = h ^ k;
     let h = L::rotl_u(h, 13);
     L::add_u(L::mul_u(h, L::splat_u(5)), L::splat_u(MURMUR_N))
@@ -81,6 +94,18 @@ pub trait LatticeHash {
     fn start<L: Lane>(&self) -> L::U;
     /// Mix one axis' cell coordinate into the state.
     fn step<L: Lane>(&self, h: L::U, c: Cell<L>) -> L::U;
+    /// [`step`](Self::step) for a cell whose high word `hi` is the same on every lane: the
+    /// same state, for less work where the hash scrambles the word before mixing it in.
+    #[inline(always)]
+    fn step_hi<L: Lane>(&self, h: L::U, lo: L::U, hi: u32) -> L::U {
+        self.step::<L>(
+            h,
+            Cell {
+                lo,
+                hi: L::splat_u(hi),
+            },
+        )
+    }
     /// 32 random bits for the cell (gradient selection). Table mode: a value below `m`.
     fn bits<L: Lane>(&self, h: L::U) -> L::U;
     /// The cell's lattice value in [0, 1], endpoints included (the lecture's `latticeNoise`).
@@ -115,6 +140,13 @@ impl LatticeHash for PrimeHash {
     #[inline(always)]
     fn step<L: Lane>(&self, h: L::U, c: Cell<L>) -> L::U {
         murmur_round::<L>(murmur_round::<L>(h, c.lo), c.hi)
+    }
+    /// The high word scrambled once in scalar code: 2 fewer multiplies per lane.
+    #[inline(always)]
+    fn step_hi<L: Lane>(&self, h: L::U, lo: L::U, hi: u32) -> L::U {
+        use crate::lanes::Scalar;
+        let k = murmur_word::<Scalar>(hi);
+        murmur_state::<L>(murmur_round::<L>(h, lo), L::splat_u(k))
     }
     #[inline(always)]
     fn bits<L: Lane>(&self, h: L::U) -> L::U {
@@ -367,6 +399,31 @@ mod tests {
         // 0x2362f9de: one block step, then `h ^= len`, then fmix32.
         let h = murmur_round::<Scalar>(0, 0);
         assert_eq!(fmix32::<Scalar>(h ^ 4), 0x2362_f9de);
+    }
+
+    #[test]
+    fn step_hi_is_step() {
+        let prime = PrimeHash::new(0x1234_5678_9abc_def0);
+        let table = TableHash::from_seed(3, 64, 16).expect("a valid table");
+        let mut g = SplitMix64::new(5);
+        for _ in 0..1000 {
+            let (h, lo, hi) = (
+                g.next_u64() as u32,
+                g.next_u64() as u32,
+                g.next_u64() as u32,
+            );
+            let cell = Cell::<Scalar> { lo, hi };
+            assert_eq!(
+                prime.step_hi::<Scalar>(h, lo, hi),
+                prime.step::<Scalar>(h, cell)
+            );
+            let (h, lo) = (h % 64, lo % 64);
+            let cell = Cell::<Scalar> { lo, hi: 0 };
+            assert_eq!(
+                table.step_hi::<Scalar>(h, lo, 0),
+                table.step::<Scalar>(h, cell)
+            );
+        }
     }
 
     #[test]

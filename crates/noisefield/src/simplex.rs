@@ -30,11 +30,12 @@
 //!
 //! * Native range: signed [-1, 1], scaled by the reciprocal of the supremum ([`SUP`]).
 //! * Domain: any finite point. Period: none (prime hash); `period` if set.
-//! * Cost: 2 + ... + 2^D hash steps for the cube's corners (shared prefixes), D + 1 vertices
-//!   each picked from them with 2^D - 1 selects, O(D^2) for the ordering.
+//! * Cost: 2 + (D - 1)(D + 1) hash steps for the D + 1 vertices' corners ([`vertex_hashes`]:
+//!   2D 5, 3D 10, 4D 17, against 6, 14, 30 for all 2^D corners of the cell), O(D^2) for the
+//!   ordering.
 //! * Gradient: analytic, through the unskew and skew.
 
-use crate::hash::LatticeHash;
+use crate::hash::{Cell, LatticeHash};
 use crate::lanes::Lane;
 use crate::lattice::{Axis, Gradients};
 
@@ -205,6 +206,10 @@ pub struct SimplexPlan {
 /// `(c >> a) & 1` on axis `a`).
 #[derive(Clone, Copy)]
 pub enum Corners<'a, L: Lane, const D: usize> {
+    /// Nothing yet: the kernel hashes the corners of the D + 1 vertices from the split point's
+    /// cell words ([`vertex_hashes`]). With `Some(hi)`, the high word of every axis' cells at
+    /// offsets 0 and +1 is `hi[a]` on every lane (the driver knows it), which saves work.
+    Lattice(Option<[u32; 4]>),
     /// Their hash states, per lane.
     Hashes(&'a [L::U; 16]),
     /// Their gradients `grads.pick(h.bits(hash))`, per lane: a driver that finds a whole batch
@@ -258,6 +263,10 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
             }
         }
     }
+    let vh = match corners {
+        Corners::Lattice(hi) => vertex_hashes::<L, H, D>(h, p, &rank, first1, hi.as_ref()),
+        _ => [L::splat_u(0); 5],
+    };
     let mut value = zero;
     let mut grad = [zero; D];
     // The vertices in order, written out (D <= 4) so that each one's `j` is a constant: the
@@ -270,6 +279,7 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         d0: &d0,
         rank: &rank,
         first1,
+        vh: &vh,
     };
     vertex::<L, H, D, GRAD>(&k, 0, &mut value, &mut grad);
     vertex::<L, H, D, GRAD>(&k, 1, &mut value, &mut grad);
@@ -318,6 +328,92 @@ struct Kernel<'a, L: Lane, H, const D: usize> {
     rank: &'a [L::F; D],
     /// D = 2: whether axis 1 steps first.
     first1: L::M,
+    /// With [`Corners::Lattice`], the hash state of each vertex's corner.
+    vh: &'a [L::U; 5],
+}
+
+/// The hash state of the corner of each vertex `j = 0..=D` ([`Corners::Lattice`]): per lane,
+/// the corner `k + (axes stepped by vertex j)`, hashed innermost axis first as every lattice
+/// kind hashes a cell. Vertex 0 is corner 0 and vertex D the far corner; a middle vertex's
+/// state is the one of its two candidates after the innermost axis (a select of two states),
+/// then one step per further axis on its own word (a select of two words). So
+/// `2 + (D - 1)(D + 1)` steps, fewer than the `2 + 4 + ... + 2^D` of all the cell's corners,
+/// and the same states. `rank`/`first1`: the ordering of `eval`.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+pub fn vertex_hashes<L: Lane, H: LatticeHash, const D: usize>(
+    h: &H,
+    p: &[Axis<L>; D],
+    rank: &[L::F; D],
+    first1: L::M,
+    hi: Option<&[u32; 4]>,
+) -> [L::U; 5] {
+    let mut st = [L::splat_u(0); 5];
+    // Index loops and plain `if`s: no closure over lane operations, which would be compiled
+    // outside the backend's target-feature context, and no `skip` (compiled as a call to
+    // `nth`, seen in callgrind).
+    for a in (0..D).rev() {
+        let (c0, c1) = (p[a].cell(0), p[a].cell(1));
+        let ha = hi.map(|w| w[a]); // a scalar closure: no lane operation in it
+        if a == D - 1 {
+            let start = h.start::<L>();
+            let s0 = hash_step::<L, H>(h, start, c0, ha);
+            let s1 = hash_step::<L, H>(h, start, c1, ha);
+            st[0] = s0;
+            st[D] = s1;
+            for j in 1..D {
+                st[j] = by_step::<L, D>(rank, first1, j, a, s0, s1);
+            }
+        } else {
+            st[0] = hash_step::<L, H>(h, st[0], c0, ha);
+            st[D] = hash_step::<L, H>(h, st[D], c1, ha);
+            for j in 1..D {
+                let lo = by_step::<L, D>(rank, first1, j, a, c0.lo, c1.lo);
+                let c = match hi {
+                    // The high words are not read.
+                    Some(_) => Cell { lo, hi: c0.hi },
+                    None => Cell {
+                        lo,
+                        hi: by_step::<L, D>(rank, first1, j, a, c0.hi, c1.hi),
+                    },
+                };
+                st[j] = hash_step::<L, H>(h, st[j], c, ha);
+            }
+        }
+    }
+    st
+}
+
+/// One hash step, by [`LatticeHash::step_hi`] where the high word is known.
+#[inline(always)]
+fn hash_step<L: Lane, H: LatticeHash>(h: &H, s: L::U, c: Cell<L>, hi: Option<u32>) -> L::U {
+    match hi {
+        Some(w) => h.step_hi::<L>(s, c.lo, w),
+        None => h.step::<L>(s, c),
+    }
+}
+
+/// For a middle vertex `j` (`0 < j < D`), per lane `x1` where axis `a` has stepped by vertex
+/// `j` and `x0` where it has not (the ordering of [`eval`]: in 2D, axis 1 steps first exactly
+/// where `first1`; else axis `a` has stepped when `rank[a] < j`).
+#[inline(always)]
+fn by_step<L: Lane, const D: usize>(
+    rank: &[L::F; D],
+    first1: L::M,
+    j: usize,
+    a: usize,
+    x0: L::U,
+    x1: L::U,
+) -> L::U {
+    if D == 2 {
+        if a == 1 {
+            L::select_u(first1, x1, x0)
+        } else {
+            L::select_u(first1, x0, x1)
+        }
+    } else {
+        L::select_u(L::lt(rank[a], L::splat(j as f32)), x1, x0)
+    }
 }
 
 /// Vertex `j`'s contribution `max(0, r2 - |d_j|^2)^4 (g_j . d_j)` added to `value` (and its
@@ -355,6 +451,7 @@ fn vertex<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
             }
         }
         match corners {
+            Corners::Lattice(_) => grads.pick::<L, D>(h.bits::<L>(k.vh[j])),
             Corners::Hashes(hs) => grads.pick::<L, D>(h.bits::<L>(hs[c])),
             Corners::Gradients(cg) => cg[c],
         }
@@ -390,6 +487,7 @@ fn vertex<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
             }
         }
         match corners {
+            Corners::Lattice(_) => grads.pick::<L, D>(h.bits::<L>(k.vh[j])),
             Corners::Hashes(hs) => {
                 let mut out = hs[idx[n - 1]];
                 for &c in idx[..n - 1].iter() {

@@ -159,3 +159,59 @@ fn a_region_of_a_row_table_fill_equals_the_whole() {
         }
     }
 }
+
+/// Simplex rows whose skewed cells cross a 2^32 boundary, where a batch's cells do not all
+/// share their high word (the row form then hashes them in full 64 bits), with the row cache
+/// (small steps) and without (large steps).
+#[test]
+fn simplex_rows_across_high_word_boundaries_give_the_per_point_bits() {
+    use noisefield::simplex::Skew;
+    for d in 1..=4 {
+        let f =
+            Field::from_json(&format!(r#"{{"kind": "simplex", "dims": {d}, "seed": 3}}"#)).unwrap();
+        let j = Skew::regular(d).j as i64;
+        // The cell `c_0` (outer axes at cell 0) where `k = c_0 + floor(j c_0 / 2^25)`, axis 0's
+        // skewed cell, first reaches 2^32; and where `n = floor(j c_0 / 2^25)`, the outer
+        // axes' skewed cell, does.
+        let first = |g: &dyn Fn(i64) -> i64| {
+            let (mut lo, mut hi) = (0i64, 1i64 << 36);
+            while lo < hi {
+                let m = (lo + hi) / 2;
+                if g(m) >= 1 << 32 { hi = m } else { lo = m + 1 }
+            }
+            lo
+        };
+        let axis0 = first(&|c| c + ((j * c) >> 25));
+        let outer = first(&|c| (j * c) >> 25);
+        for c in [axis0, outer] {
+            for step in [0.37, 0.013] {
+                let shape: Vec<usize> = [160, 3, 2, 2][..d].to_vec();
+                let mut origin = vec![0.25; d];
+                origin[0] = c as f64 - 80.0 * step;
+                let mut steps = vec![0.61; d];
+                steps[0] = step;
+                let g = Grid::new(&shape)
+                    .unwrap()
+                    .with_origin(&origin)
+                    .unwrap()
+                    .with_step(&steps)
+                    .unwrap();
+                let pts = coords(&g, &shape);
+                let mut want = vec![0.0f32; g.len()];
+                f.fill_points_with(Backend::Scalar, &pts, &mut want)
+                    .unwrap();
+                for b in Backend::available() {
+                    let mut got = vec![0.0f32; g.len()];
+                    f.fill_grid_with(b, &g, &mut got).unwrap();
+                    for i in 0..g.len() {
+                        assert_eq!(
+                            got[i].to_bits(),
+                            want[i].to_bits(),
+                            "{b} {d}D cell {c} step {step} sample {i}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

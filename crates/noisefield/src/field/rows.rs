@@ -33,8 +33,10 @@
 //! runs [`simplex::eval`]. The corner gradients of the last cell are kept from batch to batch
 //! in a [`RowCache`] (cells told apart by their low words, exact within a row; emptied at each
 //! row's start). Only on SIMD backends, for octaves that do not tile and for table sizes that
-//! are powers of two. Octaves whose batches span more than 2 x cells (fine fBm octaves) hash
-//! every batch lane by lane.
+//! are powers of two. Octaves whose batches span more than `ROW_CACHE_SPAN` x cells (fine fBm
+//! octaves) hash every batch's vertices lane by lane ([`simplex::vertex_hashes`]), with the
+//! cells' high words scrambled once per batch where the batch's bounds show them the same on
+//! every lane ([`uniform_hi`]).
 //!
 //! An octave takes the fast path when `|step_x * frequency| <= 3` (at most 3 x cells per
 //! sample, so a row table is at most 3 times as long as the row) and every x coordinate splits; other
@@ -120,7 +122,9 @@ struct SimplexXBatch<L: Lane> {
     /// The low and high words of `c_0 + n_0` and of `n_0`.
     k0: [L::U; 2],
     n0: [L::U; 2],
-    /// `c_0 + n_0` and `n_0` of the batch's last lane.
+    /// `c_0 + n_0` and `n_0` of the batch's first and last lanes (both are monotonic in x, so
+    /// these bound every lane's).
+    first: [i64; 2],
     last: [i64; 2],
 }
 
@@ -132,8 +136,9 @@ struct SimplexRow {
     sigma: f32,
     f: [f32; 4],
     t: u32,
-    /// Per axis the words of the row's part of the skewed cell: `n'` on axis 0, `c_a + n'` on
-    /// the outer axes.
+    /// Per axis the row's part of the skewed cell, `n'` on axis 0, `c_a + n'` on the outer
+    /// axes, and its words.
+    base64: [i64; 4],
     base: [[u32; 2]; 4],
 }
 
@@ -385,7 +390,7 @@ fn simplex_x<L: Lane>(o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
         let mut t0 = L::scratch(0u32);
         let mut k0 = [L::scratch(0u32); 2];
         let mut nw = [L::scratch(0u32); 2];
-        let mut last = [0i64; 2];
+        let (mut first, mut last) = ([0i64; 2], [0i64; 2]);
         for i in 0..L::N {
             // The same f64 product and split as `octave_body` and `skewed_split`.
             let Some((c, f)) = split(xs[(b * L::N + i).min(n0 - 1)] * o.freq) else {
@@ -398,12 +403,16 @@ fn simplex_x<L: Lane>(o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
             (k0[0].as_mut()[i], k0[1].as_mut()[i]) = (k as u32, (k >> 32) as u32);
             (nw[0].as_mut()[i], nw[1].as_mut()[i]) = (n as u32, (n >> 32) as u32);
             last = [k, n];
+            if i == 0 {
+                first = last;
+            }
         }
         batches.push(SimplexXBatch {
             f0: L::load(f0.as_ref()),
             t0: L::load_u(t0.as_ref()),
             k0: [L::load_u(k0[0].as_ref()), L::load_u(k0[1].as_ref())],
             n0: [L::load_u(nw[0].as_ref()), L::load_u(nw[1].as_ref())],
+            first,
             last,
         });
     }
@@ -413,8 +422,10 @@ fn simplex_x<L: Lane>(o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
 }
 
 /// Octaves whose batches span more x cells than this hash every batch lane by lane: the
-/// [`RowCache`] would mostly miss.
-const ROW_CACHE_SPAN: f64 = 2.0;
+/// [`RowCache`] would miss so often that hashing every batch's vertices is faster. Measured
+/// (simplex 2D, 1024^2, `examples/bench_recipe`, 2026-12-16): with AVX-512 (N = 16) the two
+/// break even near frequency 0.04 (span 0.64), with AVX2 (N = 8) above 0.06 (0.48).
+const ROW_CACHE_SPAN: f64 = 0.6;
 
 /// `(n, t)` with `j s = n 2^25 + t`, `0 <= t < 2^25`, for the untiled skew `j / 2^25`.
 fn skew_parts(sk: &simplex::Skew, s: i64) -> (i64, u32) {
@@ -628,6 +639,7 @@ fn simplex_row<const D: usize>(o: &Octave, x: &[f64; D], t: &mut Tables) -> bool
     row.t = tt;
     for (a, (base, &ca)) in row.base.iter_mut().zip(c.iter()).take(D).enumerate() {
         let b = if a == 0 { n } else { ca + n };
+        row.base64[a] = b;
         *base = [b as u32, (b >> 32) as u32];
     }
     t.simplex = row;
@@ -880,7 +892,6 @@ pub(super) struct RowCache<L: Lane, const D: usize> {
     grads: [[L::F; D]; 16],
     /// Per lane, the gradients of the old or the new cell, for a batch over both.
     mixed: [[L::F; D]; 16],
-    hashes: [L::U; 16],
 }
 
 impl<L: Lane, const D: usize> RowCache<L, D> {
@@ -890,7 +901,6 @@ impl<L: Lane, const D: usize> RowCache<L, D> {
             key: [L::splat_u(0); D],
             grads: [[L::splat(0.0); D]; 16],
             mixed: [[L::splat(0.0); D]; 16],
-            hashes: [L::splat_u(0); 16],
         }
     }
 
@@ -907,37 +917,80 @@ impl<L: Lane, const D: usize> RowCache<L, D> {
     }
 }
 
-/// The hash words of every lane's skewed cell and the next, per axis, in `p`: `k_a = x_a +
-/// base_a + small_a` in 64 bits (`x` from the batch, `base` from the row), masked to a table.
+/// The most `small_a = carry + o_a` can be (see [`simplex_batch`]): `w_a = (f_a + r) + c
+/// sigma` with `f_a, r < 1`, `sigma < D <= 4` and `c < 0.42`, so `w_a < 3.7`, `o_a <= 3` and
+/// `small_a <= 4`.
+const SMALL_MAX: i64 = 4;
+
+/// The high words of every lane's cells at offsets 0 and +1 (`k_a`, `k_a + 1`) per axis, when
+/// the batch has the same on every lane; `None` when a 2^32 boundary may lie between them.
+/// From the batch's bounds: `k_a` lies in `[min + base_a, max + base_a + SMALL_MAX]`, with
+/// `min`, `max` the smaller and larger of its first and last lanes' x parts. The table hash
+/// reads no high word.
 #[inline(always)]
-fn full_words<L: Lane, const D: usize>(
+fn uniform_hi<const D: usize>(
+    xb: &SimplexXBatch<impl Lane>,
+    row: &SimplexRow,
+    wm: Words,
+) -> Option<[u32; 4]> {
+    if let Words::Table(_) = wm {
+        return Some([0; 4]);
+    }
+    let mut hi = [0u32; 4];
+    for (a, w) in hi.iter_mut().enumerate().take(D) {
+        let i = (a != 0) as usize;
+        let (x0, x1) = (xb.first[i], xb.last[i]);
+        let low = x0.min(x1) + row.base64[a];
+        let top = x0.max(x1) + row.base64[a] + SMALL_MAX + 1;
+        if low >> 32 != top >> 32 {
+            return None;
+        }
+        *w = (low >> 32) as u32;
+    }
+    Some(hi)
+}
+
+/// The hash words of every lane's skewed cell and the next, per axis: `k_a = x_a + base_a +
+/// small_a` (`x` from the batch, `base` from the row), masked to a table. Where `low_only`
+/// (the high words are known, [`uniform_hi`]) only the low words `id` and `id + 1`; else in
+/// 64 bits.
+#[inline(always)]
+fn cell_words<L: Lane, const D: usize>(
     xb: &SimplexXBatch<L>,
     row: &SimplexRow,
     small: &[L::U; D],
+    id: &[L::U; D],
+    low_only: bool,
     wm: Words,
-    p: &mut [Axis<L>; D],
-) {
+) -> [[Cell<L>; 2]; D] {
     let zero = L::splat_u(0);
-    for (a, pa) in p.iter_mut().enumerate() {
-        let x = if a == 0 { xb.k0 } else { xb.n0 };
-        let base = [L::splat_u(row.base[a][0]), L::splat_u(row.base[a][1])];
-        let k = add64::<L>(add64::<L>(x, base), [small[a], zero]);
-        let k1 = add64::<L>(k, [L::splat_u(1), zero]);
-        pa.cells[1] = Cell { lo: k[0], hi: k[1] };
-        pa.cells[2] = Cell {
-            lo: k1[0],
-            hi: k1[1],
-        };
+    let mut out = [[Cell { lo: zero, hi: zero }; 2]; D];
+    for (a, c) in out.iter_mut().enumerate() {
+        if low_only {
+            c[0].lo = id[a];
+            c[1].lo = L::add_u(id[a], L::splat_u(1));
+        } else {
+            let x = if a == 0 { xb.k0 } else { xb.n0 };
+            let base = [L::splat_u(row.base[a][0]), L::splat_u(row.base[a][1])];
+            let k = add64::<L>(add64::<L>(x, base), [small[a], zero]);
+            let k1 = add64::<L>(k, [L::splat_u(1), zero]);
+            c[0] = Cell { lo: k[0], hi: k[1] };
+            c[1] = Cell {
+                lo: k1[0],
+                hi: k1[1],
+            };
+        }
         if let Words::Table(m) = wm {
             let mask = L::splat_u(m - 1);
-            for c in pa.cells[1..].iter_mut() {
-                *c = Cell {
-                    lo: c.lo & mask,
+            for w in c.iter_mut() {
+                *w = Cell {
+                    lo: w.lo & mask,
                     hi: zero,
                 };
             }
         }
     }
+    out
 }
 
 /// One batch of a simplex octave: [`simplex::skewed_split`] from the x axis's and the row's
@@ -945,7 +998,8 @@ fn full_words<L: Lane, const D: usize>(
 /// `j c_0 = n_0 2^25 + t_0` and `j S' = n' 2^25 + t'`, the skew of the cell sum is
 /// `j S = (n_0 + n' + carry) 2^25 + t`, where `t_0 + t' = carry 2^25 + t`; so
 /// `r = (t >> 1) 2^-24` and `k_a = c_a + n_0 + n' + carry + o_a`. The corners come from the
-/// row cache where given, else every lane hashes its own.
+/// row cache where given and the batch lies in its cells, else every lane hashes its vertices'
+/// corners.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
@@ -964,45 +1018,37 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
     let r = L::u_to_f(L::shr_u(t, simplex::SKEW_BITS - 24)) * L::splat(1.0 / 16_777_216.0);
     let sigma = L::splat(row.sigma) + xb.f0;
     let cs = L::splat(skew32) * sigma;
-    let empty = Cell {
-        lo: L::splat_u(0),
-        hi: L::splat_u(0),
-    };
-    let mut p = [Axis::<L> {
-        frac: L::splat(0.0),
-        cells: [empty; 3],
-    }; D];
+    let mut frac = [L::splat(0.0); D];
     let mut small = [L::splat_u(0); D];
-    for (a, (pa, sa)) in p.iter_mut().zip(small.iter_mut()).enumerate() {
+    for (a, (fr, sa)) in frac.iter_mut().zip(small.iter_mut()).enumerate() {
         let fa = if a == 0 { xb.f0 } else { L::splat(row.f[a]) };
         let w = (fa + r) + cs;
         let o = L::floor(w);
-        pa.frac = w - o;
+        *fr = w - o;
         *sa = L::add_u(carry, L::f_to_u(o));
     }
-    let Some(cache) = cache else {
-        full_words::<L, D>(xb, row, &small, wm, &mut p);
-        let hashes = corner_hashes::<L, H, D>(h, &p);
-        return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Hashes(&hashes), &p)
-            .0;
-    };
+    // The split point without cell words, for the kernel fed with cached gradients.
+    let zero = L::splat_u(0);
+    let no_cells = [[Cell { lo: zero, hi: zero }; 2]; D];
     // The low words of the cells, `k_a mod 2^32`.
     let mut id = [L::splat_u(0); D];
     for (a, (i, &sa)) in id.iter_mut().zip(small.iter()).enumerate() {
         let x = if a == 0 { xb.k0[0] } else { xb.n0[0] };
         *i = L::add_u(L::add_u(x, L::splat_u(row.base[a][0])), sa);
     }
+    let Some(cache) = cache else {
+        let hi = uniform_hi::<D>(xb, row, wm);
+        let p = axes::<L, D>(
+            &frac,
+            &cell_words::<L, D>(xb, row, &small, &id, hi.is_some(), wm),
+        );
+        return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Lattice(hi), &p).0;
+    };
     let in_old = RowCache::<L, D>::lanes_in(&id, &cache.key);
     if cache.valid && L::all(in_old) {
-        return simplex::eval::<L, H, D, false>(
-            sp,
-            skew32,
-            grads,
-            h,
-            Corners::Gradients(&cache.grads),
-            &p,
-        )
-        .0;
+        let p = axes::<L, D>(&frac, &no_cells);
+        let g = Corners::Gradients(&cache.grads);
+        return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, g, &p).0;
     }
     // A miss: the last lane's cell becomes the cached one, hashed once in scalar code.
     let last = L::N - 1;
@@ -1053,11 +1099,32 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
     cache.grads[..1 << D].copy_from_slice(&fresh[..1 << D]);
     if L::all(in_new) || mixed {
         let g = if mixed { &cache.mixed } else { &cache.grads };
+        let p = axes::<L, D>(&frac, &no_cells);
         return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Gradients(g), &p).0;
     }
-    full_words::<L, D>(xb, row, &small, wm, &mut p);
-    cache.hashes = corner_hashes::<L, H, D>(h, &p);
-    simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Hashes(&cache.hashes), &p).0
+    let hi = uniform_hi::<D>(xb, row, wm);
+    let p = axes::<L, D>(
+        &frac,
+        &cell_words::<L, D>(xb, row, &small, &id, hi.is_some(), wm),
+    );
+    simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Lattice(hi), &p).0
+}
+
+/// The split point from its fractions and the words of its cells at offsets 0 and +1 (simplex
+/// reads no other; offset -1 repeats offset 0).
+#[inline(always)]
+fn axes<L: Lane, const D: usize>(frac: &[L::F; D], cells: &[[Cell<L>; 2]; D]) -> [Axis<L>; D] {
+    let mut p = [Axis::<L> {
+        frac: frac[0],
+        cells: [cells[0][0], cells[0][0], cells[0][1]],
+    }; D];
+    for a in 1..D {
+        p[a] = Axis {
+            frac: frac[a],
+            cells: [cells[a][0], cells[a][0], cells[a][1]],
+        };
+    }
+    p
 }
 
 /// One fast octave over a row: the kernel finished from the row tables (the same operations,
