@@ -13,7 +13,9 @@ RUSTDOCFLAGS="-D warnings" cargo doc -q -p noisefield --no-deps
 echo "== cargo test"
 cargo test --workspace
 echo "== spec vectors are up to date (noisefield-vectors --check)"
-cargo run -q -p noisefield --bin noisefield-vectors -- --check spec/vectors
+# The binary `cargo test --workspace` just built: `cargo run -p noisefield` would resolve the
+# dependencies' features for the core alone and compile the core a second time.
+"${CARGO_TARGET_DIR:-target}/debug/noisefield-vectors" --check spec/vectors
 if [ -f python/test.sh ]; then
   echo "== python"
   bash python/test.sh

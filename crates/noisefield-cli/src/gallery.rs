@@ -921,13 +921,13 @@ fn figures(quick: bool) -> Vec<Fig> {
         Extra,
         "30-kinds.png",
         "Every kind",
-        "white, value, perlin, simplex, cellular and sines, one octave each at the same wavelength.",
+        "Every registered kind (white, value, value-cubic, perlin, simplex, cellular, sines), one octave each at the same wavelength.",
         |c: &Ctx| side_by_side(
             c,
             "30-kinds.png",
-            ["white", "value", "perlin", "simplex", "cellular", "sines"]
+            noisefield::Kind::ALL
                 .iter()
-                .map(|k| (k.to_string(), json!({"kind": k, "seed": 2})))
+                .map(|k| (k.name().to_string(), json!({"kind": k.name(), "seed": 2})))
                 .collect(),
             "gray"
         )

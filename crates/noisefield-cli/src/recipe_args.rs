@@ -15,7 +15,7 @@ use std::path::PathBuf;
 pub struct RecipeFlags {
     /// Recipe file (.json or .toml); flags override its keys.
     pub recipe: Option<PathBuf>,
-    /// Noise kind: white, value, perlin, simplex, cellular, sines.
+    /// Noise kind: white, value, value-cubic, perlin, simplex, cellular, sines.
     #[arg(long, help_heading = "Recipe")]
     pub kind: Option<String>,
     /// Dimensions of the field, 1 to 4 (default: the number of --size axes).

@@ -12,14 +12,14 @@
 //! with N, so a difference of two whole-program counts would overstate it.) N must be a multiple
 //! of 8.
 
-use noisefield::cellular::{self, CellularPlan};
 use noisefield::hash::{Cell, PrimeHash};
+use noisefield::kinds::cellular::{self, CellularPlan};
+use noisefield::kinds::perlin;
+use noisefield::kinds::simplex::{self, Corners, SimplexPlan};
+use noisefield::kinds::value;
 use noisefield::lanes::Lane;
 use noisefield::lattice::{Axis, Gradients, corner_hashes};
-use noisefield::perlin;
 use noisefield::simd::{Backend, LaneFn};
-use noisefield::simplex::{self, Corners, SimplexPlan};
-use noisefield::value;
 use noisefield::{CellularReturn, Interp, Metric};
 
 struct Count<'a> {

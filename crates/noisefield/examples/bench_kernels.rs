@@ -10,16 +10,16 @@
 //! `--quick`). Every backend's output is checked bit-identical to the scalar one before timing.
 //! Output: one line per kernel, tab-separated, then `ratio` = scalar / backend.
 
-use noisefield::cellular::{self, CellularPlan};
 use noisefield::hash::{Cell, LatticeHash, PrimeHash, SplitMix64, TableHash};
+use noisefield::kinds::cellular::{self, CellularPlan};
+use noisefield::kinds::perlin;
+use noisefield::kinds::simplex::{self, Corners, SimplexPlan};
+use noisefield::kinds::sines::{self, SinesPlan};
+use noisefield::kinds::value;
+use noisefield::kinds::white;
 use noisefield::lanes::Lane;
 use noisefield::lattice::{Axis, Gradients, corner_hashes};
-use noisefield::perlin;
 use noisefield::simd::{Backend, LaneFn};
-use noisefield::simplex::{self, Corners, SimplexPlan};
-use noisefield::sines::{self, SinesPlan};
-use noisefield::value;
-use noisefield::white;
 use noisefield::{CellularReturn, Interp, Metric, SinesOptions};
 use std::hint::black_box;
 use std::time::{Duration, Instant};

@@ -16,296 +16,41 @@
 //! (d value / d x). Non-finite coordinates, or coordinates whose lattice position reaches
 //! 2^52 in magnitude, give NaN (value and gradient).
 
-use crate::cellular::{self, CellularPlan};
-use crate::compat;
 use crate::error::Error;
 use crate::fractal::{self, FractalPlan};
 use crate::grid::Grid;
-use crate::hash::{Cell, Hasher, LatticeHash, PrimeHash, SplitMix64, Stream, TableHash};
+use crate::hash::{Hasher, LatticeHash, PrimeHash, SplitMix64, Stream, TableHash};
+use crate::kinds::simplex::{self, CellCache};
+use crate::kinds::sines::{self, SinesPlan};
+use crate::kinds::{Kernel, KernelFn, KernelPlan};
 use crate::lanes::{Lane, LaneJob, Scalar};
-use crate::lattice::{Axis, Gradients, corner_hashes};
-use crate::perlin;
 use crate::recipe::{
     CellularOptions, Compat, FractalKind, HashMode, Interp, Kind, OutputRange, Recipe,
     SinesOptions, TableOptions,
 };
 use crate::simd::{Backend, LaneFn};
-use crate::simplex::{self, Corners, SimplexPlan};
-use crate::sines::{self, SinesPlan};
-use crate::value;
-use crate::white;
 use std::sync::Arc;
 
 mod rows;
 
 pub use crate::lattice::MAX_LATTICE;
-use crate::lattice::split;
 
-/// How the driver turns cells into hash words.
-#[derive(Clone, Copy, Debug)]
-enum Words {
-    /// Low and high word of the 64-bit cell.
-    Prime,
-    /// `cell mod m`.
-    Table(u32),
-}
-
-/// The hash words of cell `c`, wrapped by `period` first (0: no tiling).
-#[inline(always)]
-fn words(c: i64, period: u64, words: Words) -> Cell<Scalar> {
-    let c = if period > 0 {
-        c.rem_euclid(period as i64)
-    } else {
-        c
-    };
-    match words {
-        Words::Prime => Cell {
-            lo: c as u32,
-            hi: (c >> 32) as u32,
-        },
-        Words::Table(m) => Cell {
-            lo: c.rem_euclid(m as i64) as u32,
-            hi: 0,
-        },
-    }
-}
-
-/// The hash words of cells `c - 1`, `c`, `c + 1` from the low and high words of `c` on every
-/// lane, for an axis that does not wrap: what [`words`] gives lane by lane (a borrow or carry
-/// crosses into the high word; table words are `cell mod m` for a power-of-two `m`, the low
-/// bits).
-#[inline(always)]
-fn neighbour_words<L: Lane>(lo: L::U, hi: L::U, w: Words) -> [Cell<L>; 3] {
-    let one = L::splat_u(1);
-    let lo_m = L::sub_u(lo, one);
-    let hi_m = L::select_u(L::ge_u(lo, one), hi, L::sub_u(hi, one));
-    let lo_p = L::add_u(lo, one);
-    let hi_p = L::select_u(L::ge_u(lo_p, one), hi, L::add_u(hi, one));
-    let mut c = [
-        Cell { lo: lo_m, hi: hi_m },
-        Cell { lo, hi },
-        Cell { lo: lo_p, hi: hi_p },
-    ];
-    if let Words::Table(m) = w {
-        let mask = L::splat_u(m - 1);
-        for x in c.iter_mut() {
-            *x = Cell {
-                lo: x.lo & mask,
-                hi: L::splat_u(0),
-            };
-        }
-    }
-    c
-}
-
-/// The corner gradients of one simplex cell, for one octave: the cell the last lane of the
-/// last batch that missed fell in.
-///
-/// Consecutive batches of a grid row (or of a coherent point array) mostly lie in one cell when
-/// the wavelength spans many samples; they then skip the 2 + 4 + ... + 2^D hash steps of the
-/// cell's corners and their gradient picks. A batch that is not wholly in the cached cell
-/// makes its last lane's cell the cached one, whose corner gradients are computed once, in
-/// scalar code (every lane of them is the same number); where the batch lies in the old and
-/// the new cell (a row crossing one cell boundary), each lane takes its cell's gradients by a
-/// select, so that batch needs no per-lane hashing either. Only a batch over three or more
-/// cells hashes its own vertices' corners lane by lane ([`simplex::vertex_hashes`]). A lane is in a cell when its cell words
-/// (offset 0) on every axis equal the cell's; that fixes the +1 cells' words too, because the
-/// cache is only used for octaves that do not tile (for table hashes `(c + 1) mod m` follows
-/// from `c mod m`). The cached gradients are the very numbers the hashing would give, so the
-/// output does not depend on the cache. Octaves whose batches rarely share cells (fine octaves
-/// of a fractal) stop trying after [`CellCache::TRIAL`] batches. Used on SIMD backends only,
-/// so the scalar reference always hashes.
-#[derive(Clone, Copy)]
-pub(crate) struct CellCache<L: Lane, const D: usize> {
-    valid: bool,
-    /// Batches looked up so far, and how many of them needed no per-lane hashing (both stop
-    /// counting at `TRIAL`).
-    tries: u32,
-    hits: u32,
-    /// Per axis the words `cells[1].lo, cells[1].hi` of the cached cell, on every lane.
-    key: [[L::U; 2]; D],
-    /// Corner `c`'s gradient (see [`simplex::Corners`]), on every lane.
-    grads: [[L::F; D]; 16],
-    /// Per lane, the gradients of the old or the new cell, for a batch over both.
-    mixed: [[L::F; D]; 16],
-}
-
-impl<L: Lane, const D: usize> CellCache<L, D> {
-    /// After this many batches the cache stays in use only if at least a quarter of them
-    /// needed no per-lane hashing.
-    const TRIAL: u32 = 64;
-
-    fn new() -> Self {
-        CellCache {
-            valid: false,
-            tries: 0,
-            hits: 0,
-            key: [[L::splat_u(0); 2]; D],
-            grads: [[L::splat(0.0); D]; 16],
-            mixed: [[L::splat(0.0); D]; 16],
-        }
-    }
-
-    /// The lanes whose cell words `words` are the cell `key`'s.
-    #[inline(always)]
-    fn lanes_in(words: &[[L::U; 2]; D], key: &[[L::U; 2]; D]) -> L::M {
-        let mut m = L::eq_u(words[0][0], key[0][0]);
-        for (w, k) in words.iter().zip(key.iter()) {
-            for i in 0..2 {
-                m = L::and_m(m, L::eq_u(w[i], k[i]));
-            }
-        }
-        m
-    }
-
-    /// The corners of the batch `p` (see the type's documentation). (No closure: it would be
-    /// compiled outside the backend's target-feature context.)
-    #[inline(always)]
-    fn corners<'a, H: LatticeHash>(
-        &'a mut self,
-        h: &H,
-        grads: &Gradients,
-        p: &[Axis<L>; D],
-    ) -> Corners<'a, L, D> {
-        if self.tries >= Self::TRIAL && self.hits < Self::TRIAL / 4 {
-            return Corners::Lattice(uniform_hi::<L, D>(p));
-        }
-        let mut words = [[L::splat_u(0); 2]; D];
-        for (w, pa) in words.iter_mut().zip(p.iter()) {
-            *w = [pa.cells[1].lo, pa.cells[1].hi];
-        }
-        let counting = self.tries < Self::TRIAL;
-        self.tries += counting as u32;
-        let in_old = Self::lanes_in(&words, &self.key);
-        if self.valid && L::all(in_old) {
-            self.hits += counting as u32;
-            return Corners::Gradients(&self.grads);
-        }
-        // The last lane's cell becomes the cached one: where a batch crosses a cell boundary,
-        // the next batch of a row (in either direction of travel) usually lies wholly in the
-        // cell its last lane reached. Its corners are hashed and picked once, on one lane.
-        let last = L::N - 1;
-        let mut one = [Axis::<Scalar> {
-            frac: 0.0,
-            cells: [Cell { lo: 0, hi: 0 }; 3],
-        }; D];
-        let mut key = [[L::splat_u(0); 2]; D];
-        for a in 0..D {
-            // Offsets 0 and +1 (simplex reads no other).
-            for c in 1..3 {
-                let mut s = L::scratch(0u32);
-                L::store_u(p[a].cells[c].lo, s.as_mut());
-                one[a].cells[c].lo = s.as_ref()[last];
-                L::store_u(p[a].cells[c].hi, s.as_mut());
-                one[a].cells[c].hi = s.as_ref()[last];
-            }
-            key[a] = [
-                L::splat_u(one[a].cells[1].lo),
-                L::splat_u(one[a].cells[1].hi),
-            ];
-        }
-        let hs = corner_hashes::<Scalar, H, D>(h, &one);
-        let mut fresh = [[L::splat(0.0); D]; 16];
-        for (g, &c) in fresh.iter_mut().zip(hs.iter()).take(1 << D) {
-            let gc = grads.pick::<Scalar, D>(h.bits::<Scalar>(c));
-            for (ga, &x) in g.iter_mut().zip(gc.iter()) {
-                *ga = L::splat(x);
-            }
-        }
-        let in_new = Self::lanes_in(&words, &key);
-        let was_valid = self.valid;
-        self.valid = true;
-        self.key = key;
-        if L::all(in_new) {
-            self.hits += counting as u32;
-            self.grads[..1 << D].copy_from_slice(&fresh[..1 << D]);
-            return Corners::Gradients(&self.grads);
-        }
-        // Lanes in the old or the new cell (no `or` of masks among the lane operations: a
-        // select of flags).
-        let flag = L::splat_u(1);
-        let zero = L::splat_u(0);
-        let either = L::eq_u(
-            L::select_u(in_old, flag, L::select_u(in_new, flag, zero)),
-            flag,
-        );
-        if was_valid && L::all(either) {
-            self.hits += counting as u32;
-            for ((m, g), f) in self
-                .mixed
-                .iter_mut()
-                .zip(&self.grads)
-                .zip(&fresh)
-                .take(1 << D)
-            {
-                for ((ma, &ga), &fa) in m.iter_mut().zip(g).zip(f) {
-                    *ma = L::select(in_old, ga, fa);
-                }
-            }
-            self.grads[..1 << D].copy_from_slice(&fresh[..1 << D]);
-            return Corners::Gradients(&self.mixed);
-        }
-        self.grads[..1 << D].copy_from_slice(&fresh[..1 << D]);
-        Corners::Lattice(uniform_hi::<L, D>(p))
-    }
-}
-
-/// The high words of every axis' cells at offsets 0 and +1, when they are the same on every
-/// lane (see [`simplex::Corners::Lattice`]); `None` otherwise.
-#[inline(always)]
-fn uniform_hi<L: Lane, const D: usize>(p: &[Axis<L>; D]) -> Option<[u32; 4]> {
-    let mut hi = [0u32; 4];
-    for (w, pa) in hi.iter_mut().zip(p.iter()) {
-        let mut s = L::scratch(0u32);
-        L::store_u(pa.cells[1].hi, s.as_mut());
-        *w = s.as_ref()[0];
-        let all = L::splat_u(*w);
-        if !L::all(L::and_m(
-            L::eq_u(pa.cells[1].hi, all),
-            L::eq_u(pa.cells[2].hi, all),
-        )) {
-            return None;
-        }
-    }
-    Some(hi)
-}
-
-/// The compiled kernel of a layer (shared by its octaves).
+/// One octave: its frequency, amplitude, hash and period, and the per-octave data of the kinds
+/// that have some (sines' waves, simplex's skew).
 #[derive(Clone, Debug)]
-enum KernelPlan {
-    White,
-    Value(Interp),
-    Perlin {
-        interp: Interp,
-        grads: Arc<Gradients>,
-        scale: f32,
-    },
-    Simplex {
-        sp: SimplexPlan,
-        grads: Arc<Gradients>,
-    },
-    Cellular(CellularPlan),
-    Sines,
-    Perlin2002,
-    Gustavson2005,
-}
-
-/// One octave: its frequency, amplitude, hash and period.
-#[derive(Clone, Debug)]
-struct Octave {
+pub(crate) struct Octave {
     /// Lattice cells per input unit.
-    freq: f64,
-    freq32: f32,
-    amp: f32,
-    hasher: Hasher,
+    pub(crate) freq: f64,
+    pub(crate) freq32: f32,
+    pub(crate) amp: f32,
+    pub(crate) hasher: Hasher,
     /// Period in lattice cells per axis (0: none).
-    period: [u64; 4],
-    sines: Option<Arc<SinesPlan>>,
-    /// Simplex: the skew (F as float32, or the tiling skew j/g) as a fraction, and `sk.c`.
-    sk: simplex::Skew,
-    skew32: f32,
+    pub(crate) period: [u64; 4],
+    pub(crate) sines: Option<Arc<SinesPlan>>,
+    /// Simplex: the skew (F as float32, or the tiling skew j/g) as a fraction.
+    pub(crate) sk: simplex::Skew,
     /// Simplex on a tiling field: `(j, g)` of the skew, for the exact vertex reduction.
-    canon: Option<(u64, u64)>,
+    pub(crate) canon: Option<(u64, u64)>,
 }
 
 /// A kind summed over octaves: the main field, or one component of a warp.
@@ -349,21 +94,21 @@ pub struct Field {
 }
 
 /// The settings a layer is compiled from (the main field and warp components share this path).
-struct LayerSpec<'a> {
-    kind: Kind,
-    dims: usize,
-    seed: u64,
-    hash: HashMode,
-    table: Option<&'a TableOptions>,
-    interp: Interp,
-    frequency: f64,
-    fractal: Option<crate::recipe::Fractal>,
-    period: Option<Vec<u64>>,
-    cellular: Option<&'a CellularOptions>,
-    sines: Option<&'a SinesOptions>,
-    compat: Option<Compat>,
+pub(crate) struct LayerSpec<'a> {
+    pub(crate) kind: Kind,
+    pub(crate) dims: usize,
+    pub(crate) seed: u64,
+    pub(crate) hash: HashMode,
+    pub(crate) table: Option<&'a TableOptions>,
+    pub(crate) interp: Interp,
+    pub(crate) frequency: f64,
+    pub(crate) fractal: Option<crate::recipe::Fractal>,
+    pub(crate) period: Option<Vec<u64>>,
+    pub(crate) cellular: Option<&'a CellularOptions>,
+    pub(crate) sines: Option<&'a SinesOptions>,
+    pub(crate) compat: Option<Compat>,
     /// Key prefix for error messages ("" or "warp.").
-    key: &'a str,
+    pub(crate) key: &'a str,
 }
 
 impl Field {
@@ -763,7 +508,7 @@ impl Field {
     /// One [`CellCache`] per octave of the main layer where its kernel uses them (simplex) on a
     /// SIMD backend; none for the scalar reference, which always hashes.
     fn cell_caches<L: Lane, const D: usize>(&self) -> Vec<CellCache<L, D>> {
-        if L::N > 1 && matches!(self.main.kernel, KernelPlan::Simplex { .. }) {
+        if L::N > 1 && matches!(self.main.kernel, KernelPlan::Simplex(_)) {
             vec![CellCache::new(); self.main.octaves.len()]
         } else {
             Vec::new()
@@ -964,14 +709,14 @@ fn check_len(name: &str, got: usize, want: usize) -> Result<(), Error> {
 }
 
 fn layer_has_gradient(l: &Layer) -> bool {
-    matches!(
-        l.kernel,
-        KernelPlan::White
-            | KernelPlan::Value(_)
-            | KernelPlan::Perlin { .. }
-            | KernelPlan::Simplex { .. }
-            | KernelPlan::Sines
-    ) && l.fractal.has_gradient()
+    struct HasGradient;
+    impl KernelFn for HasGradient {
+        type Output = bool;
+        fn call<K: Kernel>(self, _: &K) -> bool {
+            K::GRADIENT
+        }
+    }
+    l.kernel.with(HasGradient) && l.fractal.has_gradient()
 }
 
 /// Run `body` with a const `D` equal to the runtime `dims` (1 to 4).
@@ -1002,34 +747,19 @@ use dispatch;
 fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
     let d = s.dims;
     let tiling = s.period.is_some();
-    let kernel = match (s.compat, s.kind) {
-        (Some(Compat::Perlin2002), _) => KernelPlan::Perlin2002,
-        (Some(Compat::Gustavson2005), _) => KernelPlan::Gustavson2005,
-        (None, Kind::White) => KernelPlan::White,
-        (None, Kind::Value) => KernelPlan::Value(s.interp),
-        (None, Kind::Perlin) => KernelPlan::Perlin {
-            interp: s.interp,
-            grads: Arc::new(Gradients::new(d)),
-            scale: perlin::scale(d, s.interp),
-        },
-        (None, Kind::Simplex) => KernelPlan::Simplex {
-            sp: SimplexPlan {
-                g: simplex::skew(d).1 as f32,
-                scale: simplex::scale(d),
-            },
-            grads: Arc::new(Gradients::new(d)),
-        },
-        (None, Kind::Cellular) => {
-            let c = s.cellular.cloned().unwrap_or_default();
-            KernelPlan::Cellular(CellularPlan::new(d, c.metric, c.returns, c.jitter))
+    let kernel = KernelPlan::compile(s)?;
+    let (kind_native, clamped) = {
+        struct Range;
+        impl KernelFn for Range {
+            type Output = (OutputRange, bool);
+            fn call<K: Kernel>(self, k: &K) -> (OutputRange, bool) {
+                (k.native(), K::CLAMPED)
+            }
         }
-        (None, Kind::Sines) => KernelPlan::Sines,
+        kernel.with(Range)
     };
-    let kind_native = match kernel {
-        KernelPlan::White | KernelPlan::Value(_) | KernelPlan::Cellular(_) => OutputRange::Unit,
-        _ => OutputRange::Signed,
-    };
-    let fplan = FractalPlan::new(s.fractal.as_ref(), kind_native, s.key)?;
+    let mut fplan = FractalPlan::new(s.fractal.as_ref(), kind_native, s.key)?;
+    fplan.unbounded = !clamped;
     let lac = s.fractal.as_ref().map_or(2.0, |f| f.lacunarity);
     let seed_offset = s.fractal.as_ref().map_or(1, |f| f.seed_offset);
     let jitter = s.fractal.as_ref().map_or(0.0, |f| f.jitter);
@@ -1093,7 +823,7 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
                 period[a] = q as u64;
             }
         }
-        let sines = if matches!(kernel, KernelPlan::Sines) {
+        let sines = if matches!(kernel, KernelPlan::Sines(_)) {
             let opt = s.sines.cloned().unwrap_or_default();
             if let Some(a) = period[..d]
                 .iter()
@@ -1114,8 +844,8 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
             None
         };
         let (sk, canon) = match (&kernel, tiling) {
-            (KernelPlan::Simplex { .. }, false) => (simplex::Skew::regular(d), None),
-            (KernelPlan::Simplex { .. }, true) => {
+            (KernelPlan::Simplex(_), false) => (simplex::Skew::regular(d), None),
+            (KernelPlan::Simplex(_), true) => {
                 let (j, g) = simplex::tiling_skew(&period[..d]);
                 (simplex::Skew::tiling(j, g), Some((j, g)))
             }
@@ -1129,7 +859,6 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
             period,
             sines,
             sk,
-            skew32: sk.c,
             canon,
         });
         freq *= lac;
@@ -1146,11 +875,12 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
 /// One octave of a layer over a batch: (value in the kind's native range, gradient in input
 /// units). Lanes whose coordinates cannot be split are flagged in `nan`.
 ///
-/// Every kernel is reached from here, so this is where the code-size boundary sits: the octave
-/// is an [`Lane::outline`]d job, compiled once per lane type, dimension and `GRAD`, and the
-/// main layer, the warp layers, grid rows and point fills all call that one copy (before, each
-/// call site inlined every kernel: a 9.5 MB library that took ten minutes to build in release).
-/// One call per octave and batch of `L::N` samples costs nothing measurable against a kernel.
+/// Every kernel is reached from here, so this is where the code-size boundary sits: one match
+/// on the kind ([`KernelPlan::with`]) and one on the hash mode, then a call to the kind's
+/// octave as an [`Lane::outline`]d job, a function of its own per kind, lane type, hash mode,
+/// dimension and `GRAD`, which the main layer, the warp layers, grid rows and point fills all
+/// call. One call per octave and batch of `L::N` samples costs nothing measurable against a
+/// kernel.
 #[inline(always)]
 fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
     kernel: &KernelPlan,
@@ -1159,447 +889,100 @@ fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
     nan: &mut L::Scratch<bool>,
     cache: Option<&mut CellCache<L, D>>,
 ) -> (L::F, [L::F; D]) {
-    L::outline(OctaveJob::<L, D, GRAD> {
-        kernel,
-        o,
-        x,
-        nan,
-        cache,
-    })
+    kernel.with(OctaveFn::<L, D, GRAD> { o, x, nan, cache })
 }
 
-/// The arguments of [`eval_octave`] as an outlined job.
-struct OctaveJob<'a, L: Lane, const D: usize, const GRAD: bool> {
-    kernel: &'a KernelPlan,
+/// The arguments of [`eval_octave`], for any kernel.
+struct OctaveFn<'a, L: Lane, const D: usize, const GRAD: bool> {
     o: &'a Octave,
     x: &'a [L::Scratch<f64>; D],
     nan: &'a mut L::Scratch<bool>,
     cache: Option<&'a mut CellCache<L, D>>,
 }
 
-impl<L: Lane, const D: usize, const GRAD: bool> LaneJob<L> for OctaveJob<'_, L, D, GRAD> {
+impl<L: Lane, const D: usize, const GRAD: bool> KernelFn for OctaveFn<'_, L, D, GRAD> {
     type Output = (L::F, [L::F; D]);
     #[inline(always)]
-    fn call(self) -> Self::Output {
-        octave_body::<L, D, GRAD>(self.kernel, self.o, self.x, self.nan, self.cache)
+    fn call<K: Kernel>(self, kernel: &K) -> Self::Output {
+        // No gradient copies of kinds without a gradient (`check_gradient` refuses them before
+        // any fill), and one copy for both hash modes of kinds that read no hash: the
+        // conditions are constants, so the other arms are never compiled for this instance.
+        if const { GRAD && !K::GRADIENT } {
+            return (L::splat(f32::NAN), [L::splat(f32::NAN); D]);
+        }
+        let OctaveFn { o, x, nan, cache } = self;
+        if const { !K::HASHED } {
+            let h = PrimeHash::new(0);
+            return L::outline(OctaveJob::<K, L, PrimeHash, D, GRAD> {
+                kernel,
+                h: &h,
+                o,
+                x,
+                nan,
+                cache,
+            });
+        }
+        match &o.hasher {
+            Hasher::Prime(h) => L::outline(OctaveJob::<K, L, PrimeHash, D, GRAD> {
+                kernel,
+                h,
+                o,
+                x,
+                nan,
+                cache,
+            }),
+            Hasher::Table(h) => L::outline(OctaveJob::<K, L, TableHash, D, GRAD> {
+                kernel,
+                h: h.as_ref(),
+                o,
+                x,
+                nan,
+                cache,
+            }),
+        }
     }
 }
 
-#[inline(always)]
-fn octave_body<L: Lane, const D: usize, const GRAD: bool>(
-    kernel: &KernelPlan,
-    o: &Octave,
-    x: &[L::Scratch<f64>; D],
-    nan: &mut L::Scratch<bool>,
-    cache: Option<&mut CellCache<L, D>>,
-) -> (L::F, [L::F; D]) {
-    let zero = L::splat(0.0);
-    let words_mode = match (&o.hasher, kernel) {
-        (_, KernelPlan::Sines) => Words::Prime,
-        (Hasher::Table(t), _) => Words::Table(t.size()),
-        (Hasher::Prime(_), _) => Words::Prime,
-    };
-    let axis_period = |a: usize| o.period[a];
-    // Only the cellular kernel reads the cells at offset -1.
-    let first_offset = if matches!(kernel, KernelPlan::Cellular(_)) {
-        0
-    } else {
-        1
-    };
-    // 1. Lattice coordinates per lane and axis (the compat references are evaluated right here).
-    let mut us = [L::scratch(0.0f64); D];
-    let mut compat_v = L::scratch(0.0f32);
-    let compat = matches!(kernel, KernelPlan::Perlin2002 | KernelPlan::Gustavson2005);
-    // A lane-wise f64 loop, which the compiler vectorises: per lane `u = x * freq`.
-    // (`freq` copied to a local so the loop need not reload it after each store.)
-    let freq = o.freq;
-    for a in 0..D {
-        let (ua, xa) = (us[a].as_mut(), x[a].as_ref());
-        for i in 0..L::N {
-            ua[i] = xa[i] * freq;
-        }
-    }
-    if compat {
-        for i in 0..L::N {
-            let mut u = [0.0f64; D];
-            for a in 0..D {
-                u[a] = us[a].as_ref()[i];
-            }
-            let r = if matches!(kernel, KernelPlan::Perlin2002) {
-                compat::perlin2002::<D, false>(&u)
-            } else {
-                compat::gustavson2005::<D>(&u)
-            };
-            match r {
-                Some((v, _)) => compat_v.as_mut()[i] = v,
-                None => nan.as_mut()[i] = true,
+/// One kind's octave with one hash mode as an outlined job.
+struct OctaveJob<'a, K, L: Lane, H, const D: usize, const GRAD: bool> {
+    kernel: &'a K,
+    h: &'a H,
+    o: &'a Octave,
+    x: &'a [L::Scratch<f64>; D],
+    nan: &'a mut L::Scratch<bool>,
+    cache: Option<&'a mut CellCache<L, D>>,
+}
+
+impl<K: Kernel, L: Lane, H: LatticeHash, const D: usize, const GRAD: bool> LaneJob<L>
+    for OctaveJob<'_, K, L, H, D, GRAD>
+{
+    type Output = (L::F, [L::F; D]);
+    /// Lattice coordinates `u = x * frequency` per lane (a lane-wise f64 loop, which the
+    /// compiler vectorises), the kernel, and the gradient back to input units.
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // `a` indexes the input and the output together
+    fn call(self) -> Self::Output {
+        let o = self.o;
+        let mut us = [L::scratch(0.0f64); D];
+        // `freq` copied to a local so the loop need not reload it after each store.
+        let freq = o.freq;
+        for a in 0..D {
+            let (ua, xa) = (us[a].as_mut(), self.x[a].as_ref());
+            for i in 0..L::N {
+                ua[i] = xa[i] * freq;
             }
         }
-        return (L::load(compat_v.as_ref()), [zero; D]);
-    }
-    if matches!(kernel, KernelPlan::Simplex { .. }) {
-        let mut ks = [L::scratch(0i64); D];
-        let p = simplex_split::<L, D>(o, &us, words_mode, nan, &mut ks);
-        let (v, mut g) = match &o.hasher {
-            Hasher::Prime(h) => {
-                run_kernel::<L, _, D, GRAD>(kernel, o, h, &p, &ks, words_mode, cache)
-            }
-            Hasher::Table(h) => {
-                run_kernel::<L, _, D, GRAD>(kernel, o, h.as_ref(), &p, &ks, words_mode, cache)
-            }
-        };
+        let (v, mut g) = self
+            .kernel
+            .octave::<L, H, D, GRAD>(o, self.h, &us, self.nan, self.cache);
         if GRAD {
             let f = L::splat(o.freq32);
             for ga in g.iter_mut() {
                 *ga = *ga * f;
             }
         }
-        return (v, g);
+        (v, g)
     }
-    // 2. Split axis by axis. SIMD backends split all lanes at once where no axis wraps
-    // ([`Lane::split`], the same numbers as lane by lane); the scalar reference, wrapping axes
-    // and coordinates beyond 2^51 split lane by lane. Where every lane has the same coordinate
-    // (the outer axes along a grid row) that split is done once and broadcast.
-    // Loops, not `array::from_fn` closures: a closure is compiled outside the backend's
-    // target-feature context and its lane operations would become calls.
-    let zero_cell = Cell {
-        lo: L::splat_u(0),
-        hi: L::splat_u(0),
-    };
-    let mut p = [Axis {
-        frac: zero,
-        cells: [zero_cell; 3],
-    }; D];
-    let vector_words = match words_mode {
-        Words::Prime => true,
-        Words::Table(m) => m.is_power_of_two(),
-    };
-    for (a, pa) in p.iter_mut().enumerate() {
-        let usr = us[a].as_ref();
-        if L::N > 1
-            && vector_words
-            && axis_period(a) == 0
-            && let Some((f, lo, hi)) = L::split(&us[a])
-        {
-            pa.frac = f;
-            pa.cells = neighbour_words::<L>(lo, hi, words_mode);
-            continue;
-        }
-        let u0 = usr[0];
-        let mut uniform = true;
-        for &u in usr.iter() {
-            uniform &= u == u0;
-        }
-        if uniform {
-            match split(u0) {
-                Some((c, f)) => {
-                    pa.frac = L::splat(f);
-                    for k in first_offset..3 {
-                        let w = words(c + k as i64 - 1, axis_period(a), words_mode);
-                        pa.cells[k] = Cell {
-                            lo: L::splat_u(w.lo),
-                            hi: L::splat_u(w.hi),
-                        };
-                    }
-                }
-                None => {
-                    for n in nan.as_mut().iter_mut() {
-                        *n = true;
-                    }
-                }
-            }
-            continue;
-        }
-        let mut frac = L::scratch(0.0f32);
-        let mut lo = [L::scratch(0u32); 3];
-        let mut hi = [L::scratch(0u32); 3];
-        for (i, &u) in usr.iter().enumerate() {
-            match split(u) {
-                Some((c, f)) => {
-                    frac.as_mut()[i] = f;
-                    for k in first_offset..3 {
-                        let w = words(c + k as i64 - 1, axis_period(a), words_mode);
-                        lo[k].as_mut()[i] = w.lo;
-                        hi[k].as_mut()[i] = w.hi;
-                    }
-                }
-                None => nan.as_mut()[i] = true,
-            }
-        }
-        pa.frac = L::load(frac.as_ref());
-        for k in first_offset..3 {
-            pa.cells[k] = Cell {
-                lo: L::load_u(lo[k].as_ref()),
-                hi: L::load_u(hi[k].as_ref()),
-            };
-        }
-    }
-    let ks = [L::scratch(0i64); D];
-    let (v, mut g) = match &o.hasher {
-        Hasher::Prime(h) => run_kernel::<L, _, D, GRAD>(kernel, o, h, &p, &ks, words_mode, cache),
-        Hasher::Table(h) => {
-            run_kernel::<L, _, D, GRAD>(kernel, o, h.as_ref(), &p, &ks, words_mode, cache)
-        }
-    };
-    if GRAD {
-        let f = L::splat(o.freq32);
-        for ga in g.iter_mut() {
-            *ga = *ga * f;
-        }
-    }
-    (v, g)
-}
-
-/// A simplex octave's split of a batch, lane by lane ([`simplex::skewed_split`]): per axis the
-/// skewed fraction and the words of the skewed cell (offset 0) and the next (+1), which is all
-/// the simplex kernel reads, and the skewed cells themselves (for a tiling octave's exact
-/// reduction, into `ks`, on the lane-by-lane path only). A lane that does not split is marked
-/// in `nan`.
-#[inline(always)]
-fn simplex_split<L: Lane, const D: usize>(
-    o: &Octave,
-    us: &[L::Scratch<f64>; D],
-    wm: Words,
-    nan: &mut L::Scratch<bool>,
-    ks: &mut [L::Scratch<i64>; D],
-) -> [Axis<L>; D] {
-    let vector_words = match wm {
-        Words::Prime => true,
-        Words::Table(m) => m.is_power_of_two(),
-    };
-    if L::N > 1
-        && o.sk.g == 1 << simplex::SKEW_BITS
-        && vector_words
-        && let Some(p) = simplex_split_lanes::<L, D>(o, us, wm)
-    {
-        return p;
-    }
-    let mut frac = [L::scratch(0.0f32); D];
-    let mut lo = [[L::scratch(0u32); 2]; D];
-    let mut hi = [[L::scratch(0u32); 2]; D];
-    for i in 0..L::N {
-        let mut u = [0.0f64; D];
-        for a in 0..D {
-            u[a] = us[a].as_ref()[i];
-        }
-        let Some((k, fv)) = simplex::skewed_split::<D>(&u, &o.sk) else {
-            nan.as_mut()[i] = true;
-            continue;
-        };
-        for a in 0..D {
-            frac[a].as_mut()[i] = fv[a];
-            ks[a].as_mut()[i] = k[a];
-            for e in 0..2 {
-                let w = words(k[a] + e as i64, 0, wm);
-                lo[a][e].as_mut()[i] = w.lo;
-                hi[a][e].as_mut()[i] = w.hi;
-            }
-        }
-    }
-    let zero_cell = Cell {
-        lo: L::splat_u(0),
-        hi: L::splat_u(0),
-    };
-    let mut p = [Axis {
-        frac: L::splat(0.0),
-        cells: [zero_cell; 3],
-    }; D];
-    for (a, pa) in p.iter_mut().enumerate() {
-        pa.frac = L::load(frac[a].as_ref());
-        for e in 0..2 {
-            pa.cells[e + 1] = Cell {
-                lo: L::load_u(lo[a][e].as_ref()),
-                hi: L::load_u(hi[a][e].as_ref()),
-            };
-        }
-    }
-    p
-}
-
-/// Below this bound on `|u_0| + ... + |u_{D-1}|` a batch's skewed split runs on all lanes at
-/// once ([`simplex_split_lanes`]): every integer it forms is then exact in f64 and every
-/// skewed cell `|k_a| < (1 + F) 2^50 + 3` is inside [`Lane::split`]'s range.
-const SIMPLEX_LANES_MAX: f64 = 1_125_899_906_842_624.0; // 2^50
-
-/// [`simplex::skewed_split`] on every lane at once, for the untiled skew `j / 2^25`, with the
-/// integers held in f64 (lane-wise loops, which the compiler vectorises), exactly: with
-/// `S = S_hi 2^25 + S_lo` (`S_hi = floor(S 2^-25)`), `j S_lo = q 2^25 + t` gives
-/// `n = j S_hi + q` and the remainder `t`, every product below 2^53. The cell words then come
-/// from [`Lane::split`] of the (whole) skewed cells. `None`, having changed nothing, when a
-/// lane is not finite or beyond [`SIMPLEX_LANES_MAX`] (the caller splits lane by lane).
-#[inline(always)]
-fn simplex_split_lanes<L: Lane, const D: usize>(
-    o: &Octave,
-    us: &[L::Scratch<f64>; D],
-    wm: Words,
-) -> Option<[Axis<L>; D]> {
-    let mut total = L::scratch(0.0f64);
-    for ua in us.iter() {
-        for (t, &u) in total.as_mut().iter_mut().zip(ua.as_ref()) {
-            *t += u.abs();
-        }
-    }
-    let mut ok = true;
-    for &t in total.as_ref().iter() {
-        ok &= t < SIMPLEX_LANES_MAX; // false for NaN
-    }
-    if !ok {
-        return None;
-    }
-    // 1. The axis splits, as `lattice::split`: floor, the fraction rounded to f32, and a
-    //    fraction that rounds up to 1 moved to the next cell.
-    let mut cf = [L::scratch(0.0f64); D];
-    let mut ff = [L::scratch(0.0f32); D];
-    for a in 0..D {
-        let (ua, ca, fa) = (us[a].as_ref(), cf[a].as_mut(), ff[a].as_mut());
-        for i in 0..L::N {
-            let c = ua[i].floor();
-            let f = (ua[i] - c) as f32;
-            let up = f >= 1.0;
-            fa[i] = if up { 0.0 } else { f };
-            ca[i] = if up { c + 1.0 } else { c };
-        }
-    }
-    // 2. The skew of the cell sum, n and r.
-    let j = o.sk.j as f64;
-    const TWO25: f64 = (1u64 << simplex::SKEW_BITS) as f64;
-    let mut nf = L::scratch(0.0f64);
-    let mut rf = L::scratch(0.0f32);
-    for i in 0..L::N {
-        let mut s = 0.0f64;
-        for ca in cf.iter() {
-            s += ca.as_ref()[i];
-        }
-        let s_hi = (s * (1.0 / TWO25)).floor();
-        let s_lo = s - s_hi * TWO25;
-        let p = j * s_lo;
-        let q = (p * (1.0 / TWO25)).floor();
-        let t = p - q * TWO25;
-        nf.as_mut()[i] = j * s_hi + q;
-        rf.as_mut()[i] = ((t * 0.5).floor() * (1.0 / 16_777_216.0)) as f32;
-    }
-    // 3. The skewed fractions in f32, as `skewed_split` orders them.
-    let r = L::load(rf.as_ref());
-    let mut f = [L::splat(0.0); D];
-    for (fa, s) in f.iter_mut().zip(ff.iter()) {
-        *fa = L::load(s.as_ref());
-    }
-    let mut sigma = L::splat(0.0);
-    for &fa in f.iter().skip(1) {
-        sigma = sigma + fa;
-    }
-    sigma = sigma + f[0];
-    let cs = L::splat(o.sk.c) * sigma;
-    let zero_cell = Cell {
-        lo: L::splat_u(0),
-        hi: L::splat_u(0),
-    };
-    let mut p = [Axis {
-        frac: L::splat(0.0),
-        cells: [zero_cell; 3],
-    }; D];
-    for a in 0..D {
-        let w = (f[a] + r) + cs;
-        let ofl = L::floor(w);
-        p[a].frac = w - ofl;
-        let mut os = L::scratch(0.0f32);
-        L::store(ofl, os.as_mut());
-        // 4. The skewed cell `c_a + n + o_a`, a whole number below 2^51.
-        let mut k = L::scratch(0.0f64);
-        for i in 0..L::N {
-            k.as_mut()[i] = cf[a].as_ref()[i] + nf.as_ref()[i] + os.as_ref()[i] as f64;
-        }
-        let (_, lo, hi) = L::split(&k)?;
-        let c = neighbour_words::<L>(lo, hi, wm);
-        p[a].cells[1] = c[1];
-        p[a].cells[2] = c[2];
-    }
-    Some(p)
-}
-
-#[inline(always)]
-fn run_kernel<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
-    kernel: &KernelPlan,
-    o: &Octave,
-    h: &H,
-    p: &[Axis<L>; D],
-    ks: &[L::Scratch<i64>; D],
-    w: Words,
-    cache: Option<&mut CellCache<L, D>>,
-) -> (L::F, [L::F; D]) {
-    let zero = L::splat(0.0);
-    match kernel {
-        KernelPlan::White => (white::eval::<L, H, D>(h, p), [zero; D]),
-        KernelPlan::Value(i) => value::eval::<L, H, D, GRAD>(*i, h, p),
-        KernelPlan::Perlin {
-            interp,
-            grads,
-            scale,
-        } => perlin::eval::<L, H, D, GRAD>(*interp, grads, *scale, h, p),
-        KernelPlan::Simplex { sp, grads } => {
-            // Initialised only on the paths that hash (a cache hit needs no scratch).
-            let hashes: [L::U; 16];
-            let corners = match o.canon {
-                None => match cache {
-                    Some(c) => c.corners::<H>(h, grads, p),
-                    // The scalar reference hashes all the cell's corners and selects among
-                    // them: a second route to the same states that the SIMD backends (the
-                    // vertices' corners only) are tested against.
-                    None if L::N == 1 => {
-                        hashes = corner_hashes::<L, H, D>(h, p);
-                        Corners::Hashes(&hashes)
-                    }
-                    None => Corners::Lattice(uniform_hi::<L, D>(p)),
-                },
-                Some((j, g)) => {
-                    let mut c = [L::scratch(0u32); 16];
-                    for i in 0..L::N {
-                        let mut k = [0i64; D];
-                        for a in 0..D {
-                            k[a] = ks[a].as_ref()[i];
-                        }
-                        let ci = canonical_corner_hashes::<H, D>(h, &k, j, g, &o.period, w);
-                        for k in 0..(1 << D) {
-                            c[k].as_mut()[i] = ci[k];
-                        }
-                    }
-                    let mut lanes = [L::splat_u(0); 16];
-                    for (l, ck) in lanes.iter_mut().zip(c.iter()) {
-                        *l = L::load_u(ck.as_ref());
-                    }
-                    hashes = lanes;
-                    Corners::Hashes(&hashes)
-                }
-            };
-            simplex::eval::<L, H, D, GRAD>(sp, o.skew32, grads, h, corners, p)
-        }
-        KernelPlan::Cellular(cp) => (cellular::eval::<L, H, D>(cp, h, p), [zero; D]),
-        KernelPlan::Sines => sines::eval::<L, D, GRAD>(o.sines.as_ref().expect("sines plan"), p),
-        KernelPlan::Perlin2002 | KernelPlan::Gustavson2005 => unreachable!("handled before split"),
-    }
-}
-
-/// Corner hashes of the tiling simplex cell `base`: each corner reduced modulo the period
-/// lattice first ([`simplex::canonical_cell`]), then hashed innermost axis first.
-fn canonical_corner_hashes<H: LatticeHash, const D: usize>(
-    h: &H,
-    base: &[i64; D],
-    j: u64,
-    g: u64,
-    period: &[u64; 4],
-    w: Words,
-) -> [u32; 16] {
-    let mut out = [0u32; 16];
-    for (c, o) in out.iter_mut().enumerate().take(1 << D) {
-        let k: [i64; D] = core::array::from_fn(|a| base[a] + ((c >> a) & 1) as i64);
-        let r = simplex::canonical_cell(&k, j, g, &period[..D]);
-        let mut s = h.start::<Scalar>();
-        for a in (0..D).rev() {
-            s = h.step::<Scalar>(s, words(r[a], 0, w));
-        }
-        *o = s;
-    }
-    out
 }
 
 /// All octaves of a layer over a batch, combined by its fractal, in the fractal's native range.

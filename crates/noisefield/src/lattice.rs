@@ -8,7 +8,7 @@
 //! same small fractions as one at 0: the promise "exact far from the origin".
 
 use crate::hash::{Cell, LatticeHash};
-use crate::lanes::{Divisor, Lane};
+use crate::lanes::{Divisor, Lane, Scalar};
 
 /// Lattice positions at or beyond this magnitude are refused (NaN): above it f64 has no
 /// fraction bits left.
@@ -37,6 +37,157 @@ pub fn split(v: f64) -> Option<(i64, f32)> {
         c += 1;
     }
     Some((c, f))
+}
+
+/// How the driver turns cells into hash words.
+#[derive(Clone, Copy, Debug)]
+pub enum Words {
+    /// Low and high word of the 64-bit cell.
+    Prime,
+    /// `cell mod m`.
+    Table(u32),
+}
+
+/// The hash words of cell `c`, wrapped by `period` first (0: no tiling).
+#[inline(always)]
+pub fn words(c: i64, period: u64, words: Words) -> Cell<Scalar> {
+    let c = if period > 0 {
+        c.rem_euclid(period as i64)
+    } else {
+        c
+    };
+    match words {
+        Words::Prime => Cell {
+            lo: c as u32,
+            hi: (c >> 32) as u32,
+        },
+        Words::Table(m) => Cell {
+            lo: c.rem_euclid(m as i64) as u32,
+            hi: 0,
+        },
+    }
+}
+
+/// The hash words of cells `c - 1`, `c`, `c + 1` from the low and high words of `c` on every
+/// lane, for an axis that does not wrap: what [`words`] gives lane by lane (a borrow or carry
+/// crosses into the high word; table words are `cell mod m` for a power-of-two `m`, the low
+/// bits).
+#[inline(always)]
+pub fn neighbour_words<L: Lane>(lo: L::U, hi: L::U, w: Words) -> [Cell<L>; 3] {
+    let one = L::splat_u(1);
+    let lo_m = L::sub_u(lo, one);
+    let hi_m = L::select_u(L::ge_u(lo, one), hi, L::sub_u(hi, one));
+    let lo_p = L::add_u(lo, one);
+    let hi_p = L::select_u(L::ge_u(lo_p, one), hi, L::add_u(hi, one));
+    let mut c = [
+        Cell { lo: lo_m, hi: hi_m },
+        Cell { lo, hi },
+        Cell { lo: lo_p, hi: hi_p },
+    ];
+    if let Words::Table(m) = w {
+        let mask = L::splat_u(m - 1);
+        for x in c.iter_mut() {
+            *x = Cell {
+                lo: x.lo & mask,
+                hi: L::splat_u(0),
+            };
+        }
+    }
+    c
+}
+
+/// Split a batch's lattice coordinates axis by axis: per axis the f32 fraction and the hash
+/// words of the cells at offsets `first - 1 ..= 1` (`first` is 0 for kinds that read the cell
+/// before the point's, 1 otherwise), each cell wrapped by its axis' `period` (0: none). A lane
+/// whose coordinate does not split ([`split`]) is marked in `nan`.
+///
+/// SIMD backends split all lanes at once where the axis does not wrap and the words are plain
+/// ([`Lane::split`], the same numbers as lane by lane); the scalar reference, wrapping axes,
+/// table sizes that are not powers of two and coordinates beyond 2^51 split lane by lane.
+/// Where every lane has the same coordinate (the outer axes along a grid row) that split is done
+/// once and broadcast. Loops, not `array::from_fn` closures: a closure is compiled outside the
+/// backend's target-feature context and its lane operations would become calls.
+#[inline(always)]
+pub fn split_axes<L: Lane, const D: usize>(
+    us: &[L::Scratch<f64>; D],
+    period: &[u64; 4],
+    nan: &mut L::Scratch<bool>,
+    first: usize,
+    words_mode: Words,
+) -> [Axis<L>; D] {
+    let zero_cell = Cell {
+        lo: L::splat_u(0),
+        hi: L::splat_u(0),
+    };
+    let mut p = [Axis {
+        frac: L::splat(0.0),
+        cells: [zero_cell; 3],
+    }; D];
+    let vector_words = match words_mode {
+        Words::Prime => true,
+        Words::Table(m) => m.is_power_of_two(),
+    };
+    for (a, pa) in p.iter_mut().enumerate() {
+        let usr = us[a].as_ref();
+        if L::N > 1
+            && vector_words
+            && period[a] == 0
+            && let Some((f, lo, hi)) = L::split(&us[a])
+        {
+            pa.frac = f;
+            pa.cells = neighbour_words::<L>(lo, hi, words_mode);
+            continue;
+        }
+        let u0 = usr[0];
+        let mut uniform = true;
+        for &u in usr.iter() {
+            uniform &= u == u0;
+        }
+        if uniform {
+            match split(u0) {
+                Some((c, f)) => {
+                    pa.frac = L::splat(f);
+                    for k in first..3 {
+                        let w = words(c + k as i64 - 1, period[a], words_mode);
+                        pa.cells[k] = Cell {
+                            lo: L::splat_u(w.lo),
+                            hi: L::splat_u(w.hi),
+                        };
+                    }
+                }
+                None => {
+                    for n in nan.as_mut().iter_mut() {
+                        *n = true;
+                    }
+                }
+            }
+            continue;
+        }
+        let mut frac = L::scratch(0.0f32);
+        let mut lo = [L::scratch(0u32); 3];
+        let mut hi = [L::scratch(0u32); 3];
+        for (i, &u) in usr.iter().enumerate() {
+            match split(u) {
+                Some((c, f)) => {
+                    frac.as_mut()[i] = f;
+                    for k in first..3 {
+                        let w = words(c + k as i64 - 1, period[a], words_mode);
+                        lo[k].as_mut()[i] = w.lo;
+                        hi[k].as_mut()[i] = w.hi;
+                    }
+                }
+                None => nan.as_mut()[i] = true,
+            }
+        }
+        pa.frac = L::load(frac.as_ref());
+        for k in first..3 {
+            pa.cells[k] = Cell {
+                lo: L::load_u(lo[k].as_ref()),
+                hi: L::load_u(hi[k].as_ref()),
+            };
+        }
+    }
+    p
 }
 
 /// One axis of a split point.

@@ -15,8 +15,8 @@
 //! ```
 //!
 //! The layout follows the architecture (see `docs/ARCHITECTURE.md`):
-//! [`recipe`] describes a field; [`field`] compiles it and drives the kernels; one module per
-//! kind ([`white`], [`value`], [`perlin`], [`simplex`], [`cellular`], [`sines`]); [`fractal`]
+//! [`recipe`] describes a field; [`field`] compiles it and drives the kernels; [`kinds`] holds
+//! one module per kind behind one trait, listed once in its registry; [`fractal`]
 //! sums octaves; [`hash`] and [`interp`] are the lecture's building blocks; [`lanes`] is the
 //! abstraction every kernel is written over; [`detmath`] holds the project's own sine, exp2
 //! and log2. The crate does no I/O and starts no threads.
@@ -26,9 +26,7 @@
 #![allow(clippy::assign_op_pattern)]
 #![warn(missing_docs)]
 
-pub mod cellular;
 pub mod color;
-pub mod compat;
 pub mod detmath;
 pub mod error;
 pub mod field;
@@ -36,15 +34,11 @@ pub mod fractal;
 pub mod grid;
 pub mod hash;
 pub mod interp;
+pub mod kinds;
 pub mod lanes;
 pub mod lattice;
-pub mod perlin;
 pub mod recipe;
 pub mod simd;
-pub mod simplex;
-pub mod sines;
-pub mod value;
-pub mod white;
 
 pub use error::Error;
 pub use field::Field;

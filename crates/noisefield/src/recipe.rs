@@ -8,46 +8,7 @@
 use crate::error::Error;
 use serde::{Deserialize, Serialize};
 
-/// The noise kinds. Each lives in its own module and works in 1D to 4D.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Kind {
-    /// The lattice value of the cell containing the point: white noise on the lattice.
-    White,
-    /// Lattice ("value") noise: random values at lattice points, interpolated.
-    Value,
-    /// Gradient noise: random gradients at lattice points, interpolated dot products.
-    Perlin,
-    /// Simplex noise: radial kernels on the simplices of a skewed lattice.
-    Simplex,
-    /// Worley noise: distances to random feature points, one per cell.
-    Cellular,
-    /// A sum of sine waves with random directions and phases, amplitude ∝ wavelength^k.
-    Sines,
-}
-
-impl Kind {
-    /// Every kind, in documentation order.
-    pub const ALL: [Kind; 6] = [
-        Kind::White,
-        Kind::Value,
-        Kind::Perlin,
-        Kind::Simplex,
-        Kind::Cellular,
-        Kind::Sines,
-    ];
-    /// The recipe name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Kind::White => "white",
-            Kind::Value => "value",
-            Kind::Perlin => "perlin",
-            Kind::Simplex => "simplex",
-            Kind::Cellular => "cellular",
-            Kind::Sines => "sines",
-        }
-    }
-}
+pub use crate::kinds::Kind;
 
 /// How lattice cells are turned into random numbers (see [`crate::hash`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

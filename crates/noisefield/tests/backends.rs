@@ -8,7 +8,7 @@ use serde_json::{Value, json};
 
 fn recipes() -> Vec<Value> {
     let mut v = Vec::new();
-    for kind in ["white", "value", "perlin", "simplex", "cellular", "sines"] {
+    for kind in noisefield::Kind::ALL.map(noisefield::Kind::name) {
         for dims in 1..=4 {
             v.push(json!({"kind": kind, "dims": dims, "seed": 5, "wavelength": 6.5}));
             v.push(
@@ -301,6 +301,111 @@ fn simplex_cell_reuse_matches_the_scalar_reference() {
                     }
                 }
             }
+        }
+    }
+}
+
+/// Periods at and beside every power of two up to 2^31, for every kind and dimension, on every
+/// backend: a tiling octave takes other paths than an untiled one (wrapped cell words, the
+/// simplex vertices reduced modulo the period lattice), and those paths must not be chosen by
+/// the value of a period or of a skew denominator derived from it. Each field is one octave at
+/// the period itself and a fractal whose finest octave reaches it; the points straddle the
+/// origin, the middle and the end of the period.
+#[test]
+fn every_backend_matches_the_scalar_reference_at_periods_around_powers_of_two() {
+    let backends = Backend::available();
+    let mut periods: Vec<u64> = Vec::new();
+    for k in 1..=31u32 {
+        let p = 1u64 << k;
+        periods.extend([p - 1, p, p + 1]);
+    }
+    periods.dedup();
+    // The largest period is 2^31 (the recipe says so).
+    let over = periods.pop().unwrap();
+    assert_eq!(over, (1 << 31) + 1);
+    let e = Field::from_json(&json!({"kind": "value", "period": [over, 1]}).to_string());
+    assert!(
+        e.unwrap_err()
+            .to_string()
+            .contains("allowed 1 to 2147483648")
+    );
+    for kind in noisefield::Kind::ALL {
+        for dims in 1..=4usize {
+            // Higher dimensions get a sparser set of periods: the bug class is per axis.
+            let step = if dims <= 2 { 1 } else { 4 };
+            for (pi, &p) in periods.iter().enumerate() {
+                if pi % step != 0 && !p.is_power_of_two() {
+                    continue;
+                }
+                let mut recipes = vec![json!({"kind": kind.name(), "dims": dims, "seed": 3,
+                                             "wavelength": 1, "period": vec![p; dims]})];
+                // A fractal whose finest octave's period is p (lacunarity 2 doubles it per
+                // octave), where that still leaves a period of at least 1 at the base.
+                if p.is_power_of_two() && p >= 8 {
+                    recipes.push(json!({"kind": kind.name(), "dims": dims, "seed": 3,
+                        "wavelength": 32, "period": vec![p >> 3; dims],
+                        "fractal": {"type": "fbm", "octaves": 4, "lacunarity": 2}}));
+                }
+                for r in recipes {
+                    compare_at_period(&backends, &r, p as f64);
+                }
+            }
+        }
+    }
+}
+
+/// Points and a grid row near 0, p / 2 and p (in input units at the finest octave's scale:
+/// `span`) on every backend against the scalar reference.
+fn compare_at_period(backends: &[Backend], r: &Value, span: f64) {
+    let f = match Field::from_json(&r.to_string()) {
+        // The sines kind tiles with periods up to 2^16 cells and says so.
+        Err(e) if r["kind"] == "sines" && span > 65536.0 => {
+            assert!(e.to_string().contains("up to 65536 cells"), "{r}: {e}");
+            return;
+        }
+        f => f.unwrap(),
+    };
+    let d = f.dims();
+    let mut pts = Vec::new();
+    for (i, base) in [0.0, span / 2.0, span - 2.0, span + 0.5]
+        .into_iter()
+        .enumerate()
+    {
+        for k in 0..19 {
+            for a in 0..d {
+                pts.push(base + 0.37 * k as f64 - 0.61 * a as f64 + 0.013 * i as f64);
+            }
+        }
+    }
+    let n = pts.len() / d;
+    let mut want = vec![0.0f32; n];
+    f.fill_points_with(Backend::Scalar, &pts, &mut want)
+        .unwrap();
+    let mut shape = vec![1usize; d];
+    shape[0] = 41;
+    let g = Grid::new(&shape)
+        .unwrap()
+        .with_origin(&vec![span - 7.0; d])
+        .unwrap()
+        .with_step(&vec![0.37; d])
+        .unwrap();
+    let mut want_grid = vec![0.0f32; g.len()];
+    f.fill_grid_with(Backend::Scalar, &g, &mut want_grid)
+        .unwrap();
+    for &b in &backends[1..] {
+        let mut got = vec![0.0f32; n];
+        f.fill_points_with(b, &pts, &mut got).unwrap();
+        for i in 0..n {
+            assert_eq!(got[i].to_bits(), want[i].to_bits(), "{b} {r} point {i}");
+        }
+        let mut got = vec![0.0f32; g.len()];
+        f.fill_grid_with(b, &g, &mut got).unwrap();
+        for i in 0..g.len() {
+            assert_eq!(
+                got[i].to_bits(),
+                want_grid[i].to_bits(),
+                "{b} {r} grid sample {i}"
+            );
         }
     }
 }

@@ -2,9 +2,9 @@
 //! that found them (a grid search over the cell, every corner taking its best gradient) and check
 //! that no grid point exceeds them and that the best one comes close.
 
+use noisefield::kinds::{perlin, simplex};
 use noisefield::lattice::gradient_set;
 use noisefield::recipe::Interp;
-use noisefield::{perlin, simplex};
 
 fn curve(i: Interp, t: f64) -> f64 {
     match i {

@@ -29,7 +29,16 @@ fn side(dims: usize) -> usize {
     [4000, 120, 24, 10][dims - 1]
 }
 
-const KINDS: [&str; 6] = ["white", "value", "perlin", "simplex", "cellular", "sines"];
+/// Every registered kind.
+const KINDS: [&str; noisefield::Kind::ALL.len()] = {
+    let mut names = [""; noisefield::Kind::ALL.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = noisefield::Kind::ALL[i].name();
+        i += 1;
+    }
+    names
+};
 const INTERPS: [&str; 4] = ["lerp", "smerp", "quintic", "cosine"];
 const FRACTALS: [&str; 5] = ["fbm", "ridged", "billow", "turbulence", "hybrid"];
 
@@ -191,7 +200,14 @@ fn perlin_and_simplex_use_most_of_the_range() {
 
 #[test]
 fn means_sit_in_the_middle_of_the_range() {
-    for kind in ["white", "value", "perlin", "simplex", "sines"] {
+    for kind in [
+        "white",
+        "value",
+        "value-cubic",
+        "perlin",
+        "simplex",
+        "sines",
+    ] {
         for dims in 1..=3 {
             let f = field(
                 json!({"kind": kind, "dims": dims, "seed": 11, "wavelength": 4.0,
@@ -212,7 +228,7 @@ fn means_sit_in_the_middle_of_the_range() {
 #[test]
 fn smooth_kinds_are_continuous() {
     // Neighbouring samples 1e-4 cells apart differ by little, for every smooth kind/curve.
-    for kind in ["value", "perlin", "simplex", "sines"] {
+    for kind in ["value", "value-cubic", "perlin", "simplex", "sines"] {
         for dims in 1..=4 {
             for interp in INTERPS {
                 let f = field(json!({"kind": kind, "dims": dims, "interp": interp, "seed": 5}));
@@ -432,7 +448,7 @@ fn check_gradient(r: Value, h: f64, tol: f64) {
 
 #[test]
 fn gradients_match_finite_differences() {
-    for kind in ["value", "perlin", "simplex", "sines"] {
+    for kind in ["value", "value-cubic", "perlin", "simplex", "sines"] {
         for dims in 1..=4 {
             for interp in ["smerp", "quintic", "cosine"] {
                 check_gradient(
@@ -732,4 +748,38 @@ fn recipes_round_trip_through_json() {
     )
     .unwrap();
     assert_eq!(Recipe::from_json(&r.to_json()).unwrap(), r);
+}
+
+/// `compat: "perlin2002"` gives Improved Noise as Ken Perlin's reference computes it, including
+/// where it passes 1 (it reaches about 1.036): no clamp to the signed range.
+#[test]
+fn compat_perlin2002_is_not_clamped() {
+    let f = Field::from_json(
+        r#"{"kind": "perlin", "dims": 3, "compat": "perlin2002", "frequency": 1}"#,
+    )
+    .unwrap();
+    let v = f.sample(&[199.35, 246.5, 179.525]).unwrap();
+    assert!((v - 1.036_150_3).abs() < 1e-6, "{v}");
+}
+
+/// Cubic value noise passes through the lattice values (rescaled to the signed range) and
+/// reaches past the range of the values' blend, which is what its bound 1.25^D allows for.
+#[test]
+fn cubic_value_noise_interpolates_the_lattice_values() {
+    for dims in 1..=3usize {
+        let cubic = field(json!({"kind": "value-cubic", "dims": dims, "seed": 4, "frequency": 1}));
+        let white = field(json!({"kind": "white", "dims": dims, "seed": 4, "frequency": 1}));
+        let k = 2.0 / 1.25f64.powi(dims as i32);
+        for i in 0..50 {
+            let p: Vec<f64> = (0..dims)
+                .map(|a| ((i * 7 + a * 13) % 41) as f64 - 20.0)
+                .collect();
+            let v = cubic.sample(&p).unwrap() as f64;
+            let w = (white.sample(&p).unwrap() as f64 + 1.0) / 2.0; // the lattice value in [0, 1]
+            assert!(
+                (v - (w - 0.5) * k).abs() < 1e-6,
+                "{dims}D at {p:?}: {v} vs {w}"
+            );
+        }
+    }
 }

@@ -165,7 +165,7 @@ fn a_region_of_a_row_table_fill_equals_the_whole() {
 /// (small steps) and without (large steps).
 #[test]
 fn simplex_rows_across_high_word_boundaries_give_the_per_point_bits() {
-    use noisefield::simplex::Skew;
+    use noisefield::kinds::simplex::Skew;
     for d in 1..=4 {
         let f =
             Field::from_json(&format!(r#"{{"kind": "simplex", "dims": {d}, "seed": 3}}"#)).unwrap();

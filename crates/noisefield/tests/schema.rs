@@ -78,3 +78,16 @@ fn schema_and_type_have_the_same_keys() {
     Recipe::from_json(r#"{"kind":"perlin","warp":{"amplitude":1,"wavelength":3}}"#).unwrap();
     Recipe::from_json(r#"{"kind":"perlin","fractal":{"type":"ridged","hurst":1,"jitter":0.1,"seed_offset":0,"lacunarity":3}}"#).unwrap();
 }
+
+#[test]
+fn schema_names_every_registered_kind() {
+    let s = schema();
+    let names: Vec<&str> = s["properties"]["kind"]["enum"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    let registered: Vec<&str> = noisefield::Kind::ALL.iter().map(|k| k.name()).collect();
+    assert_eq!(names, registered);
+}

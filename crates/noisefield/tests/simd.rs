@@ -14,18 +14,18 @@
 //!
 //! On a CPU with no SIMD backend the tests print a notice and pass (there is nothing to compare).
 
-use noisefield::cellular::{self, CellularPlan};
 use noisefield::detmath;
 use noisefield::hash::{Cell, LatticeHash, PrimeHash, SplitMix64, TableHash};
 use noisefield::interp;
+use noisefield::kinds::cellular::{self, CellularPlan};
+use noisefield::kinds::perlin;
+use noisefield::kinds::simplex::{self, Corners, SimplexPlan};
+use noisefield::kinds::sines::{self, SinesPlan};
+use noisefield::kinds::value;
+use noisefield::kinds::white;
 use noisefield::lanes::Lane;
 use noisefield::lattice::{Axis, Gradients, corner_hashes};
-use noisefield::perlin;
 use noisefield::simd::{Backend, LaneFn};
-use noisefield::simplex::{self, Corners, SimplexPlan};
-use noisefield::sines::{self, SinesPlan};
-use noisefield::value;
-use noisefield::white;
 use noisefield::{CellularReturn, Interp, Metric, SinesOptions};
 
 /// Lanes per batch: the widest backend (AVX2).

@@ -9,7 +9,7 @@
 //! hex bit patterns (and, where the recipe has gradients, the gradient's bits). The cases cover
 //! every kind x dimension x interpolation x hash mode, every fractal type, tiling and warp, the
 //! reference-compatibility modes, and gradients. Points are drawn from SplitMix64 seeded by the
-//! case index, plus the origin, lattice points and a point far from the origin.
+//! case's name, plus the origin, lattice points and a point far from the origin.
 
 use noisefield::hash::SplitMix64;
 use noisefield::{Field, Recipe};
@@ -18,14 +18,22 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-const KINDS: [&str; 6] = ["white", "value", "perlin", "simplex", "cellular", "sines"];
 const INTERPS: [&str; 4] = ["lerp", "smerp", "quintic", "cosine"];
 const FRACTALS: [&str; 5] = ["fbm", "ridged", "billow", "turbulence", "hybrid"];
 
-/// Points of case `index`: 9 random points in [-40, 40)^d, then 0, a lattice point, a point
-/// at x = 1e9 + 0.3 and a negative one.
-fn points(index: u64, dims: usize, wavelength: f64) -> Vec<Vec<f64>> {
-    let mut rng = SplitMix64::new(0x5eed_0000 + index);
+/// The seed of a case's points: FNV-1a (64-bit: offset basis 0xcbf29ce484222325, prime
+/// 0x100000001b3) of its name's UTF-8 bytes, so that adding a case (a new kind adds cases to
+/// several files) leaves every other case's points as they are.
+fn name_seed(name: &str) -> u64 {
+    name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// Points of a case: 9 random points in [-40, 40)^d (SplitMix64 from [`name_seed`]), then 0,
+/// a lattice point, a point at x = 1e9 + 0.3 and a negative one.
+fn points(seed: u64, dims: usize, wavelength: f64) -> Vec<Vec<f64>> {
+    let mut rng = SplitMix64::new(seed);
     let mut pts: Vec<Vec<f64>> = (0..9)
         .map(|_| (0..dims).map(|_| rng.unit_f64() * 80.0 - 40.0).collect())
         .collect();
@@ -41,15 +49,15 @@ fn hex(v: f32) -> String {
 }
 
 /// All cases, grouped by file name.
-fn cases() -> BTreeMap<&'static str, Vec<Value>> {
-    let mut files: BTreeMap<&'static str, Vec<Value>> = BTreeMap::new();
-    let mut add = |file: &'static str, name: String, recipe: Value| {
+fn cases() -> BTreeMap<String, Vec<Value>> {
+    let mut files: BTreeMap<String, Vec<Value>> = BTreeMap::new();
+    let mut add = |file: &str, name: String, recipe: Value| {
         files
-            .entry(file)
+            .entry(file.to_string())
             .or_default()
             .push(json!({"name": name, "recipe": recipe}));
     };
-    for kind in KINDS {
+    for kind in noisefield::Kind::ALL.map(noisefield::Kind::name) {
         for dims in 1..=4 {
             for hash in ["prime", "table"] {
                 let interps: &[&str] = if matches!(kind, "value" | "perlin") {
@@ -64,14 +72,14 @@ fn cases() -> BTreeMap<&'static str, Vec<Value>> {
                         r["table"] = json!({"size": 64, "noise_size": 48});
                     }
                     add(
-                        kind_file(kind),
+                        &kind_file(kind),
                         format!("{kind} {dims}D {hash} {interp}"),
                         r,
                     );
                 }
             }
             add(
-                kind_file(kind),
+                &kind_file(kind),
                 format!("{kind} {dims}D range unit"),
                 json!({"kind": kind, "dims": dims, "seed": 7, "range": "unit", "frequency": 0.3}),
             );
@@ -163,24 +171,22 @@ fn cases() -> BTreeMap<&'static str, Vec<Value>> {
     files
 }
 
-fn kind_file(kind: &str) -> &'static str {
-    match kind {
-        "white" => "white.json",
-        "value" => "value.json",
-        "perlin" => "perlin.json",
-        "simplex" => "simplex.json",
-        "cellular" => "cellular.json",
-        _ => "sines.json",
-    }
+/// Each registered kind's vectors are in `<name>.json`.
+fn kind_file(kind: &str) -> String {
+    format!("{kind}.json")
 }
 
 /// Evaluate one case into its full JSON form.
-fn evaluate(index: u64, case: &Value) -> Result<Value, String> {
+fn evaluate(case: &Value) -> Result<Value, String> {
     let recipe = Recipe::from_value(case["recipe"].clone()).map_err(|e| e.to_string())?;
     let field = Field::new(recipe.clone()).map_err(|e| e.to_string())?;
     let dims = field.dims();
     let wavelength = 1.0 / recipe.base_frequency();
-    let pts = points(index, dims, wavelength);
+    let pts = points(
+        name_seed(case["name"].as_str().unwrap_or_default()),
+        dims,
+        wavelength,
+    );
     let flat: Vec<f64> = pts.iter().flatten().copied().collect();
     let mut out = vec![0.0f32; pts.len()];
     let mut case = case.clone();
@@ -217,8 +223,8 @@ fn document(file: &str, cases: &[Value]) -> Value {
             "noisefield test vectors ({file}). Each case: a recipe, points (f64, input units), the \
              float32 output of the Rust scalar reference as hex IEEE-754 bit patterns, and for \
              recipes with analytic gradients the gradient (d value / d x per axis) likewise. \
-             Points: 9 SplitMix64 draws in [-40, 40)^d seeded with 0x5eed0000 + the case's global \
-             index, then the origin, a lattice point, a point near 1e9, a negative point. \
+             Points: 9 SplitMix64 draws in [-40, 40)^d seeded with the 64-bit FNV-1a hash of the \
+             case's name, then the origin, a lattice point, a point near 1e9, a negative point. \
              Generated by `cargo run -p noisefield --bin noisefield-vectors -- spec/vectors`; \
              CI runs it with --check. Every implementation must reproduce every bit."
         ),
@@ -240,7 +246,7 @@ fn main() -> ExitCode {
     for (file, cases) in cases() {
         let mut full = Vec::with_capacity(cases.len());
         for c in &cases {
-            match evaluate(index, c) {
+            match evaluate(c) {
                 Ok(v) => full.push(v),
                 Err(e) => {
                     eprintln!("error: case {:?}: {e}", c["name"]);
@@ -249,7 +255,7 @@ fn main() -> ExitCode {
             }
             index += 1;
         }
-        let doc = document(file, &full);
+        let doc = document(&file, &full);
         let path = dir.join(file);
         if check {
             failures += check_file(&path, &doc);

@@ -1,8 +1,8 @@
 //! The grid fast path: lattice work shared along the rows of a grid.
 //!
 //! Along a grid row only the x coordinate changes. The value, perlin and cellular kernels are
-//! written so that axis 0 enters last (see [`crate::lattice::blend`], [`crate::perlin::eval`],
-//! [`crate::cellular::feature_outer`]): everything they compute from the outer axes and from
+//! written so that axis 0 enters last (see [`crate::lattice::blend`], [`crate::kinds::perlin::eval`],
+//! [`crate::kinds::cellular::feature_outer`]): everything they compute from the outer axes and from
 //! the hashes of an *x-line* (the corners or neighbour cells of one x cell) is a number that
 //! depends only on the row and the x cell. So a grid fill, per octave:
 //!
@@ -53,19 +53,20 @@
 //! `2^(D-1)` hash steps only where the outer cells change) or `3^(D-1)` hash steps (cellular),
 //! on `N` lanes.
 
-use super::{Field, KernelPlan, Octave, Words, clamp, eval_octave, split, words};
-use crate::cellular::{self, Nearest};
+use super::{Field, Octave, clamp, eval_octave};
 use crate::fractal::Acc;
 use crate::grid::Grid;
 use crate::hash::{Cell, Hasher, LatticeHash};
 use crate::interp;
-use crate::lanes::{Lane, Scalar};
+use crate::kinds::KernelPlan;
+use crate::kinds::cellular::{self, Nearest};
+use crate::kinds::perlin::{self, Perlin};
+use crate::kinds::simplex::{self, Corners, Simplex, SimplexPlan};
+use crate::kinds::value::{self, Value};
+use crate::lanes::{Lane, LaneJob, Scalar};
 use crate::lattice::Gradients;
-use crate::lattice::{Axis, blend_x, corner_hashes};
-use crate::perlin;
+use crate::lattice::{Axis, Words, blend_x, corner_hashes, split, words};
 use crate::recipe::{CellularReturn, OutputRange};
-use crate::simplex::{self, Corners, SimplexPlan};
-use crate::value;
 
 /// The x axis of one octave, split once for the whole fill. Per-lane vectors hold
 /// `batches * N` entries; lanes past the end of the row repeat its last sample.
@@ -173,9 +174,9 @@ fn has_rows(k: &KernelPlan) -> bool {
     matches!(
         k,
         KernelPlan::Value(_)
-            | KernelPlan::Perlin { .. }
+            | KernelPlan::Perlin(_)
             | KernelPlan::Cellular(_)
-            | KernelPlan::Simplex { .. }
+            | KernelPlan::Simplex(_)
     )
 }
 
@@ -226,8 +227,22 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
         for ((o, p), t) in l.octaves.iter().zip(&plans).zip(tables.iter_mut()) {
             ok &= match p {
                 Plan::Fast(xa) => match &o.hasher {
-                    Hasher::Prime(h) => build::<L, _, D>(&l.kernel, o, h, &x, xa, t),
-                    Hasher::Table(h) => build::<L, _, D>(&l.kernel, o, h.as_ref(), &x, xa, t),
+                    Hasher::Prime(h) => L::outline(BuildJob::<L, _, D> {
+                        kernel: &l.kernel,
+                        o,
+                        h,
+                        x: &x,
+                        xa,
+                        t,
+                    }),
+                    Hasher::Table(h) => L::outline(BuildJob::<L, _, D> {
+                        kernel: &l.kernel,
+                        o,
+                        h: h.as_ref(),
+                        x: &x,
+                        xa,
+                        t,
+                    }),
                 },
                 Plan::Simplex(_) => simplex_row::<D>(o, &x, t),
                 Plan::General => true,
@@ -295,7 +310,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
 /// Split the x coordinates of one octave for the whole fill, or `General` when the octave has
 /// more than one cell per sample or a coordinate does not split.
 fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
-    if let KernelPlan::Simplex { .. } = kernel {
+    if let KernelPlan::Simplex(_) = kernel {
         return simplex_x::<L>(o, xs, step);
     }
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -320,15 +335,16 @@ fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Pl
     let highest = *cells.iter().max().expect("a non-empty row");
     let (first, lines) = match kernel {
         // x-lines lowest ..= highest + 1.
-        KernelPlan::Value(_) | KernelPlan::Perlin { .. } => (lowest, highest - lowest + 2),
+        KernelPlan::Value(_) | KernelPlan::Perlin(_) => (lowest, highest - lowest + 2),
         // neighbour cells lowest - 1 ..= highest + 1.
         _ => (lowest - 1, highest - lowest + 3),
     };
     let s = match kernel {
-        KernelPlan::Value(c) | KernelPlan::Perlin { interp: c, .. } => frac
-            .iter()
-            .map(|&t| interp::curve::<Scalar>(*c, t).0)
-            .collect(),
+        KernelPlan::Value(Value { interp: c }) | KernelPlan::Perlin(Perlin { interp: c, .. }) => {
+            frac.iter()
+                .map(|&t| interp::curve::<Scalar>(*c, t).0)
+                .collect()
+        }
         // Cellular has no curve; zeros keep the per-batch iteration uniform.
         _ => vec![0.0; frac.len()],
     };
@@ -472,7 +488,9 @@ fn outer<L: Lane, const D: usize>(
                 key[a] = [w.lo, w.hi];
             }
         }
-        if let KernelPlan::Value(cv) | KernelPlan::Perlin { interp: cv, .. } = kernel {
+        if let KernelPlan::Value(Value { interp: cv })
+        | KernelPlan::Perlin(Perlin { interp: cv, .. }) = kernel
+        {
             (s[a], ds[a]) = interp::curve::<L>(*cv, p[a].frac);
         }
     }
@@ -487,6 +505,33 @@ type CellKey = [[u32; 2]; 4];
 /// Room past the last table entry: a window of up to 4N entries (N <= 16) may start at the
 /// last entry, and the builder writes whole batches of N entries.
 const PAD: usize = 4 * 16 + 2;
+
+/// [`build`] as a function of its own per lane type, hash and dimension.
+///
+/// **Why the row path is cut into outlined jobs.** Everything a grid fill runs is inlined into
+/// the backend's entry function, which is what makes the lane methods single instructions. But
+/// one function holding the whole row path of every kind (table builds, each kind's batch loops
+/// with their window variants, both sinks, four dimensions) is more than the optimiser handles
+/// in reasonable time: its scalar-replacement and loop passes grow faster than linearly with the
+/// function, and that one function took most of the crate's release build. So the table build
+/// and each kind's octave over a row are jobs ([`Lane::outline`]): one call per octave and row,
+/// nothing per batch.
+struct BuildJob<'a, L: Lane, H, const D: usize> {
+    kernel: &'a KernelPlan,
+    o: &'a Octave,
+    h: &'a H,
+    x: &'a [f64; D],
+    xa: &'a XAxis<L>,
+    t: &'a mut Tables,
+}
+
+impl<L: Lane, H: LatticeHash, const D: usize> LaneJob<L> for BuildJob<'_, L, H, D> {
+    type Output = bool;
+    #[inline(always)]
+    fn call(self) -> bool {
+        build::<L, H, D>(self.kernel, self.o, self.h, self.x, self.xa, self.t)
+    }
+}
 
 /// Build one octave's row table for the row with outer coordinates `x[1..]`, `L::N` x-lines
 /// at a time (lane `i` computes x-line `k + i`, the same numbers the per-point path computes
@@ -509,14 +554,14 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     };
     let len = xa.lines + PAD;
     match kernel {
-        KernelPlan::Value(_) | KernelPlan::Perlin { .. } => {
+        KernelPlan::Value(_) | KernelPlan::Perlin(_) => {
             // The x-line corners' lattice values (value) or gradients (perlin) depend only on
             // the cells: they are kept from row to row while the outer cells stay the same
             // (about 100 rows at a wavelength of 100 samples), and only the blends over the
             // outer fractions are redone. Per x-line batch `kb`, corner `m` and (perlin) axis
             // `a`, one lane vector at `((kb * M + m) * A + a) * N`.
             let corners = 1usize << (D - 1);
-            let comps = if matches!(kernel, KernelPlan::Perlin { .. }) {
+            let comps = if matches!(kernel, KernelPlan::Perlin(_)) {
                 D
             } else {
                 1
@@ -547,7 +592,7 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
                                 L::store(v[m], &mut at[m * L::N..]);
                             }
                         }
-                        KernelPlan::Perlin { grads, .. } => {
+                        KernelPlan::Perlin(Perlin { grads, .. }) => {
                             let g = perlin::line_gradients::<L, H, D>(grads, h, &hs);
                             for m in 0..corners {
                                 for a in 0..D {
@@ -572,7 +617,7 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
                         }
                         L::store(value::line_with::<L, D>(&v, &s), &mut t.a[k..]);
                     }
-                    KernelPlan::Perlin { .. } => {
+                    KernelPlan::Perlin(_) => {
                         let mut g = [[L::splat(0.0); D]; 8];
                         for m in 0..corners {
                             for a in 0..D {
@@ -808,22 +853,113 @@ fn run_octave<L: Lane, const D: usize, S: Sink<L>>(
     sink: &mut S,
 ) {
     match plan {
-        Plan::Fast(xa) => octave::<L, D, S>(l, xa, t, sink),
+        Plan::Fast(xa) => match &l.kernel {
+            KernelPlan::Value(_) => L::outline(RowsJob::<L, D, S, ValueRows> {
+                l,
+                xa,
+                t,
+                sink,
+                kind: ValueRows,
+            }),
+            KernelPlan::Perlin(_) => L::outline(RowsJob::<L, D, S, PerlinRows> {
+                l,
+                xa,
+                t,
+                sink,
+                kind: PerlinRows,
+            }),
+            KernelPlan::Cellular(_) => L::outline(RowsJob::<L, D, S, CellularRows> {
+                l,
+                xa,
+                t,
+                sink,
+                kind: CellularRows,
+            }),
+            _ => unreachable!("only kernels with a row form get row tables"),
+        },
         Plan::Simplex(sx) => {
-            let KernelPlan::Simplex { sp, grads } = &l.kernel else {
+            let KernelPlan::Simplex(Simplex { sp, grads }) = &l.kernel else {
                 unreachable!("a simplex plan belongs to a simplex layer")
             };
+            let row = &t.simplex;
             match &o.hasher {
-                Hasher::Prime(h) => {
-                    simplex_octave::<L, _, D, S>(o, sp, grads, h, sx, &t.simplex, cache, sink)
-                }
-                Hasher::Table(h) => {
-                    let h = h.as_ref();
-                    simplex_octave::<L, _, D, S>(o, sp, grads, h, sx, &t.simplex, cache, sink)
-                }
+                Hasher::Prime(h) => L::outline(SimplexRowsJob::<L, _, D, S> {
+                    o,
+                    sp,
+                    grads,
+                    h,
+                    sx,
+                    row,
+                    cache,
+                    sink,
+                }),
+                Hasher::Table(h) => L::outline(SimplexRowsJob::<L, _, D, S> {
+                    o,
+                    sp,
+                    grads,
+                    h: h.as_ref(),
+                    sx,
+                    row,
+                    cache,
+                    sink,
+                }),
             }
         }
         Plan::General => unreachable!("general octaves are filled per point"),
+    }
+}
+
+/// A simplex octave over a row ([`simplex_octave`]) as a function of its own (see
+/// [`BuildJob`] for why).
+struct SimplexRowsJob<'a, L: Lane, H, const D: usize, S> {
+    o: &'a Octave,
+    sp: &'a SimplexPlan,
+    grads: &'a Gradients,
+    h: &'a H,
+    sx: &'a SimplexX<L>,
+    row: &'a SimplexRow,
+    cache: &'a mut RowCache<L, D>,
+    sink: &'a mut S,
+}
+
+impl<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>> LaneJob<L>
+    for SimplexRowsJob<'_, L, H, D, S>
+{
+    type Output = ();
+    #[inline(always)]
+    fn call(self) {
+        simplex_octave::<L, H, D, S>(
+            self.o, self.sp, self.grads, self.h, self.sx, self.row, self.cache, self.sink,
+        );
+    }
+}
+
+/// A kind with a row form from its row tables: value, perlin or cellular.
+trait RowKind {
+    /// Every batch of the row into `sink`.
+    fn rows<L: Lane, const D: usize, S: Sink<L>>(
+        l: &super::Layer,
+        xa: &XAxis<L>,
+        t: &Tables,
+        sink: &mut S,
+    );
+}
+
+/// One kind's fast octave over a row as a function of its own (see [`BuildJob`] for why).
+struct RowsJob<'a, L: Lane, const D: usize, S, K> {
+    l: &'a super::Layer,
+    xa: &'a XAxis<L>,
+    t: &'a Tables,
+    sink: &'a mut S,
+    kind: K,
+}
+
+impl<L: Lane, const D: usize, S: Sink<L>, K: RowKind> LaneJob<L> for RowsJob<'_, L, D, S, K> {
+    type Output = ();
+    #[inline(always)]
+    fn call(self) {
+        let _ = self.kind;
+        K::rows::<L, D, S>(self.l, self.xa, self.t, self.sink);
     }
 }
 
@@ -845,7 +981,7 @@ fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
         Hasher::Prime(_) => Words::Prime,
     };
     // Locals, so the loop need not reload them after each store.
-    let (skew32, sp, row) = (o.skew32, sp.clone(), *row);
+    let (skew32, sp, row) = (o.sk.c, sp.clone(), *row);
     // A row's cells are told apart by their low words only (see `RowCache`), so nothing is
     // kept from the row before.
     cache.valid = false;
@@ -879,7 +1015,7 @@ fn add64<L: Lane>(a: [L::U; 2], b: [L::U; 2]) -> [L::U; 2] {
 }
 
 /// The corner gradients of the skewed cell the last lane of the last batch that missed fell
-/// in, for one simplex octave along one row: [`CellCache`](super::CellCache)'s scheme, with the cells told apart
+/// in, for one simplex octave along one row: [`CellCache`](crate::kinds::simplex::CellCache)'s scheme, with the cells told apart
 /// by the low words of their coordinates, which within one row is exact: the cached cell is
 /// always within two batches' span of the lanes it is compared with (at most
 /// `2 N ROW_CACHE_SPAN (1 + F D)` cells, far below 2^32), and the cache is emptied at each
@@ -1127,58 +1263,85 @@ fn axes<L: Lane, const D: usize>(frac: &[L::F; D], cells: &[[Cell<L>; 2]; D]) ->
     p
 }
 
-/// One fast octave over a row: the kernel finished from the row tables (the same operations,
-/// in the same order, as the kernel's per-point `eval` after its x-lines), added to each
-/// batch's fractal sum.
-#[inline(always)]
-fn octave<L: Lane, const D: usize, S: Sink<L>>(
-    l: &super::Layer,
-    xa: &XAxis<L>,
-    t: &Tables,
-    sink: &mut S,
-) {
-    // The batches by iterator (no index check per batch); a chain of zipped chunk iterators
-    // here was once not inlined and cost about 40 instructions per batch (callgrind).
-    match &l.kernel {
-        KernelPlan::Value(_) => {
-            for (b, xb) in xa.batches.iter().enumerate() {
-                match xb.win {
-                    Some((w, n)) if n as usize == L::N => {
-                        sink.put(b, value_batch::<L, D>(xb, t, Some((w, L::N as u32))));
-                    }
-                    win => sink.put(b, value_batch::<L, D>(xb, t, win)),
+/// Value rows: one blend per batch ([`value_batch`]).
+struct ValueRows;
+/// Perlin rows: two multiply-adds and a blend per batch ([`perlin_batch`]).
+struct PerlinRows;
+/// Cellular rows: 3^D distance updates per batch ([`cellular_batch`]).
+struct CellularRows;
+
+// Each kind's fast octave over a row: the kernel finished from the row tables (the same
+// operations, in the same order, as the kernel's per-point `eval` after its x-lines), added to
+// each batch's fractal sum. The batches by iterator (no index check per batch); a batch whose
+// lanes all lie within `N` cells (the common window) has its own copy with the window's length
+// a constant, so each lookup is one permute.
+
+impl RowKind for ValueRows {
+    #[inline(always)]
+    fn rows<L: Lane, const D: usize, S: Sink<L>>(
+        _: &super::Layer,
+        xa: &XAxis<L>,
+        t: &Tables,
+        sink: &mut S,
+    ) {
+        for (b, xb) in xa.batches.iter().enumerate() {
+            match xb.win {
+                Some((w, n)) if n as usize == L::N => {
+                    sink.put(b, value_batch::<L, D>(xb, t, Some((w, L::N as u32))));
                 }
+                win => sink.put(b, value_batch::<L, D>(xb, t, win)),
             }
         }
-        KernelPlan::Perlin { scale, .. } => {
-            let k = L::splat(*scale);
-            for (b, xb) in xa.batches.iter().enumerate() {
-                let v = match xb.win {
-                    Some((w, n)) if n as usize == L::N => {
-                        perlin_batch::<L, D>(xb, t, Some((w, L::N as u32)))
-                    }
-                    win => perlin_batch::<L, D>(xb, t, win),
-                };
-                sink.put(b, v * k);
-            }
-        }
-        KernelPlan::Cellular(cp) => {
-            // A local copy: its fields are then plainly loop-invariant to the optimiser, which
-            // takes the metric's and the return's branches out of the loops.
-            let cp = cp.clone();
-            for (b, xb) in xa.batches.iter().enumerate() {
-                // The common window (every lane within N cells) with its length a constant, so
-                // each lookup is one permute; the same code for the others.
-                match xb.win {
-                    Some((w, n)) if n as usize == L::N => {
-                        let v = cellular_batch::<L, D>(&cp, xb, t, Some((w, L::N as u32)));
-                        sink.put(b, v);
-                    }
-                    win => sink.put(b, cellular_batch::<L, D>(&cp, xb, t, win)),
+    }
+}
+
+impl RowKind for PerlinRows {
+    #[inline(always)]
+    fn rows<L: Lane, const D: usize, S: Sink<L>>(
+        l: &super::Layer,
+        xa: &XAxis<L>,
+        t: &Tables,
+        sink: &mut S,
+    ) {
+        let KernelPlan::Perlin(Perlin { scale, .. }) = &l.kernel else {
+            unreachable!("perlin rows belong to a perlin layer")
+        };
+        let k = L::splat(*scale);
+        for (b, xb) in xa.batches.iter().enumerate() {
+            let v = match xb.win {
+                Some((w, n)) if n as usize == L::N => {
+                    perlin_batch::<L, D>(xb, t, Some((w, L::N as u32)))
                 }
+                win => perlin_batch::<L, D>(xb, t, win),
+            };
+            sink.put(b, v * k);
+        }
+    }
+}
+
+impl RowKind for CellularRows {
+    #[inline(always)]
+    fn rows<L: Lane, const D: usize, S: Sink<L>>(
+        l: &super::Layer,
+        xa: &XAxis<L>,
+        t: &Tables,
+        sink: &mut S,
+    ) {
+        let KernelPlan::Cellular(cp) = &l.kernel else {
+            unreachable!("cellular rows belong to a cellular layer")
+        };
+        // A local copy: its fields are then plainly loop-invariant to the optimiser, which
+        // takes the metric's and the return's branches out of the loops.
+        let cp = cp.clone();
+        for (b, xb) in xa.batches.iter().enumerate() {
+            match xb.win {
+                Some((w, n)) if n as usize == L::N => {
+                    let v = cellular_batch::<L, D>(&cp, xb, t, Some((w, L::N as u32)));
+                    sink.put(b, v);
+                }
+                win => sink.put(b, cellular_batch::<L, D>(&cp, xb, t, win)),
             }
         }
-        _ => unreachable!("only kernels with a row form get row tables"),
     }
 }
 

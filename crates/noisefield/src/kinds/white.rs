@@ -8,9 +8,13 @@
 //! * Domain: any finite point. Period: none (prime hash); `m` cells (table hash); `period` if set.
 //! * Cost: D hash steps. Gradient: zero (piecewise constant).
 
+use crate::error::Error;
+use crate::field::{LayerSpec, Octave};
 use crate::hash::LatticeHash;
+use crate::kinds::{Kernel, simplex::CellCache};
 use crate::lanes::Lane;
 use crate::lattice::Axis;
+use crate::recipe::OutputRange;
 
 /// The lattice value of the point's cell, in [0, 1]. Cost: D hash steps.
 #[inline(always)]
@@ -20,4 +24,34 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize>(h: &H, p: &[Axis<L>; D]) ->
         s = h.step::<L>(s, p[a].cell(0));
     }
     h.unit::<L>(s)
+}
+
+/// White noise's compiled form: nothing beyond the octave's hash.
+#[derive(Clone, Copy, Debug)]
+pub struct White;
+
+impl Kernel for White {
+    /// Zero: the field is constant over each cell.
+    const GRADIENT: bool = true;
+
+    fn compile(_: &LayerSpec) -> Result<Self, Error> {
+        Ok(White)
+    }
+
+    fn native(&self) -> OutputRange {
+        OutputRange::Unit
+    }
+
+    #[inline(always)]
+    fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
+        &self,
+        o: &Octave,
+        h: &H,
+        u: &[L::Scratch<f64>; D],
+        nan: &mut L::Scratch<bool>,
+        _: Option<&mut CellCache<L, D>>,
+    ) -> (L::F, [L::F; D]) {
+        let p = crate::kinds::split::<L, D>(o, u, nan, 1, crate::kinds::words_mode(o));
+        (eval::<L, H, D>(h, &p), [L::splat(0.0); D])
+    }
 }

@@ -15,11 +15,15 @@
 //!   axes 1, 2, ... first, then the two x-lines along axis 0 ([`crate::lattice::blend`]).
 //! * Gradient: analytic, `ds (v1 - v0)` along each axis (see [`crate::lattice::blend`]).
 
+use crate::error::Error;
+use crate::field::{LayerSpec, Octave};
 use crate::hash::LatticeHash;
 use crate::interp;
+use crate::kinds::{Kernel, simplex::CellCache};
 use crate::lanes::Lane;
 use crate::lattice::{Axis, blend, blend_outer, corner_hashes};
 use crate::recipe::Interp;
+use crate::recipe::OutputRange;
 
 /// Evaluate at a split point: value in [0, 1] and, when `GRAD`, its gradient in lattice units.
 #[inline(always)]
@@ -66,4 +70,36 @@ pub fn line_values<L: Lane, H: LatticeHash, const D: usize>(h: &H, hs: &[L::U; 8
 pub fn line_with<L: Lane, const D: usize>(v: &[L::F; 8], s: &[L::F; D]) -> L::F {
     let zero = L::splat(0.0);
     blend_outer::<L, D, false>(*v, [[zero; D]; 8], s, &[zero; D]).0
+}
+
+/// Value noise's compiled form: the interpolation curve.
+#[derive(Clone, Copy, Debug)]
+pub struct Value {
+    /// The blend curve.
+    pub interp: Interp,
+}
+
+impl Kernel for Value {
+    const GRADIENT: bool = true;
+
+    fn compile(s: &LayerSpec) -> Result<Self, Error> {
+        Ok(Value { interp: s.interp })
+    }
+
+    fn native(&self) -> OutputRange {
+        OutputRange::Unit
+    }
+
+    #[inline(always)]
+    fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
+        &self,
+        o: &Octave,
+        h: &H,
+        u: &[L::Scratch<f64>; D],
+        nan: &mut L::Scratch<bool>,
+        _: Option<&mut CellCache<L, D>>,
+    ) -> (L::F, [L::F; D]) {
+        let p = crate::kinds::split::<L, D>(o, u, nan, 1, crate::kinds::words_mode(o));
+        eval::<L, H, D, GRAD>(self.interp, h, &p)
+    }
 }

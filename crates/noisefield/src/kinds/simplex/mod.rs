@@ -35,6 +35,11 @@
 //!   ordering.
 //! * Gradient: analytic, through the unskew and skew.
 
+mod batch;
+
+pub(crate) use batch::CellCache;
+pub use batch::Simplex;
+
 use crate::hash::{Cell, LatticeHash};
 use crate::lanes::Lane;
 use crate::lattice::{Axis, Gradients};

@@ -19,9 +19,14 @@
 //! * Gradient: analytic, `a_j 2 pi cos(2 pi phase) n_a / Q_a`.
 
 use crate::detmath::{self, sin_turns};
+use crate::error::Error;
+use crate::field::{LayerSpec, Octave};
+use crate::hash::LatticeHash;
 use crate::hash::{SplitMix64, Stream};
+use crate::kinds::{Kernel, simplex::CellCache};
 use crate::lanes::Lane;
 use crate::lattice::Axis;
+use crate::recipe::OutputRange;
 use crate::recipe::SinesOptions;
 
 /// The phase grid of a non-tiling sines field: frequencies are multiples of 2^-16 cycles/cell.
@@ -146,4 +151,36 @@ pub fn eval<L: Lane, const D: usize, const GRAD: bool>(
         }
     }
     (value, grad)
+}
+
+/// The sines kind's compiled form; its waves are drawn per octave (the octave's seed), into
+/// the octave's plan.
+#[derive(Clone, Copy, Debug)]
+pub struct Sines;
+
+impl Kernel for Sines {
+    const GRADIENT: bool = true;
+    const HASHED: bool = false;
+
+    fn compile(_: &LayerSpec) -> Result<Self, Error> {
+        Ok(Sines)
+    }
+
+    fn native(&self) -> OutputRange {
+        OutputRange::Signed
+    }
+
+    /// The phases read the cells' low words as plain integers, whatever the hash mode.
+    #[inline(always)]
+    fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
+        &self,
+        o: &Octave,
+        _: &H,
+        u: &[L::Scratch<f64>; D],
+        nan: &mut L::Scratch<bool>,
+        _: Option<&mut CellCache<L, D>>,
+    ) -> (L::F, [L::F; D]) {
+        let p = crate::kinds::split::<L, D>(o, u, nan, 1, crate::lattice::Words::Prime);
+        eval::<L, D, GRAD>(o.sines.as_ref().expect("a sines octave has its plan"), &p)
+    }
 }

@@ -13,6 +13,13 @@
 //! within the 1e-6 promised). They are scalar-only by design: they exist for comparison, not
 //! for speed. They take the lattice coordinate `u = x * frequency` directly.
 
+use crate::error::Error;
+use crate::field::{LayerSpec, Octave};
+use crate::hash::LatticeHash;
+use crate::kinds::{Kernel, simplex::CellCache};
+use crate::lanes::Lane;
+use crate::recipe::OutputRange;
+
 /// Ken Perlin's permutation of 0..255, as published with Improved Noise (2002).
 pub const PERLIN_PERMUTATION: [u8; 256] = [
     151, 160, 137, 91, 90, 15, 131, 13, 201, 95, 96, 53, 194, 233, 7, 225, 140, 36, 103, 30, 69,
@@ -258,3 +265,63 @@ mod tests {
         assert!((v as f64 - 0.136_919_958_784_000_12).abs() < 1e-7, "{v}");
     }
 }
+
+/// The references' own kernels, evaluated lane by lane in f64 on the octave's lattice
+/// coordinates (they split nothing and read no noisefield hash); a lane beyond their domain is
+/// marked NaN.
+macro_rules! reference_kernel {
+    ($(#[$doc:meta])* $name:ident, $eval:expr) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug)]
+        pub struct $name;
+
+        impl Kernel for $name {
+            const GRADIENT: bool = false;
+            const HASHED: bool = false;
+            const CLAMPED: bool = false;
+
+            fn compile(_: &LayerSpec) -> Result<Self, Error> {
+                Ok($name)
+            }
+
+            /// Signed, as the references are, and not clamped ([`Kernel::CLAMPED`]).
+            fn native(&self) -> OutputRange {
+                OutputRange::Signed
+            }
+
+            #[inline(always)]
+            fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
+                &self,
+                _: &Octave,
+                _: &H,
+                u: &[L::Scratch<f64>; D],
+                nan: &mut L::Scratch<bool>,
+                _: Option<&mut CellCache<L, D>>,
+            ) -> (L::F, [L::F; D]) {
+                let mut v = L::scratch(0.0f32);
+                for i in 0..L::N {
+                    let mut x = [0.0f64; D];
+                    for a in 0..D {
+                        x[a] = u[a].as_ref()[i];
+                    }
+                    match $eval(&x) {
+                        Some((value, _)) => v.as_mut()[i] = value,
+                        None => nan.as_mut()[i] = true,
+                    }
+                }
+                (L::load(v.as_ref()), [L::splat(0.0); D])
+            }
+        }
+    };
+}
+
+reference_kernel!(
+    /// `compat: "perlin2002"`: Ken Perlin's Improved Noise, 3D ([`perlin2002`]).
+    Perlin2002,
+    perlin2002::<D, false>
+);
+reference_kernel!(
+    /// `compat: "gustavson2005"`: Gustavson's simplex reference, 2D and 3D ([`gustavson2005`]).
+    Gustavson2005,
+    gustavson2005::<D>
+);

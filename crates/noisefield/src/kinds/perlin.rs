@@ -13,11 +13,16 @@
 //!   order of operations, and the cheaper cost along grid rows).
 //! * Gradient: analytic (blend of corner gradients plus `ds (v1 - v0)`).
 
+use crate::error::Error;
+use crate::field::{LayerSpec, Octave};
 use crate::hash::LatticeHash;
 use crate::interp;
+use crate::kinds::{Kernel, simplex::CellCache};
 use crate::lanes::Lane;
 use crate::lattice::{Axis, Gradients, blend_outer, blend_x, corner_hashes, x_lines};
 use crate::recipe::Interp;
+use crate::recipe::OutputRange;
+use std::sync::Arc;
 
 /// Suprema of the unscaled gradient noise, `[dimension - 1][curve]` with curves in the order
 /// lerp, smerp, quintic, cosine.
@@ -192,4 +197,44 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         }
     }
     (val * k, gr)
+}
+
+/// Perlin noise's compiled form: the curve, the gradient set and the scale of the dimension.
+#[derive(Clone, Debug)]
+pub struct Perlin {
+    /// The blend curve.
+    pub interp: Interp,
+    /// The gradient set.
+    pub grads: Arc<Gradients>,
+    /// `1 / SUP` of the dimension and curve ([`scale`]).
+    pub scale: f32,
+}
+
+impl Kernel for Perlin {
+    const GRADIENT: bool = true;
+
+    fn compile(s: &LayerSpec) -> Result<Self, Error> {
+        Ok(Perlin {
+            interp: s.interp,
+            grads: Arc::new(Gradients::new(s.dims)),
+            scale: scale(s.dims, s.interp),
+        })
+    }
+
+    fn native(&self) -> OutputRange {
+        OutputRange::Signed
+    }
+
+    #[inline(always)]
+    fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
+        &self,
+        o: &Octave,
+        h: &H,
+        u: &[L::Scratch<f64>; D],
+        nan: &mut L::Scratch<bool>,
+        _: Option<&mut CellCache<L, D>>,
+    ) -> (L::F, [L::F; D]) {
+        let p = crate::kinds::split::<L, D>(o, u, nan, 1, crate::kinds::words_mode(o));
+        eval::<L, H, D, GRAD>(self.interp, &self.grads, self.scale, h, &p)
+    }
 }

@@ -20,9 +20,13 @@
 //!   3^D cells are visited with the offset on axis 0 varying fastest.
 //! * Gradient: not offered.
 
+use crate::error::Error;
+use crate::field::{LayerSpec, Octave};
 use crate::hash::LatticeHash;
+use crate::kinds::{Kernel, simplex::CellCache};
 use crate::lanes::Lane;
 use crate::lattice::Axis;
+use crate::recipe::OutputRange;
 use crate::recipe::{CellularReturn, Metric};
 
 /// Per-field cellular constants.
@@ -188,4 +192,31 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize>(
         near.insert(cp, dist, value);
     }
     near.finish(cp)
+}
+
+impl Kernel for CellularPlan {
+    const GRADIENT: bool = false;
+
+    fn compile(s: &LayerSpec) -> Result<Self, Error> {
+        let c = s.cellular.cloned().unwrap_or_default();
+        Ok(CellularPlan::new(s.dims, c.metric, c.returns, c.jitter))
+    }
+
+    fn native(&self) -> OutputRange {
+        OutputRange::Unit
+    }
+
+    /// Reads the cells at offsets -1, 0 and +1 of every axis.
+    #[inline(always)]
+    fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
+        &self,
+        o: &Octave,
+        h: &H,
+        u: &[L::Scratch<f64>; D],
+        nan: &mut L::Scratch<bool>,
+        _: Option<&mut CellCache<L, D>>,
+    ) -> (L::F, [L::F; D]) {
+        let p = crate::kinds::split::<L, D>(o, u, nan, 0, crate::kinds::words_mode(o));
+        (eval::<L, H, D>(self, h, &p), [L::splat(0.0); D])
+    }
 }

@@ -1,0 +1,179 @@
+//! The noise kinds, one module each, behind one trait, listed once in the registry.
+//!
+//! Each kind implements the crate's `Kernel` trait: how it is compiled from its part of the
+//! recipe, its native range, whether it has an analytic gradient, and its evaluation of one
+//! octave over a batch of lanes. The per-point driver ([`crate::field`]) is generic over the
+//! trait: it scales the coordinates to the octave's lattice, calls the kernel, sums the octaves
+//! with the fractal, warps and maps the range, without naming a kind. Two parts still match on
+//! kinds: the grid row form (`field::rows`: value, perlin, cellular and simplex) and the
+//! per-octave data of sines (its waves) and simplex (its skew), made in `field::compile_layer`.
+//!
+//! Adding a kind: its module here with a `Kernel` impl and its doc section, one line in the
+//! registry below (which also makes it a [`Kind`] of the recipe, with its name), and its vectors
+//! (`noisefield-vectors` generates them for every registered kind; the property and backend
+//! tests iterate [`Kind::ALL`]).
+//!
+//! **Code size.** Each kernel is compiled once per lane type, dimension, hash mode it reads and
+//! gradient flag it supports, each copy a function of its own ([`crate::lanes::Lane::outline`]):
+//! a kind without a gradient (`Kernel::GRADIENT`) gets no gradient copies, and one that reads
+//! no hash (`Kernel::HASHED`) one copy for both hash modes.
+
+pub mod cellular;
+pub mod compat;
+pub mod perlin;
+pub mod simplex;
+pub mod sines;
+pub mod value;
+pub mod value_cubic;
+pub mod white;
+
+use crate::error::Error;
+use crate::field::{LayerSpec, Octave};
+use crate::hash::LatticeHash;
+use crate::lanes::Lane;
+use crate::lattice::{Axis, Words};
+use crate::recipe::OutputRange;
+use serde::{Deserialize, Serialize};
+
+/// One noise kind's compiled form and its per-octave evaluation.
+pub(crate) trait Kernel: Clone + core::fmt::Debug + Send + Sync + 'static {
+    /// Whether the kind has an analytic gradient (the driver compiles gradient copies only
+    /// for these).
+    const GRADIENT: bool;
+    /// Whether the kind reads the lattice hash; one that does not is compiled for one hash mode.
+    const HASHED: bool = true;
+    /// Whether the driver clamps the field to its range (removing the last rounding of a
+    /// bounded kernel); the reference kernels of `compat` are left as their references give
+    /// them, which can pass the range (Improved Noise reaches about 1.036).
+    const CLAMPED: bool = true;
+
+    /// Compile the kind's part of a layer (the main field or a warp component).
+    fn compile(spec: &LayerSpec) -> Result<Self, Error>;
+
+    /// The range of one octave's output: [`OutputRange::Unit`] or [`OutputRange::Signed`].
+    fn native(&self) -> OutputRange;
+
+    /// One octave over a batch: `u[a]` are the lattice coordinates (input times the octave's
+    /// frequency) of axis `a` per lane. Returns the value in the native range and, with `GRAD`,
+    /// the gradient with respect to `u` (the driver applies the frequency). A lane that cannot
+    /// be evaluated (beyond 2^52 cells, NaN) is marked in `nan`. `cache`: the octave's batch
+    /// cache, on SIMD backends for kinds that use one.
+    fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
+        &self,
+        o: &Octave,
+        h: &H,
+        u: &[L::Scratch<f64>; D],
+        nan: &mut L::Scratch<bool>,
+        cache: Option<&mut simplex::CellCache<L, D>>,
+    ) -> (L::F, [L::F; D]);
+}
+
+/// Generic code run on the kernel of a layer, whatever its kind ([`KernelPlan::with`]).
+pub(crate) trait KernelFn {
+    /// What `call` returns.
+    type Output;
+    /// Run with the layer's kernel.
+    fn call<K: Kernel>(self, kernel: &K) -> Self::Output;
+}
+
+/// The registry: every kind's recipe name, its [`Kind`] variant and its kernel type, and the
+/// reference-compatibility kernels. Generates [`Kind`] (with [`Kind::ALL`] and [`Kind::name`])
+/// and the driver's `KernelPlan` with its one dispatch, [`KernelPlan::with`].
+macro_rules! registry {
+    (
+        kinds { $( $(#[$doc:meta])* $variant:ident = $name:literal => $kernel:ty, )* }
+        compat { $( $cvariant:ident => $ckernel:ty, )* }
+    ) => {
+        /// The noise kinds. Each lives in its own module of [`crate::kinds`] and works in 1D to 4D.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        pub enum Kind {
+            $( $(#[$doc])* #[serde(rename = $name)] $variant, )*
+        }
+
+        impl Kind {
+            /// Every kind, in registry (and documentation) order.
+            pub const ALL: [Kind; [$(Kind::$variant),*].len()] = [$(Kind::$variant),*];
+            /// The recipe name.
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $( Kind::$variant => $name, )*
+                }
+            }
+        }
+
+        /// A layer's compiled kernel: one variant per registered kernel.
+        #[derive(Clone, Debug)]
+        pub(crate) enum KernelPlan {
+            $( $variant($kernel), )*
+            $( $cvariant($ckernel), )*
+        }
+
+        impl KernelPlan {
+            /// Compile the kernel a layer's settings name.
+            pub(crate) fn compile(spec: &LayerSpec) -> Result<KernelPlan, Error> {
+                use crate::recipe::Compat;
+                Ok(match (spec.compat, spec.kind) {
+                    $( (Some(Compat::$cvariant), _) => KernelPlan::$cvariant(<$ckernel>::compile(spec)?), )*
+                    $( (None, Kind::$variant) => KernelPlan::$variant(<$kernel>::compile(spec)?), )*
+                })
+            }
+
+            /// Run `f` with the kernel as its own type: the one place that matches on kinds.
+            #[inline(always)]
+            pub(crate) fn with<F: KernelFn>(&self, f: F) -> F::Output {
+                match self {
+                    $( KernelPlan::$variant(k) => f.call(k), )*
+                    $( KernelPlan::$cvariant(k) => f.call(k), )*
+                }
+            }
+        }
+    };
+}
+
+registry! {
+    kinds {
+        /// The lattice value of the cell containing the point: white noise on the lattice.
+        White = "white" => white::White,
+        /// Lattice ("value") noise: random values at lattice points, interpolated.
+        Value = "value" => value::Value,
+        /// Cubic value noise: lattice values through Catmull-Rom splines over 4 points per axis.
+        ValueCubic = "value-cubic" => value_cubic::ValueCubic,
+        /// Gradient noise: random gradients at lattice points, interpolated dot products.
+        Perlin = "perlin" => perlin::Perlin,
+        /// Simplex noise: radial kernels on the simplices of a skewed lattice.
+        Simplex = "simplex" => simplex::Simplex,
+        /// Worley noise: distances to random feature points, one per cell.
+        Cellular = "cellular" => cellular::CellularPlan,
+        /// A sum of sine waves with random directions and phases, amplitude ∝ wavelength^k.
+        Sines = "sines" => sines::Sines,
+    }
+    compat {
+        Perlin2002 => compat::Perlin2002,
+        Gustavson2005 => compat::Gustavson2005,
+    }
+}
+
+/// The hash words a kernel reads for this octave: the table's cell words for a table hash,
+/// the full 64-bit cell otherwise.
+#[inline(always)]
+pub(crate) fn words_mode(o: &Octave) -> Words {
+    match &o.hasher {
+        crate::hash::Hasher::Table(t) => Words::Table(t.size()),
+        crate::hash::Hasher::Prime(_) => Words::Prime,
+    }
+}
+
+/// Split a batch's lattice coordinates axis by axis for the lattice kinds (everything but
+/// simplex, which splits its skewed lattice): per axis the fraction and the hash words of the
+/// cells at offsets `first - 1 ..= 1` (`first` 0 for kinds that read the cell before, 1
+/// otherwise). See [`crate::lattice::split_axes`].
+#[inline(always)]
+pub(crate) fn split<L: Lane, const D: usize>(
+    o: &Octave,
+    u: &[L::Scratch<f64>; D],
+    nan: &mut L::Scratch<bool>,
+    first: usize,
+    words: Words,
+) -> [Axis<L>; D] {
+    crate::lattice::split_axes::<L, D>(u, &o.period, nan, first, words)
+}
