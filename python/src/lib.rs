@@ -369,9 +369,9 @@ fn rust_fill_seconds(py: Python<'_>, json: &str, shape: Vec<usize>, reps: usize)
     })
 }
 
-// ---- colour: bindings of the core's pure `noisefield::color` ------------------------------
+// ---- colour: bindings of `noisefield_image::color` ------------------------------
 
-use noisefield::color;
+use noisefield_image::color;
 use numpy::{PyArrayDyn as ArrD, PyReadonlyArrayDyn};
 
 fn gradient_of(
@@ -506,7 +506,7 @@ fn normal_map<'py>(
 
 // ---- files: the CLI's encoders -----------------------------------------------------------
 
-use noisefield_cli::output::{self, Format, OutputError, RangeMode, SaveOptions};
+use noisefield_image::output::{self, Format, OutputError, RangeMode, SaveOptions};
 use pyo3::exceptions::PyOSError;
 use std::path::PathBuf;
 

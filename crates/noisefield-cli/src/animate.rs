@@ -10,7 +10,7 @@ use crate::recipe_args::RecipeFlags;
 use crate::render::{Look, make_grid, report_seed, size_str};
 use crate::{CliError, Common, fill, parse_list, parse_size};
 use clap::Args;
-use noisefield::color::{self, Gradient};
+use noisefield_image::color::{self, Gradient};
 use serde_json::json;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -23,11 +23,11 @@ pub struct AnimateArgs {
     /// Output: .gif, .apng (or .png: animated), .mp4 (needs ffmpeg on PATH), .npy (frames, H, W).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Force the format: gif, apng, mp4, npy (needed with `-o -`).
+    /// Force the format: gif, apng, mp4, npy (with `-o -` the default is gif).
     #[arg(long)]
     pub format: Option<String>,
     /// Number of frames, 1 to 10000.
-    #[arg(long, short = 'n', default_value_t = 48)]
+    #[arg(long, short = 'n', default_value_t = 48, value_parser = parse_frames)]
     pub frames: u32,
     /// Frames per second, 1 to 100.
     #[arg(long, default_value_t = 24.0)]
@@ -109,6 +109,7 @@ pub fn animate(a: &AnimateArgs, c: &Common) -> Result<(), CliError> {
             "-o -: .mp4 cannot go to stdout (ffmpeg needs a seekable file); write a file, or use --format gif",
         ));
     }
+    output::check_output(&a.output)?;
     a.look.check()?;
     let gradient = a.look.gradient()?;
     if !(1..=10000).contains(&a.frames) {
@@ -248,6 +249,20 @@ pub fn animate(a: &AnimateArgs, c: &Common) -> Result<(), CliError> {
             &output::npy_f32(&flat, &[nframes, h, w]),
         )?);
     }
+    if fmt == AnimFormat::Gif {
+        // GIF stores each frame's delay in hundredths of a second; the encoder truncates the
+        // delay to whole milliseconds and then to whole hundredths.
+        let exact = 1000.0 / a.fps;
+        let ms = ((exact.floor() / 10.0).floor() * 10.0).max(10.0);
+        if ms != exact {
+            c.note(&format!(
+                "GIF frame delays are whole multiples of 10 ms: --fps {} plays at {} fps ({ms} \
+                 ms a frame); .apng keeps the exact rate",
+                a.fps,
+                1000.0 / ms,
+            ));
+        }
+    }
     let grad = gradient.unwrap_or_else(|| Gradient::preset("gray").expect("gray"));
     let rgb = colour_frames(&frames, &a.look, field, &grad, &grid);
     let bytes = match fmt {
@@ -362,6 +377,9 @@ fn write_mp4(
 ) -> Result<(), CliError> {
     use std::process::{Command, Stdio};
     let ffmpeg = on_path("ffmpeg").ok_or_else(|| CliError::runtime("ffmpeg vanished from PATH"))?;
+    // ffmpeg writes a temporary file beside the output (its format named, since the name no
+    // longer ends in .mp4), renamed over the output only when ffmpeg succeeds.
+    let tmp = output::TempOutput::new(out)?;
     let mut child = Command::new(ffmpeg)
         .args([
             "-hide_banner",
@@ -388,8 +406,10 @@ fn write_mp4(
             "yuv420p",
             "-movflags",
             "+faststart",
+            "-f",
+            "mp4",
         ])
-        .arg(out)
+        .arg(tmp.path())
         .stdin(Stdio::piped())
         .spawn()
         .map_err(|e| CliError::runtime(format!("cannot start ffmpeg: {e}")))?;
@@ -411,5 +431,15 @@ fn write_mp4(
     if !st.success() {
         return Err(CliError::runtime(format!("ffmpeg failed ({st})")));
     }
-    Ok(())
+    Ok(tmp.commit()?)
+}
+
+/// `--frames`: a whole number from 1 to 10000 (clap's own message would give the range of a
+/// u32).
+fn parse_frames(s: &str) -> Result<u32, String> {
+    match s.trim().parse::<i64>() {
+        Ok(n) if (1..=10000).contains(&n) => Ok(n as u32),
+        Ok(n) => Err(format!("is {n}; allowed 1 to 10000")),
+        Err(_) => Err(format!("`{s}` is not a whole number; allowed 1 to 10000")),
+    }
 }

@@ -3,18 +3,20 @@
 //! crate's [`noisefield::Field`], filled in parallel bands whose result does not depend on the
 //! thread count.
 //!
-//! The modules are usable as a library: [`output`] holds the encoders (the Python binding's
-//! `save` uses [`output::save`]), [`fill`] the parallel fills, and the commands live in
-//! [`render`], [`animate`], [`solid`] and [`gallery`].
+//! The modules are usable as a library: [`fill`] holds the parallel fills, and the commands
+//! live in [`render`], [`animate`], [`solid`] and [`gallery`]. Colour and the file encoders
+//! are the `noisefield-image` crate's ([`output`] is its module, re-exported), shared with the
+//! Python binding.
 
 pub mod animate;
 pub mod fill;
 pub mod gallery;
-pub mod output;
 pub mod plot;
 pub mod recipe_args;
 pub mod render;
 pub mod solid;
+
+pub use noisefield_image::output;
 
 use clap::{Parser, Subcommand};
 use std::ffi::OsString;
@@ -134,11 +136,20 @@ pub fn parse_memory(s: &str) -> Result<u64, String> {
         "m" | "mb" | "mib" => 1024.0 * 1024.0,
         "g" | "gb" | "gib" => 1024.0 * 1024.0 * 1024.0,
         "t" | "tb" | "tib" => 1024.0 * 1024.0 * 1024.0 * 1024.0,
-        u => return Err(format!("unit `{u}` is not one of B, KiB, MiB, GiB, TiB")),
+        "p" | "pb" | "pib" => 1024.0 * 1024.0 * 1024.0 * 1024.0 * 1024.0,
+        "e" | "eb" | "eib" => 1024.0 * 1024.0 * 1024.0 * 1024.0 * 1024.0 * 1024.0,
+        u => {
+            return Err(format!(
+                "unit `{u}` is not one of B, KiB, MiB, GiB, TiB, PiB, EiB"
+            ));
+        }
     };
     let v = n * mul;
-    if !(v.is_finite() && (1.0..1.8e19).contains(&v)) {
-        return Err(format!("`{s}` is out of range; allowed 1 byte to 16 EiB"));
+    // u64::MAX bytes is just under 16 EiB (2^64 as f64 would round up past it).
+    if !(v.is_finite() && (1.0..18_446_744_073_709_551_616.0).contains(&v)) {
+        return Err(format!(
+            "`{s}` is out of range; allowed 1 byte to just under 16 EiB"
+        ));
     }
     Ok(v as u64)
 }

@@ -154,23 +154,83 @@ pub struct Built {
     pub random_seed: Option<u64>,
 }
 
-fn obj<'a>(root: &'a mut Map<String, Value>, key: &str) -> &'a mut Map<String, Value> {
+/// The object at `key` (made empty when absent), for flags that set keys inside it. A value
+/// there that is not an object is an error, not something to replace.
+fn obj<'a>(
+    root: &'a mut Map<String, Value>,
+    key: &str,
+    flag: &str,
+) -> Result<&'a mut Map<String, Value>, CliError> {
     let e = root
         .entry(key.to_string())
         .or_insert_with(|| Value::Object(Map::new()));
-    if !e.is_object() {
-        *e = Value::Object(Map::new());
+    match e {
+        Value::Object(m) => Ok(m),
+        other => Err(CliError::usage(format!(
+            "{flag}: recipe key `{key}` in the recipe file is {other}; allowed an object of its \
+             own keys, which {flag} adds to"
+        ))),
     }
-    e.as_object_mut().expect("just made an object")
 }
 
-fn put_f(m: &mut Map<String, Value>, k: &str, v: Option<f64>) {
+/// Set `k` to a flag's number; NaN and infinity are refused (JSON has no such numbers, and a
+/// recipe must not silently fall back to a default).
+fn put_f(m: &mut Map<String, Value>, k: &str, v: Option<f64>, flag: &str) -> Result<(), CliError> {
     if let Some(v) = v {
-        m.insert(
-            k.into(),
-            serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number),
-        );
+        let n = serde_json::Number::from_f64(v).ok_or_else(|| {
+            CliError::usage(format!(
+                "{flag}: is {v}; NaN and infinity are not allowed in a recipe (allowed finite \
+                 numbers)"
+            ))
+        })?;
+        m.insert(k.into(), Value::Number(n));
     }
+    Ok(())
+}
+
+/// A TOML value as JSON, refusing what JSON recipes cannot hold: NaN and infinity, dates and
+/// times. `path` is the key's dotted path, for the message.
+fn toml_to_json(v: toml::Value, path: &str) -> Result<Value, String> {
+    Ok(match v {
+        toml::Value::String(s) => Value::String(s),
+        toml::Value::Integer(i) => Value::from(i),
+        toml::Value::Float(f) => match serde_json::Number::from_f64(f) {
+            Some(n) => Value::Number(n),
+            None => {
+                return Err(format!(
+                    "recipe key `{path}` is {f}; NaN and infinity are not allowed in a recipe \
+                     (allowed finite numbers)"
+                ));
+            }
+        },
+        toml::Value::Boolean(b) => Value::Bool(b),
+        toml::Value::Datetime(d) => {
+            return Err(format!(
+                "recipe key `{path}` is the date-time {d}; allowed numbers, strings, arrays and \
+                 tables"
+            ));
+        }
+        toml::Value::Array(a) => Value::Array(
+            a.into_iter()
+                .enumerate()
+                .map(|(i, x)| toml_to_json(x, &format!("{path}[{i}]")))
+                .collect::<Result<_, _>>()?,
+        ),
+        toml::Value::Table(t) => Value::Object(toml_table(t, path)?),
+    })
+}
+
+fn toml_table(t: toml::Table, path: &str) -> Result<Map<String, Value>, String> {
+    let mut m = Map::new();
+    for (k, x) in t {
+        let p = if path.is_empty() {
+            k.clone()
+        } else {
+            format!("{path}.{k}")
+        };
+        m.insert(k, toml_to_json(x, &p)?);
+    }
+    Ok(m)
 }
 
 /// Read a recipe file into a JSON object: `.toml` as TOML, anything else as JSON.
@@ -185,29 +245,22 @@ pub fn load_file(path: &std::path::Path) -> Result<Map<String, Value>, CliError>
         .extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
-    let v: Value = if is_toml {
+    let bad = |e: String| CliError::usage(format!("recipe file `{}`: {e}", path.display()));
+    if is_toml {
         let t: toml::Table = toml::from_str(&text).map_err(|e| {
             CliError::usage(format!(
                 "recipe file `{}`: not valid TOML: {e}",
                 path.display()
             ))
         })?;
-        serde_json::to_value(t)
-            .map_err(|e| CliError::usage(format!("recipe file `{}`: {e}", path.display())))?
+        toml_table(t, "").map_err(bad)
     } else {
-        serde_json::from_str(&text).map_err(|e| {
-            CliError::usage(format!(
-                "recipe file `{}`: not valid JSON: {e}",
-                path.display()
-            ))
-        })?
-    };
-    match v {
-        Value::Object(m) => Ok(m),
-        _ => Err(CliError::usage(format!(
-            "recipe file `{}`: the recipe must be an object with at least a `kind` key",
-            path.display()
-        ))),
+        // The core's strict parser: duplicate keys and trailing text are refused, as in every
+        // front end, and syntax errors give the line and column of the user's file.
+        noisefield::recipe::parse_object(&text).map_err(|e| match e {
+            noisefield::Error::Recipe { key, message } if key.is_empty() => bad(message),
+            e => bad(e.to_string()),
+        })
     }
 }
 
@@ -239,6 +292,13 @@ impl RecipeFlags {
             m.insert("kind".into(), json!(k));
         }
         if !m.contains_key("kind") {
+            if let Some(p) = &self.recipe {
+                return Err(CliError::usage(format!(
+                    "recipe file `{}`: recipe key `kind` is missing; allowed {} (or give --kind)",
+                    p.display(),
+                    noisefield::Kind::ALL.map(|k| k.name()).join(", ")
+                )));
+            }
             m.insert("kind".into(), json!(default_kind));
         }
         if let Some(d) = self.dims {
@@ -262,7 +322,7 @@ impl RecipeFlags {
             m.insert("hash".into(), json!(h));
         }
         if let Some(t) = self.table_size {
-            obj(&mut m, "table").insert("size".into(), json!(t));
+            obj(&mut m, "table", "--table-size")?.insert("size".into(), json!(t));
             if !m.contains_key("hash") {
                 m.insert("hash".into(), json!("table"));
             }
@@ -276,8 +336,8 @@ impl RecipeFlags {
         if self.wavelength.is_some() {
             m.remove("frequency");
         }
-        put_f(&mut m, "frequency", self.frequency);
-        put_f(&mut m, "wavelength", self.wavelength);
+        put_f(&mut m, "frequency", self.frequency, "--frequency")?;
+        put_f(&mut m, "wavelength", self.wavelength, "--wavelength")?;
         if let Some(r) = &self.value_range {
             m.insert("range".into(), json!(r));
         }
@@ -291,7 +351,8 @@ impl RecipeFlags {
             || self.fractal_offset.is_some();
         if any_fractal {
             let had = m.contains_key("fractal");
-            let f = obj(&mut m, "fractal");
+            let flag = self.fractal_flag();
+            let f = obj(&mut m, "fractal", flag)?;
             if let Some(t) = &self.fractal {
                 f.insert("type".into(), json!(t));
             } else if !had || !f.contains_key("type") {
@@ -300,20 +361,20 @@ impl RecipeFlags {
             if let Some(o) = self.octaves {
                 f.insert("octaves".into(), json!(o));
             }
-            put_f(f, "lacunarity", self.lacunarity);
+            put_f(f, "lacunarity", self.lacunarity, "--lacunarity")?;
             if self.gain.is_some() {
                 f.remove("hurst");
             }
             if self.hurst.is_some() {
                 f.remove("gain");
             }
-            put_f(f, "gain", self.gain);
-            put_f(f, "hurst", self.hurst);
+            put_f(f, "gain", self.gain, "--gain")?;
+            put_f(f, "hurst", self.hurst, "--hurst")?;
             if let Some(s) = self.seed_offset {
                 f.insert("seed_offset".into(), json!(s));
             }
-            put_f(f, "jitter", self.jitter);
-            put_f(f, "offset", self.fractal_offset);
+            put_f(f, "jitter", self.jitter, "--jitter")?;
+            put_f(f, "offset", self.fractal_offset, "--fractal-offset")?;
         }
         let any_warp = self.warp.is_some()
             || self.warp_wavelength.is_some()
@@ -322,8 +383,8 @@ impl RecipeFlags {
             || self.warp_octaves.is_some()
             || self.warp_iterations.is_some();
         if any_warp {
-            let w = obj(&mut m, "warp");
-            put_f(w, "amplitude", self.warp);
+            let w = obj(&mut m, "warp", "--warp")?;
+            put_f(w, "amplitude", self.warp, "--warp")?;
             if !w.contains_key("amplitude") {
                 return Err(CliError::usage(
                     "--warp-*: the warp needs an amplitude; give --warp AMPLITUDE (input units)",
@@ -335,8 +396,8 @@ impl RecipeFlags {
             if self.warp_wavelength.is_some() {
                 w.remove("frequency");
             }
-            put_f(w, "wavelength", self.warp_wavelength);
-            put_f(w, "frequency", self.warp_frequency);
+            put_f(w, "wavelength", self.warp_wavelength, "--warp-wavelength")?;
+            put_f(w, "frequency", self.warp_frequency, "--warp-frequency")?;
             if let Some(k) = &self.warp_kind {
                 w.insert("kind".into(), json!(k));
             }
@@ -358,29 +419,49 @@ impl RecipeFlags {
         }
         if self.metric.is_some() || self.cellular_return.is_some() || self.cellular_jitter.is_some()
         {
-            let c = obj(&mut m, "cellular");
+            let c = obj(
+                &mut m,
+                "cellular",
+                "--metric/--cellular-return/--cellular-jitter",
+            )?;
             if let Some(v) = &self.metric {
                 c.insert("metric".into(), json!(v));
             }
             if let Some(v) = &self.cellular_return {
                 c.insert("return".into(), json!(v));
             }
-            put_f(c, "jitter", self.cellular_jitter);
+            put_f(c, "jitter", self.cellular_jitter, "--cellular-jitter")?;
         }
         if self.waves.is_some() || self.per_octave.is_some() || self.exponent.is_some() {
-            let s = obj(&mut m, "sines");
+            let s = obj(&mut m, "sines", "--waves/--per-octave/--exponent")?;
             if let Some(v) = self.waves {
                 s.insert("waves".into(), json!(v));
             }
             if let Some(v) = self.per_octave {
                 s.insert("per_octave".into(), json!(v));
             }
-            put_f(s, "exponent", self.exponent);
+            put_f(s, "exponent", self.exponent, "--exponent")?;
         }
         if let Some(c) = &self.compat {
             m.insert("compat".into(), json!(c));
         }
         Ok((m, random))
+    }
+
+    /// The first fractal flag given, for messages about the `fractal` object.
+    fn fractal_flag(&self) -> &'static str {
+        [
+            (self.fractal.is_some(), "--fractal"),
+            (self.octaves.is_some(), "--octaves"),
+            (self.lacunarity.is_some(), "--lacunarity"),
+            (self.gain.is_some(), "--gain"),
+            (self.hurst.is_some(), "--hurst"),
+            (self.seed_offset.is_some(), "--seed-offset"),
+            (self.jitter.is_some(), "--jitter"),
+        ]
+        .into_iter()
+        .find_map(|(given, flag)| given.then_some(flag))
+        .unwrap_or("--fractal-offset")
     }
 
     /// Whether the flag that sets `key` was given.

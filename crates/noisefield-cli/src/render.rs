@@ -4,8 +4,8 @@ use crate::output::{self, Format, RangeMode, SaveOptions};
 use crate::recipe_args::RecipeFlags;
 use crate::{CliError, Common, fill, parse_list, parse_size};
 use clap::{Args, ValueEnum};
-use noisefield::color::{self, Gradient};
 use noisefield::{Field, Grid};
+use noisefield_image::color::{self, Gradient};
 use std::path::{Path, PathBuf};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -137,8 +137,9 @@ pub struct RenderArgs {
     /// Coordinates of the first sample, one per field axis (e.g. 1024,0 for the next tile).
     #[arg(long, value_parser = parse_list, allow_hyphen_values = true)]
     pub origin: Option<crate::List>,
-    /// Input units between samples: one value for every axis, or one per axis.
-    #[arg(long, value_parser = parse_list)]
+    /// Input units between samples: one value for every axis, or one per axis (negative
+    /// steps run the axis backwards).
+    #[arg(long, value_parser = parse_list, allow_hyphen_values = true)]
     pub step: Option<crate::List>,
     #[command(flatten)]
     pub look: Look,
@@ -273,6 +274,11 @@ pub fn render(a: &RenderArgs, c: &Common) -> Result<(), CliError> {
         return Err(CliError::usage(
             "--color applies to 8-bit PNG output; .exr, .tif, .r16, .npy and 16-bit PNG hold values",
         ));
+    }
+    // Every output is checked before any work, so a bad one replaces nothing.
+    output::check_output(&a.output)?;
+    if let Some(nm) = &a.normal_map {
+        output::check_output(nm)?;
     }
     let built = a.recipe.build(a.size.len() as u32, "perlin")?;
     let field = &built.field;

@@ -7,7 +7,7 @@ use crate::render::{EffectArg, Look, report_seed};
 use crate::{CliError, Common, fill, output};
 use clap::{Args, ValueEnum};
 use noisefield::Field;
-use noisefield::color::{self, Gradient};
+use noisefield_image::color::{self, Gradient};
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -236,6 +236,7 @@ pub fn solid(a: &SolidArgs, c: &Common) -> Result<(), CliError> {
             a.output.display()
         )));
     }
+    output::check_output(&a.output)?;
     c.check_memory(
         (a.size * a.size) as u128 * 40,
         &format!("--size {}", a.size),

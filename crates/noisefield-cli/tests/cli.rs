@@ -1031,10 +1031,10 @@ fn gallery_does_not_depend_on_the_thread_count() {
     }
 }
 
-/// --shade and --normal-map use the core's analytic gradient through `noisefield::color`.
+/// --shade and --normal-map use the core's analytic gradient through `noisefield_image::color`.
 #[test]
 fn shading_and_normal_maps_come_from_the_analytic_gradient() {
-    use noisefield::color;
+    use noisefield_image::color;
     let d = tmp("shade");
     let (img, nm) = (d.join("s.png"), d.join("n.png"));
     let mut args = vec!["render"];
@@ -1080,4 +1080,200 @@ fn recipe_file_without_seed_is_seed_0() {
     let want = core_fill(r#"{"kind": "value", "dims": 2, "wavelength": 8}"#, &[16, 8]);
     let (v, _) = read_npy(&out);
     assert!(v.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()));
+}
+
+/// Bad recipe input on the command line and in files is refused (exit 2) with the flag or key,
+/// the value and what is allowed, never silently replaced by a default.
+#[test]
+fn bad_recipe_input_is_refused_with_the_key() {
+    let d = tmp("bad-input");
+    let out = d.join("x.npy");
+    let write = |name: &str, text: &str| {
+        let f = d.join(name);
+        std::fs::write(&f, text).unwrap();
+        f
+    };
+    let files = [
+        (
+            write("trail.json", r#"{"kind":"perlin"} garbage"#),
+            "allowed one JSON object",
+        ),
+        (
+            write("dup.json", r#"{"kind":"perlin","kind":"value"}"#),
+            "`kind` appears twice",
+        ),
+        (
+            write("arr.json", r#"{"kind":"perlin","fractal":["ridged",3]}"#),
+            "fractal",
+        ),
+        (write("nokind.toml", ""), "`kind` is missing"),
+        (
+            write("inf.toml", "kind = \"perlin\"\nwavelength = inf\n"),
+            "wavelength",
+        ),
+        (
+            write("date.toml", "kind = \"perlin\"\nseed = 1979-05-27\n"),
+            "date-time",
+        ),
+    ];
+    for (f, want) in &files {
+        let o = run(&["render", p(f), "-s", "8x8", "-o", p(&out)]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{}: {err}", f.display());
+        assert!(err.contains(want), "{}: {err}", f.display());
+    }
+    for (flag, value) in [
+        ("--wavelength", "inf"),
+        ("--frequency", "nan"),
+        ("--gain", "nan"),
+        ("--hurst", "inf"),
+        ("--fractal-offset", "inf"),
+        ("--warp-frequency", "nan"),
+    ] {
+        let mut args = vec!["render", "--kind", "perlin", flag, value];
+        if flag.starts_with("--warp-") {
+            args.extend(["--warp", "4"]);
+        }
+        args.extend(["-s", "8x8", "-o", p(&out)]);
+        let o = run(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {err}");
+        assert!(
+            err.contains(flag) && err.contains("finite"),
+            "{flag} {value}: {err}"
+        );
+    }
+    // A fractal value that is not an object is not dropped when --octaves adds to it.
+    let f = write("junk.json", r#"{"kind":"perlin","fractal":7}"#);
+    let o = run(&[
+        "render",
+        p(&f),
+        "--octaves",
+        "3",
+        "-s",
+        "8x8",
+        "-o",
+        p(&out),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--octaves") && err.contains("fractal"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing is written for a refused recipe");
+}
+
+/// Every output is checked before any work: a bad `-o` leaves an existing `--normal-map` file
+/// as it was.
+#[test]
+fn a_bad_output_path_replaces_no_other_output() {
+    let d = tmp("bad-output");
+    let nm = d.join("nm.png");
+    std::fs::write(&nm, b"keep").unwrap();
+    let bad = d.join("no-such-folder").join("x.png");
+    let o = run(&[
+        "render",
+        "--kind",
+        "perlin",
+        "-s",
+        "16x16",
+        "--normal-map",
+        p(&nm),
+        "-o",
+        p(&bad),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("does not exist"), "{err}");
+    assert_eq!(std::fs::read(&nm).unwrap(), b"keep");
+}
+
+/// `-o -` into a pipe whose reader has gone is an error (exit 1), not a silent success.
+#[test]
+fn a_closed_pipe_on_stdout_is_an_error() {
+    // 1 MiB of .npy: more than a pipe holds, so the write meets the closed end.
+    let cmd = format!(
+        "set -o pipefail; '{BIN}' render --kind perlin -s 512x512 -o - --format npy | true"
+    );
+    let o = Command::new("bash").args(["-c", &cmd]).output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("writing to stdout"));
+}
+
+/// Argument messages give the allowed range in the user's terms.
+#[test]
+fn argument_messages_name_the_allowed_range() {
+    let d = tmp("args");
+    let o = run(&["animate", "--frames", "-1", "-o", p(&d.join("a.gif"))]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("allowed 1 to 10000") && !err.contains("4294967295"),
+        "{err}"
+    );
+    // A negative step runs an axis backwards; it is a value, not a flag.
+    let a = d.join("a.npy");
+    let b = d.join("b.npy");
+    ok(&[
+        "render",
+        "--kind",
+        "value",
+        "--seed",
+        "1",
+        "-s",
+        "9x1",
+        "--origin",
+        "8,0",
+        "--step",
+        "-1,1",
+        "-o",
+        p(&a),
+    ]);
+    ok(&[
+        "render",
+        "--kind",
+        "value",
+        "--seed",
+        "1",
+        "-s",
+        "9x1",
+        "-o",
+        p(&b),
+    ]);
+    let (va, _) = read_npy(&a);
+    let (mut vb, _) = read_npy(&b);
+    vb.reverse();
+    assert_eq!(va, vb);
+    // Memory limits up to just under 16 EiB, in every unit the message names.
+    ok(&[
+        "--max-memory",
+        "2PiB",
+        "render",
+        "--kind",
+        "value",
+        "-s",
+        "4x4",
+        "-o",
+        p(&a),
+    ]);
+    ok(&[
+        "--max-memory",
+        "15EiB",
+        "render",
+        "--kind",
+        "value",
+        "-s",
+        "4x4",
+        "-o",
+        p(&a),
+    ]);
+    let o = run(&["--max-memory", "16EiB", "render", "-s", "4x4", "-o", p(&a)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("just under 16 EiB"));
 }

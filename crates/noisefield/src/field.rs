@@ -22,7 +22,7 @@ use crate::grid::Grid;
 use crate::hash::{Hasher, LatticeHash, PrimeHash, SplitMix64, Stream, TableHash};
 use crate::kinds::simplex::{self, CellCache};
 use crate::kinds::sines::{self, SinesPlan};
-use crate::kinds::{Kernel, KernelFn, KernelPlan};
+use crate::kinds::{Batch, Kernel, KernelFn, KernelPlan};
 use crate::lanes::{Lane, LaneJob, Scalar};
 use crate::recipe::{
     CellularOptions, Compat, FractalKind, HashMode, Interp, Kind, OutputRange, Recipe,
@@ -752,8 +752,8 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
         struct Range;
         impl KernelFn for Range {
             type Output = (OutputRange, bool);
-            fn call<K: Kernel>(self, k: &K) -> (OutputRange, bool) {
-                (k.native(), K::CLAMPED)
+            fn call<K: Kernel>(self, _: &K) -> (OutputRange, bool) {
+                (K::NATIVE, K::CLAMPED)
             }
         }
         kernel.with(Range)
@@ -972,9 +972,14 @@ impl<K: Kernel, L: Lane, H: LatticeHash, const D: usize, const GRAD: bool> LaneJ
                 ua[i] = xa[i] * freq;
             }
         }
-        let (v, mut g) = self
-            .kernel
-            .octave::<L, H, D, GRAD>(o, self.h, &us, self.nan, self.cache);
+        let batch = Batch {
+            o,
+            h: self.h,
+            u: &us,
+            nan: self.nan,
+            cache: self.cache,
+        };
+        let (v, mut g) = self.kernel.octave::<L, H, D, GRAD>(batch);
         if GRAD {
             let f = L::splat(o.freq32);
             for ga in g.iter_mut() {

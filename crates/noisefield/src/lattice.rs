@@ -115,14 +115,7 @@ pub fn split_axes<L: Lane, const D: usize>(
     first: usize,
     words_mode: Words,
 ) -> [Axis<L>; D] {
-    let zero_cell = Cell {
-        lo: L::splat_u(0),
-        hi: L::splat_u(0),
-    };
-    let mut p = [Axis {
-        frac: L::splat(0.0),
-        cells: [zero_cell; 3],
-    }; D];
+    let mut p = [Axis::<L>::zero(); D];
     let vector_words = match words_mode {
         Words::Prime => true,
         Words::Table(m) => m.is_power_of_two(),
@@ -200,6 +193,19 @@ pub struct Axis<L: Lane> {
 }
 
 impl<L: Lane> Axis<L> {
+    /// An axis with fraction 0 and every cell word 0, to be filled in.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        let cell = Cell {
+            lo: L::splat_u(0),
+            hi: L::splat_u(0),
+        };
+        Axis {
+            frac: L::splat(0.0),
+            cells: [cell; 3],
+        }
+    }
+
     /// The cell at offset `o` in {-1, 0, 1}.
     #[inline(always)]
     pub fn cell(&self, o: i32) -> Cell<L> {

@@ -26,7 +26,6 @@
 #![allow(clippy::assign_op_pattern)]
 #![warn(missing_docs)]
 
-pub mod color;
 pub mod detmath;
 pub mod error;
 pub mod field;

@@ -345,21 +345,48 @@ impl Recipe {
         }
     }
 
-    /// Parse JSON. Unknown keys and wrong types are errors naming the key's path.
+    /// Parse JSON. Unknown keys, duplicate keys, wrong types (an array where an object
+    /// belongs, too) and anything after the recipe's closing brace are errors naming the key's
+    /// path ([`parse_object`]).
     pub fn from_json(text: &str) -> Result<Self, Error> {
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let r: Recipe = serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            let key = if path == "." { String::new() } else { path };
-            Error::recipe(key, e.into_inner().to_string())
-        })?;
+        Self::from_object(parse_object(text)?)
+    }
+
+    /// Parse a recipe already held as a JSON object (front ends that merge flags into one).
+    fn from_object(m: serde_json::Map<String, serde_json::Value>) -> Result<Self, Error> {
+        for key in OBJECT_KEYS {
+            if let Some(v) = m.get(key)
+                && !v.is_object()
+            {
+                return Err(Error::recipe(
+                    key,
+                    format!("is {}; allowed an object of its own keys", describe(v)),
+                ));
+            }
+        }
+        let r: Recipe =
+            serde_path_to_error::deserialize(serde_json::Value::Object(m)).map_err(|e| {
+                let path = e.path().to_string();
+                let key = if path == "." { String::new() } else { path };
+                Error::recipe(key, e.into_inner().to_string())
+            })?;
         r.validate()?;
         Ok(r)
     }
 
-    /// Parse from a `serde_json::Value` (for front ends that hold a dict).
+    /// Parse from a `serde_json::Value` (for front ends that hold a dict); it must be an
+    /// object.
     pub fn from_value(value: serde_json::Value) -> Result<Self, Error> {
-        Self::from_json(&value.to_string())
+        match value {
+            serde_json::Value::Object(m) => Self::from_object(m),
+            v => Err(Error::recipe(
+                "",
+                format!(
+                    "the recipe is {}; allowed an object with at least `kind`",
+                    describe(&v)
+                ),
+            )),
+        }
     }
 
     /// Pretty JSON with every default omitted where it is optional.
@@ -663,6 +690,119 @@ fn check_frequency(
         return Err(Error::recipe(wkey, format!("is {w}; allowed 1e-9 to 1e12")));
     }
     Ok(())
+}
+
+/// The recipe keys whose value is an object. (serde would also read their structs from arrays,
+/// field by field, which no front end means.)
+const OBJECT_KEYS: [&str; 5] = ["table", "fractal", "warp", "cellular", "sines"];
+
+/// A JSON value's type, with the value where it is short, for messages.
+fn describe(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::Array(_) => "an array".into(),
+        serde_json::Value::Object(_) => "an object".into(),
+        serde_json::Value::String(s) if s.len() <= 40 => format!("the string {s:?}"),
+        serde_json::Value::String(_) => "a string".into(),
+        other => other.to_string(),
+    }
+}
+
+/// Parse JSON text into an object strictly: a key that appears twice in one object, and
+/// anything but white space after the value, are errors (serde_json alone would keep the last
+/// duplicate and, for a value, ignore nothing), and so is a value that is not an object. Errors
+/// name the key's path and, for syntax errors, the line and column of `text`. Every front end
+/// parses recipe text through this, so they all refuse the same things.
+pub fn parse_object(text: &str) -> Result<serde_json::Map<String, serde_json::Value>, Error> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    let v: Strict = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        if inner.is_syntax() || inner.is_eof() {
+            return Error::recipe("", format!("not valid JSON: {inner}"));
+        }
+        let key = if path == "." { String::new() } else { path };
+        Error::recipe(key, inner.to_string())
+    })?;
+    de.end().map_err(|e| {
+        Error::recipe(
+            "",
+            format!("{e}: text after the recipe's closing brace; allowed one JSON object"),
+        )
+    })?;
+    match v.0 {
+        serde_json::Value::Object(m) => Ok(m),
+        other => Err(Error::recipe(
+            "",
+            format!(
+                "the recipe is {}; allowed an object with at least `kind`",
+                describe(&other)
+            ),
+        )),
+    }
+}
+
+/// A JSON value read with duplicate keys refused.
+struct Strict(serde_json::Value);
+
+impl<'de> Deserialize<'de> for Strict {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(StrictVisitor).map(Strict)
+    }
+}
+
+struct StrictVisitor;
+
+impl<'de> serde::de::Visitor<'de> for StrictVisitor {
+    type Value = serde_json::Value;
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, v: bool) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_i64<E>(self, v: i64) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_u64<E>(self, v: u64) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Self::Value, E> {
+        serde_json::Number::from_f64(v)
+            .map(serde_json::Value::Number)
+            .ok_or_else(|| E::custom(format!("{v} is not a finite number")))
+    }
+    fn visit_str<E>(self, v: &str) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_string<E>(self, v: String) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_unit<E>(self) -> Result<Self::Value, E> {
+        Ok(serde_json::Value::Null)
+    }
+    fn visit_none<E>(self) -> Result<Self::Value, E> {
+        Ok(serde_json::Value::Null)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut a: A) -> Result<Self::Value, A::Error> {
+        let mut v = Vec::new();
+        while let Some(Strict(x)) = a.next_element()? {
+            v.push(x);
+        }
+        Ok(serde_json::Value::Array(v))
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut a: A) -> Result<Self::Value, A::Error> {
+        let mut m = serde_json::Map::new();
+        while let Some(k) = a.next_key::<String>()? {
+            if m.contains_key(&k) {
+                return Err(serde::de::Error::custom(format!(
+                    "the key `{k}` appears twice; allowed once"
+                )));
+            }
+            let Strict(v) = a.next_value()?;
+            m.insert(k, v);
+        }
+        Ok(serde_json::Value::Object(m))
+    }
 }
 
 #[cfg(test)]

@@ -783,3 +783,30 @@ fn cubic_value_noise_interpolates_the_lattice_values() {
         }
     }
 }
+
+/// Recipe text is parsed strictly, the same in every front end: text after the object, a key
+/// given twice, an array where an object belongs and a recipe that is not an object are
+/// refused with the key and what is allowed.
+#[test]
+fn recipe_text_is_parsed_strictly() {
+    for (text, want) in [
+        (r#"{"kind":"perlin"} garbage"#, "allowed one JSON object"),
+        (
+            r#"{"kind":"perlin","kind":"value"}"#,
+            "`kind` appears twice",
+        ),
+        (
+            r#"{"kind":"perlin","fractal":{"type":"fbm","type":"ridged"}}"#,
+            "`type` appears twice",
+        ),
+        (r#"{"kind":"perlin","fractal":["ridged",3]}"#, "fractal"),
+        (r#"{"kind":"perlin","warp":[5]}"#, "allowed an object"),
+        (r#"[1, 2]"#, "allowed an object with at least `kind`"),
+        (r#"{"kind":"perlin","dims":2}{}"#, "allowed one JSON object"),
+    ] {
+        let e = Recipe::from_json(text).unwrap_err().to_string();
+        assert!(e.contains(want), "{text}: {e}");
+    }
+    // White space after the object is fine.
+    Recipe::from_json("{\"kind\": \"perlin\"}\n\n").unwrap();
+}

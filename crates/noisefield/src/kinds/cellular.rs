@@ -21,9 +21,9 @@
 //! * Gradient: not offered.
 
 use crate::error::Error;
-use crate::field::{LayerSpec, Octave};
+use crate::field::LayerSpec;
 use crate::hash::LatticeHash;
-use crate::kinds::{Kernel, simplex::CellCache};
+use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::lattice::Axis;
 use crate::recipe::OutputRange;
@@ -202,21 +202,15 @@ impl Kernel for CellularPlan {
         Ok(CellularPlan::new(s.dims, c.metric, c.returns, c.jitter))
     }
 
-    fn native(&self) -> OutputRange {
-        OutputRange::Unit
-    }
+    const NATIVE: OutputRange = OutputRange::Unit;
 
     /// Reads the cells at offsets -1, 0 and +1 of every axis.
     #[inline(always)]
     fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         &self,
-        o: &Octave,
-        h: &H,
-        u: &[L::Scratch<f64>; D],
-        nan: &mut L::Scratch<bool>,
-        _: Option<&mut CellCache<L, D>>,
+        mut b: Batch<'_, L, H, D>,
     ) -> (L::F, [L::F; D]) {
-        let p = crate::kinds::split::<L, D>(o, u, nan, 0, crate::kinds::words_mode(o));
-        (eval::<L, H, D>(self, h, &p), [L::splat(0.0); D])
+        let p = b.split(0);
+        (eval::<L, H, D>(self, b.h, &p), [L::splat(0.0); D])
     }
 }

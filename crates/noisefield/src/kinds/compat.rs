@@ -14,9 +14,9 @@
 //! for speed. They take the lattice coordinate `u = x * frequency` directly.
 
 use crate::error::Error;
-use crate::field::{LayerSpec, Octave};
+use crate::field::LayerSpec;
 use crate::hash::LatticeHash;
-use crate::kinds::{Kernel, simplex::CellCache};
+use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::recipe::OutputRange;
 
@@ -285,28 +285,22 @@ macro_rules! reference_kernel {
             }
 
             /// Signed, as the references are, and not clamped ([`Kernel::CLAMPED`]).
-            fn native(&self) -> OutputRange {
-                OutputRange::Signed
-            }
+            const NATIVE: OutputRange = OutputRange::Signed;
 
             #[inline(always)]
             fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
                 &self,
-                _: &Octave,
-                _: &H,
-                u: &[L::Scratch<f64>; D],
-                nan: &mut L::Scratch<bool>,
-                _: Option<&mut CellCache<L, D>>,
+                b: Batch<'_, L, H, D>,
             ) -> (L::F, [L::F; D]) {
                 let mut v = L::scratch(0.0f32);
                 for i in 0..L::N {
                     let mut x = [0.0f64; D];
                     for a in 0..D {
-                        x[a] = u[a].as_ref()[i];
+                        x[a] = b.u[a].as_ref()[i];
                     }
                     match $eval(&x) {
                         Some((value, _)) => v.as_mut()[i] = value,
-                        None => nan.as_mut()[i] = true,
+                        None => b.nan.as_mut()[i] = true,
                     }
                 }
                 (L::load(v.as_ref()), [L::splat(0.0); D])

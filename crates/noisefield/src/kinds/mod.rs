@@ -51,21 +51,50 @@ pub(crate) trait Kernel: Clone + core::fmt::Debug + Send + Sync + 'static {
     fn compile(spec: &LayerSpec) -> Result<Self, Error>;
 
     /// The range of one octave's output: [`OutputRange::Unit`] or [`OutputRange::Signed`].
-    fn native(&self) -> OutputRange;
+    const NATIVE: OutputRange;
 
-    /// One octave over a batch: `u[a]` are the lattice coordinates (input times the octave's
-    /// frequency) of axis `a` per lane. Returns the value in the native range and, with `GRAD`,
-    /// the gradient with respect to `u` (the driver applies the frequency). A lane that cannot
-    /// be evaluated (beyond 2^52 cells, NaN) is marked in `nan`. `cache`: the octave's batch
-    /// cache, on SIMD backends for kinds that use one.
+    /// One octave over a batch ([`Batch`]): the value in the native range and, with `GRAD`, the
+    /// gradient with respect to the lattice coordinates (the driver applies the frequency).
     fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         &self,
-        o: &Octave,
-        h: &H,
-        u: &[L::Scratch<f64>; D],
-        nan: &mut L::Scratch<bool>,
-        cache: Option<&mut simplex::CellCache<L, D>>,
+        b: Batch<'_, L, H, D>,
     ) -> (L::F, [L::F; D]);
+}
+
+/// What a kernel receives for one octave and batch.
+pub(crate) struct Batch<'a, L: Lane, H, const D: usize> {
+    /// The octave (frequency, hash, period, per-octave data).
+    pub o: &'a Octave,
+    /// The octave's hash.
+    pub h: &'a H,
+    /// `u[a]`: the lattice coordinates (input times the octave's frequency) of axis `a`, per lane.
+    pub u: &'a [L::Scratch<f64>; D],
+    /// Lanes that cannot be evaluated (beyond 2^52 cells, NaN) are marked here.
+    pub nan: &'a mut L::Scratch<bool>,
+    /// The octave's batch cache, on SIMD backends for kinds that use one (simplex).
+    pub cache: Option<&'a mut simplex::CellCache<L, D>>,
+}
+
+impl<L: Lane, H, const D: usize> Batch<'_, L, H, D> {
+    /// Split the coordinates axis by axis for the lattice kinds (everything but simplex, which
+    /// splits its skewed lattice): per axis the fraction and the hash words of the cells at
+    /// offsets `first - 1 ..= 1` (`first` 0 for kinds that read the cell before, 1 otherwise),
+    /// wrapped by the octave's period ([`crate::lattice::split_axes`]).
+    #[inline(always)]
+    pub(crate) fn split(&mut self, first: usize) -> [Axis<L>; D] {
+        self.split_with(self.u, first, words_mode(self.o))
+    }
+
+    /// [`split`](Self::split) of other coordinates `u`, with the given cell words.
+    #[inline(always)]
+    pub(crate) fn split_with(
+        &mut self,
+        u: &[L::Scratch<f64>; D],
+        first: usize,
+        words: Words,
+    ) -> [Axis<L>; D] {
+        crate::lattice::split_axes::<L, D>(u, &self.o.period, self.nan, first, words)
+    }
 }
 
 /// Generic code run on the kernel of a layer, whatever its kind ([`KernelPlan::with`]).
@@ -161,19 +190,4 @@ pub(crate) fn words_mode(o: &Octave) -> Words {
         crate::hash::Hasher::Table(t) => Words::Table(t.size()),
         crate::hash::Hasher::Prime(_) => Words::Prime,
     }
-}
-
-/// Split a batch's lattice coordinates axis by axis for the lattice kinds (everything but
-/// simplex, which splits its skewed lattice): per axis the fraction and the hash words of the
-/// cells at offsets `first - 1 ..= 1` (`first` 0 for kinds that read the cell before, 1
-/// otherwise). See [`crate::lattice::split_axes`].
-#[inline(always)]
-pub(crate) fn split<L: Lane, const D: usize>(
-    o: &Octave,
-    u: &[L::Scratch<f64>; D],
-    nan: &mut L::Scratch<bool>,
-    first: usize,
-    words: Words,
-) -> [Axis<L>; D] {
-    crate::lattice::split_axes::<L, D>(u, &o.period, nan, first, words)
 }

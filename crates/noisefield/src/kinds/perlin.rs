@@ -14,10 +14,10 @@
 //! * Gradient: analytic (blend of corner gradients plus `ds (v1 - v0)`).
 
 use crate::error::Error;
-use crate::field::{LayerSpec, Octave};
+use crate::field::LayerSpec;
 use crate::hash::LatticeHash;
 use crate::interp;
-use crate::kinds::{Kernel, simplex::CellCache};
+use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::lattice::{Axis, Gradients, blend_outer, blend_x, corner_hashes, x_lines};
 use crate::recipe::Interp;
@@ -221,20 +221,14 @@ impl Kernel for Perlin {
         })
     }
 
-    fn native(&self) -> OutputRange {
-        OutputRange::Signed
-    }
+    const NATIVE: OutputRange = OutputRange::Signed;
 
     #[inline(always)]
     fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         &self,
-        o: &Octave,
-        h: &H,
-        u: &[L::Scratch<f64>; D],
-        nan: &mut L::Scratch<bool>,
-        _: Option<&mut CellCache<L, D>>,
+        mut b: Batch<'_, L, H, D>,
     ) -> (L::F, [L::F; D]) {
-        let p = crate::kinds::split::<L, D>(o, u, nan, 1, crate::kinds::words_mode(o));
-        eval::<L, H, D, GRAD>(self.interp, &self.grads, self.scale, h, &p)
+        let p = b.split(1);
+        eval::<L, H, D, GRAD>(self.interp, &self.grads, self.scale, b.h, &p)
     }
 }

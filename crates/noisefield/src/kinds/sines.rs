@@ -20,10 +20,10 @@
 
 use crate::detmath::{self, sin_turns};
 use crate::error::Error;
-use crate::field::{LayerSpec, Octave};
+use crate::field::LayerSpec;
 use crate::hash::LatticeHash;
 use crate::hash::{SplitMix64, Stream};
-use crate::kinds::{Kernel, simplex::CellCache};
+use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::lattice::Axis;
 use crate::recipe::OutputRange;
@@ -166,21 +166,16 @@ impl Kernel for Sines {
         Ok(Sines)
     }
 
-    fn native(&self) -> OutputRange {
-        OutputRange::Signed
-    }
+    const NATIVE: OutputRange = OutputRange::Signed;
 
     /// The phases read the cells' low words as plain integers, whatever the hash mode.
     #[inline(always)]
     fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         &self,
-        o: &Octave,
-        _: &H,
-        u: &[L::Scratch<f64>; D],
-        nan: &mut L::Scratch<bool>,
-        _: Option<&mut CellCache<L, D>>,
+        mut b: Batch<'_, L, H, D>,
     ) -> (L::F, [L::F; D]) {
-        let p = crate::kinds::split::<L, D>(o, u, nan, 1, crate::lattice::Words::Prime);
-        eval::<L, D, GRAD>(o.sines.as_ref().expect("a sines octave has its plan"), &p)
+        let p = b.split_with(b.u, 1, crate::lattice::Words::Prime);
+        let plan = b.o.sines.as_ref().expect("a sines octave has its plan");
+        eval::<L, D, GRAD>(plan, &p)
     }
 }

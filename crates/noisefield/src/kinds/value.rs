@@ -16,10 +16,10 @@
 //! * Gradient: analytic, `ds (v1 - v0)` along each axis (see [`crate::lattice::blend`]).
 
 use crate::error::Error;
-use crate::field::{LayerSpec, Octave};
+use crate::field::LayerSpec;
 use crate::hash::LatticeHash;
 use crate::interp;
-use crate::kinds::{Kernel, simplex::CellCache};
+use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::lattice::{Axis, blend, blend_outer, corner_hashes};
 use crate::recipe::Interp;
@@ -86,20 +86,14 @@ impl Kernel for Value {
         Ok(Value { interp: s.interp })
     }
 
-    fn native(&self) -> OutputRange {
-        OutputRange::Unit
-    }
+    const NATIVE: OutputRange = OutputRange::Unit;
 
     #[inline(always)]
     fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         &self,
-        o: &Octave,
-        h: &H,
-        u: &[L::Scratch<f64>; D],
-        nan: &mut L::Scratch<bool>,
-        _: Option<&mut CellCache<L, D>>,
+        mut b: Batch<'_, L, H, D>,
     ) -> (L::F, [L::F; D]) {
-        let p = crate::kinds::split::<L, D>(o, u, nan, 1, crate::kinds::words_mode(o));
-        eval::<L, H, D, GRAD>(self.interp, h, &p)
+        let p = b.split(1);
+        eval::<L, H, D, GRAD>(self.interp, b.h, &p)
     }
 }

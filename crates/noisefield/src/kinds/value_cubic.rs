@@ -28,9 +28,9 @@
 //! * Gradient: analytic, through the derivative weights `dw_i / dt`.
 
 use crate::error::Error;
-use crate::field::{LayerSpec, Octave};
+use crate::field::LayerSpec;
 use crate::hash::{Cell, LatticeHash};
-use crate::kinds::{Kernel, simplex::CellCache};
+use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::recipe::OutputRange;
 
@@ -188,9 +188,7 @@ impl Kernel for ValueCubic {
         })
     }
 
-    fn native(&self) -> OutputRange {
-        OutputRange::Signed
-    }
+    const NATIVE: OutputRange = OutputRange::Signed;
 
     /// Splits the coordinates twice, at `u` (cells -1, 0, 1) and `u + 1` (cells 0, 1, 2): for
     /// `|u| < 2^52` the f64 sum `u + 1` is exact, so both splits have the same fraction and the
@@ -198,21 +196,17 @@ impl Kernel for ValueCubic {
     #[inline(always)]
     fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         &self,
-        o: &Octave,
-        h: &H,
-        u: &[L::Scratch<f64>; D],
-        nan: &mut L::Scratch<bool>,
-        _: Option<&mut CellCache<L, D>>,
+        mut b: Batch<'_, L, H, D>,
     ) -> (L::F, [L::F; D]) {
-        let words = crate::kinds::words_mode(o);
-        let p = crate::kinds::split::<L, D>(o, u, nan, 0, words);
-        let mut u1 = *u;
+        let words = crate::kinds::words_mode(b.o);
+        let p = b.split(0);
+        let mut u1 = *b.u;
         for ua in u1.iter_mut() {
             for x in ua.as_mut().iter_mut() {
                 *x += 1.0;
             }
         }
-        let q = crate::kinds::split::<L, D>(o, &u1, nan, 1, words);
-        eval::<L, H, D, GRAD>(h, &p, &q, self.scale)
+        let q = b.split_with(&u1, 1, words);
+        eval::<L, H, D, GRAD>(b.h, &p, &q, self.scale)
     }
 }

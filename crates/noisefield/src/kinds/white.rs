@@ -9,9 +9,9 @@
 //! * Cost: D hash steps. Gradient: zero (piecewise constant).
 
 use crate::error::Error;
-use crate::field::{LayerSpec, Octave};
+use crate::field::LayerSpec;
 use crate::hash::LatticeHash;
-use crate::kinds::{Kernel, simplex::CellCache};
+use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::lattice::Axis;
 use crate::recipe::OutputRange;
@@ -38,20 +38,14 @@ impl Kernel for White {
         Ok(White)
     }
 
-    fn native(&self) -> OutputRange {
-        OutputRange::Unit
-    }
+    const NATIVE: OutputRange = OutputRange::Unit;
 
     #[inline(always)]
     fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         &self,
-        o: &Octave,
-        h: &H,
-        u: &[L::Scratch<f64>; D],
-        nan: &mut L::Scratch<bool>,
-        _: Option<&mut CellCache<L, D>>,
+        mut b: Batch<'_, L, H, D>,
     ) -> (L::F, [L::F; D]) {
-        let p = crate::kinds::split::<L, D>(o, u, nan, 1, crate::kinds::words_mode(o));
-        (eval::<L, H, D>(h, &p), [L::splat(0.0); D])
+        let p = b.split(1);
+        (eval::<L, H, D>(b.h, &p), [L::splat(0.0); D])
     }
 }

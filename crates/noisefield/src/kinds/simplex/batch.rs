@@ -6,7 +6,7 @@ use super::{Corners, SimplexPlan};
 use crate::error::Error;
 use crate::field::{LayerSpec, Octave};
 use crate::hash::{Cell, LatticeHash};
-use crate::kinds::{Kernel, words_mode};
+use crate::kinds::{Batch, Kernel, words_mode};
 use crate::lanes::{Lane, Scalar};
 use crate::lattice::{Axis, Gradients, Words, corner_hashes, neighbour_words, words};
 use crate::recipe::OutputRange;
@@ -34,21 +34,22 @@ impl Kernel for Simplex {
         })
     }
 
-    fn native(&self) -> OutputRange {
-        OutputRange::Signed
-    }
+    const NATIVE: OutputRange = OutputRange::Signed;
 
     /// The skewed split of the batch ([`super::skewed_split`]), the vertices' corners (from the
     /// cell cache, hashed, or reduced modulo the period lattice when tiling), then the kernel.
     #[inline(always)]
     fn octave<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         &self,
-        o: &Octave,
-        h: &H,
-        us: &[L::Scratch<f64>; D],
-        nan: &mut L::Scratch<bool>,
-        cache: Option<&mut CellCache<L, D>>,
+        b: Batch<'_, L, H, D>,
     ) -> (L::F, [L::F; D]) {
+        let Batch {
+            o,
+            h,
+            u: us,
+            nan,
+            cache,
+        } = b;
         let w = words_mode(o);
         let mut ks = [L::scratch(0i64); D];
         let p = simplex_split::<L, D>(o, us, w, nan, &mut ks);
@@ -311,14 +312,7 @@ pub(crate) fn simplex_split<L: Lane, const D: usize>(
             }
         }
     }
-    let zero_cell = Cell {
-        lo: L::splat_u(0),
-        hi: L::splat_u(0),
-    };
-    let mut p = [Axis {
-        frac: L::splat(0.0),
-        cells: [zero_cell; 3],
-    }; D];
+    let mut p = [Axis::<L>::zero(); D];
     for (a, pa) in p.iter_mut().enumerate() {
         pa.frac = L::load(frac[a].as_ref());
         for e in 0..2 {
@@ -406,14 +400,7 @@ fn simplex_split_lanes<L: Lane, const D: usize>(
     }
     sigma = sigma + f[0];
     let cs = L::splat(o.sk.c) * sigma;
-    let zero_cell = Cell {
-        lo: L::splat_u(0),
-        hi: L::splat_u(0),
-    };
-    let mut p = [Axis {
-        frac: L::splat(0.0),
-        cells: [zero_cell; 3],
-    }; D];
+    let mut p = [Axis::<L>::zero(); D];
     for a in 0..D {
         let w = (f[a] + r) + cs;
         let ofl = L::floor(w);

@@ -3,7 +3,7 @@
 //! This module does no I/O and has no dependencies, so every front end (the CLI, the Python
 //! package) turns the same field values into the same pixels. All arithmetic is float32 in a
 //! fixed order with only IEEE-754 add, sub, mul, div and sqrt (correctly rounded everywhere) and
-//! the project's own sine ([`crate::detmath::sin_turns`]), so the bytes do not depend on the
+//! the project's own sine ([`noisefield::detmath::sin_turns`]), so the bytes do not depend on the
 //! platform's libm.
 //!
 //! * [`Gradient`]: colour stops, the presets `gray sky clouds terrain ocean marble wood fire lava
@@ -12,8 +12,8 @@
 //! * [`hillshade`], [`shade_rgb`], [`normal_map`]: lighting from analytic gradients.
 //! * [`marble`], [`wood`]: Perlin's value transforms, `sin(x f + turbulence)` and rings.
 
-use crate::detmath::sin_turns;
-use crate::lanes::Scalar;
+use noisefield::detmath::sin_turns;
+use noisefield::lanes::Scalar;
 
 /// The names of the built-in gradients, in the order `info` lists them.
 pub const PRESETS: [&str; 10] = [

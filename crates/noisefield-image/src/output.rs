@@ -4,9 +4,9 @@
 //! the data row-major with x fastest (the core's fill order). The one entry point for front ends
 //! (the CLI, the Python binding) is [`save`]; [`encode`] gives the bytes instead.
 
-use noisefield::color::{self, Gradient};
+use crate::color::{self, Gradient};
 use std::io::{Cursor, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// What went wrong while encoding or writing.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -137,25 +137,102 @@ pub fn save(
 }
 
 /// Write bytes to a file, or to stdout when `path` is `-`.
+///
+/// A file is written whole or not at all: the bytes go to a temporary file in the target's
+/// folder ([`TempOutput`]), which is renamed over the target only when every byte is written
+/// and flushed to disk. A failed write (a full disk, say) leaves the old file as it was.
 pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     if path == Path::new("-") {
         let mut out = std::io::stdout().lock();
-        out.write_all(bytes)
+        return out
+            .write_all(bytes)
             .and_then(|_| out.flush())
-            .map_err(|e| OutputError::Io(format!("writing to stdout: {e}")))
-    } else {
-        if let Some(dir) = path.parent()
-            && !dir.as_os_str().is_empty()
-            && !dir.is_dir()
-        {
-            return Err(OutputError::Io(format!(
-                "cannot write `{}`: folder `{}` does not exist",
-                path.display(),
-                dir.display()
-            )));
+            .map_err(|e| OutputError::Io(format!("writing to stdout: {e}")));
+    }
+    let tmp = TempOutput::new(path)?;
+    let write = || -> std::io::Result<()> {
+        let mut f = std::fs::File::create(tmp.path())?;
+        f.write_all(bytes)?;
+        f.sync_all()
+    };
+    write().map_err(|e| OutputError::Io(format!("cannot write `{}`: {e}", path.display())))?;
+    tmp.commit()
+}
+
+/// Check, before any work, that `path` (an output named on the command line; `-` is stdout)
+/// can be written: its folder exists and is a folder, and the path is not a folder. Every
+/// output of a command is checked before the first fill, so a bad second output does not
+/// leave the first one replaced.
+pub fn check_output(path: &Path) -> Result<(), OutputError> {
+    if path == Path::new("-") {
+        return Ok(());
+    }
+    if path.is_dir() {
+        return Err(OutputError::Io(format!(
+            "cannot write `{}`: it is a folder; give a file name",
+            path.display()
+        )));
+    }
+    if let Some(dir) = path.parent()
+        && !dir.as_os_str().is_empty()
+        && !dir.is_dir()
+    {
+        return Err(OutputError::Io(format!(
+            "cannot write `{}`: folder `{}` does not exist",
+            path.display(),
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
+/// A temporary file beside an output (`.NAME.PID.tmp` in the same folder, so the final rename
+/// stays on one filesystem and is atomic), removed on drop unless [`commit`](Self::commit)
+/// renamed it over the output. Writers that are not plain bytes (ffmpeg) write to
+/// [`path`](Self::path) and commit the same way.
+pub struct TempOutput {
+    tmp: PathBuf,
+    target: PathBuf,
+    done: bool,
+}
+
+impl TempOutput {
+    /// A temporary path for `target`, after [`check_output`].
+    pub fn new(target: &Path) -> Result<TempOutput, OutputError> {
+        check_output(target)?;
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "output".into());
+        let dir = target.parent().unwrap_or(Path::new(""));
+        let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+        Ok(TempOutput {
+            tmp,
+            target: target.to_path_buf(),
+            done: false,
+        })
+    }
+
+    /// Where to write.
+    pub fn path(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Rename the finished file over the target.
+    pub fn commit(mut self) -> Result<(), OutputError> {
+        std::fs::rename(&self.tmp, &self.target).map_err(|e| {
+            OutputError::Io(format!("cannot write `{}`: {e}", self.target.display()))
+        })?;
+        self.done = true;
+        Ok(())
+    }
+}
+
+impl Drop for TempOutput {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = std::fs::remove_file(&self.tmp);
         }
-        std::fs::write(path, bytes)
-            .map_err(|e| OutputError::Io(format!("cannot write `{}`: {e}", path.display())))
     }
 }
 
@@ -562,6 +639,33 @@ mod tests {
         assert_eq!(v, vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
         let b = npy_f32(&[1.0], &[1]);
         assert!(String::from_utf8_lossy(&b).contains("(1,)"));
+    }
+
+    #[test]
+    fn a_failed_write_leaves_the_old_file_and_no_temporary() {
+        let dir = std::env::temp_dir().join(format!("nf-atomic-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("keep.npy");
+        std::fs::write(&target, b"old").unwrap();
+        // A folder where the temporary file would go makes the write fail midway.
+        let blocker = dir.join(format!(".keep.npy.{}.tmp", std::process::id()));
+        std::fs::create_dir(&blocker).unwrap();
+        assert!(write_bytes(&target, b"new bytes").is_err());
+        assert_eq!(std::fs::read(&target).unwrap(), b"old");
+        std::fs::remove_dir(&blocker).unwrap();
+        // Without it the write goes through, and no temporary file is left.
+        write_bytes(&target, b"new bytes").unwrap();
+        assert_eq!(std::fs::read(&target).unwrap(), b"new bytes");
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("keep.npy")]);
+        // A missing folder or a folder as the target is refused before anything is written.
+        assert!(check_output(&dir.join("no/such/x.png")).is_err());
+        assert!(check_output(&dir).is_err());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
