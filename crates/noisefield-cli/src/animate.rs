@@ -229,8 +229,7 @@ pub fn animate(a: &AnimateArgs, c: &Common) -> Result<(), CliError> {
     let grid = make_grid(dims, &size, Some(&origin), Some(&step))?;
     let pool = c.pool()?;
     let pb = fill::progress(c.quiet, grid.len() as u64, 1 << 20, "frames");
-    let (all, _) = fill::fill_grid(field, &grid, &pool, false, pb.as_ref())
-        .map_err(|e| CliError::runtime(e.to_string()))?;
+    let (all, _) = fill::fill_grid(field, &grid, &pool, false, pb.as_ref())?;
     if let Some(pb) = pb {
         pb.finish_and_clear();
     }

@@ -2,6 +2,7 @@
 //! chunks, filled on a rayon pool. The core guarantees a region's fill equals the matching part
 //! of the whole fill bit for bit, so the output never depends on the thread count.
 
+use crate::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
 use noisefield::{Error, Field, Grid};
 use rayon::prelude::*;
@@ -45,6 +46,33 @@ fn band_axis(grid: &Grid) -> (usize, usize) {
     (k, stride.max(1))
 }
 
+/// `n` zeros, or a usage error (exit 2) when the memory cannot be had: a fill larger than
+/// the machine's memory is refused with a message, never aborted.
+pub fn zeroed(n: usize, what: &str) -> Result<Vec<f32>, CliError> {
+    let refuse = || {
+        CliError::usage(format!(
+            "cannot allocate {} for {what} ({n} float32 values): not enough memory; render a \
+             smaller --size, or tiles with --origin",
+            crate::human_bytes(n as u128 * 4)
+        ))
+    };
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let layout = std::alloc::Layout::array::<f32>(n).map_err(|_| refuse())?;
+    // Zeroed pages from the allocator, as `vec![0.0; n]` gets them (nothing is touched before
+    // the fill), but a failure is a null pointer rather than an abort.
+    // SAFETY: `layout` has a non-zero size (n >= 1).
+    let ptr = unsafe { std::alloc::alloc_zeroed(layout) }.cast::<f32>();
+    if ptr.is_null() {
+        return Err(refuse());
+    }
+    // SAFETY: `ptr` was allocated by the global allocator with the layout of `n` f32s, which
+    // is the layout a `Vec<f32>` of capacity `n` frees with, and all-zero bytes are `n` valid
+    // values 0.0.
+    Ok(unsafe { Vec::from_raw_parts(ptr, n, n) })
+}
+
 /// Fill a grid in parallel; with `grad`, also the interleaved gradient (`grad[s * dims + a]`).
 pub fn fill_grid(
     field: &Field,
@@ -52,12 +80,12 @@ pub fn fill_grid(
     pool: &rayon::ThreadPool,
     grad: bool,
     pb: Option<&ProgressBar>,
-) -> Result<(Vec<f32>, Option<Vec<f32>>), Error> {
+) -> Result<(Vec<f32>, Option<Vec<f32>>), CliError> {
     let n = grid.len();
     let dims = field.dims();
-    let mut out = vec![0.0f32; n];
+    let mut out = zeroed(n, "the values")?;
     let mut g = if grad {
-        vec![0.0f32; n * dims]
+        zeroed(n * dims, "the gradients")?
     } else {
         Vec::new()
     };
@@ -100,7 +128,8 @@ pub fn fill_grid(
                     Ok(())
                 })
         }
-    })?;
+    })
+    .map_err(|e: Error| CliError::runtime(e.to_string()))?;
     Ok((out, grad.then_some(g)))
 }
 
@@ -111,12 +140,12 @@ pub fn fill_points(
     pool: &rayon::ThreadPool,
     grad: bool,
     pb: Option<&ProgressBar>,
-) -> Result<(Vec<f32>, Option<Vec<f32>>), Error> {
+) -> Result<(Vec<f32>, Option<Vec<f32>>), CliError> {
     let dims = field.dims();
     let n = points.len() / dims;
-    let mut out = vec![0.0f32; n];
+    let mut out = zeroed(n, "the values")?;
     let mut g = if grad {
-        vec![0.0f32; n * dims]
+        zeroed(n * dims, "the gradients")?
     } else {
         Vec::new()
     };
@@ -144,7 +173,8 @@ pub fn fill_points(
                 Ok(())
             })
         }
-    })?;
+    })
+    .map_err(|e: Error| CliError::runtime(e.to_string()))?;
     Ok((out, grad.then_some(g)))
 }
 

@@ -104,17 +104,13 @@ fn run_err(e: noisefield::Error) -> CliError {
 
 /// Values of a 1D field at `xs`.
 fn sample1d(ctx: &Ctx, f: &Field, xs: &[f64]) -> Result<Vec<f32>, CliError> {
-    Ok(fill::fill_points(f, xs, ctx.pool, false, None)
-        .map_err(run_err)?
-        .0)
+    Ok(fill::fill_points(f, xs, ctx.pool, false, None)?.0)
 }
 
 /// A 2D image of a field (`w` x `h`, origin 0, step 1).
 fn image(ctx: &Ctx, f: &Field, w: usize, h: usize) -> Result<Vec<f32>, CliError> {
     let g = Grid::new(&[w, h]).map_err(run_err)?;
-    Ok(fill::fill_grid(f, &g, ctx.pool, false, None)
-        .map_err(run_err)?
-        .0)
+    Ok(fill::fill_grid(f, &g, ctx.pool, false, None)?.0)
 }
 
 fn xs(x0: f64, x1: f64, n: usize) -> Vec<f64> {
@@ -491,9 +487,7 @@ fn lattice_screen(ctx: &Ctx, file: &str) -> Result<(), CliError> {
             lattice.push(j as f64);
         }
     }
-    let v = fill::fill_points(&f, &lattice, ctx.pool, false, None)
-        .map_err(run_err)?
-        .0;
+    let v = fill::fill_points(&f, &lattice, ctx.pool, false, None)?.0;
     for (k, val) in v.iter().enumerate() {
         let (i, j) = (lattice[2 * k], lattice[2 * k + 1]);
         let g = (40.0 + 200.0 * val) as u8;

@@ -299,8 +299,7 @@ pub fn render(a: &RenderArgs, c: &Common) -> Result<(), CliError> {
     let pool = c.pool()?;
     let analytic = need_grad && field.has_gradient();
     let pb = fill::progress(c.quiet, grid.len() as u64, 1 << 21, "render");
-    let (mut values, grad) = fill::fill_grid(field, &grid, &pool, analytic, pb.as_ref())
-        .map_err(|e| CliError::runtime(e.to_string()))?;
+    let (mut values, grad) = fill::fill_grid(field, &grid, &pool, analytic, pb.as_ref())?;
     if let Some(pb) = pb {
         pb.finish_and_clear();
     }
@@ -521,8 +520,7 @@ pub fn sample(a: &SampleArgs, c: &Common) -> Result<(), CliError> {
     report_seed(c, built.random_seed);
     let pool = c.pool()?;
     let pb = fill::progress(c.quiet, n as u64, 1 << 20, "sample");
-    let (v, g) = fill::fill_points(field, &pts, &pool, a.gradient, pb.as_ref())
-        .map_err(|e| CliError::runtime(e.to_string()))?;
+    let (v, g) = fill::fill_points(field, &pts, &pool, a.gradient, pb.as_ref())?;
     if let Some(pb) = pb {
         pb.finish_and_clear();
     }

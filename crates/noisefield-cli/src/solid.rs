@@ -200,8 +200,7 @@ pub fn render_solid(
 ) -> Result<Vec<[u8; 3]>, CliError> {
     let hits = cast(shape, size, yaw, pitch);
     let pts: Vec<f64> = hits.points.iter().map(|p| p * radius).collect();
-    let (mut v, _) = fill::fill_points(field, &pts, pool, false, None)
-        .map_err(|e| CliError::runtime(e.to_string()))?;
+    let (mut v, _) = fill::fill_points(field, &pts, pool, false, None)?;
     let base = field.recipe().base_frequency();
     match look.effect {
         // Wood rings around the vertical axis of the object: (x, z) in the plane.

@@ -1277,3 +1277,37 @@ fn argument_messages_name_the_allowed_range() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("just under 16 EiB"));
 }
+
+/// A fill larger than the machine's memory is refused with exit 2 and a message, not aborted.
+#[test]
+fn a_fill_larger_than_memory_is_refused() {
+    // Under the kernel's heuristic (0) or strict (2) overcommit, a 4 TB request fails at once;
+    // with overcommit always on (1) it would be granted and the fill would start.
+    let mode = std::fs::read_to_string("/proc/sys/vm/overcommit_memory").unwrap_or_default();
+    if mode.trim() == "1" {
+        eprintln!("skipped: vm.overcommit_memory = 1 grants any allocation");
+        return;
+    }
+    let d = tmp("oom");
+    let out = d.join("x.npy");
+    let o = run(&[
+        "--max-memory",
+        "15EiB",
+        "render",
+        "--kind",
+        "value",
+        "--seed",
+        "1",
+        "-s",
+        "1000000x1000000",
+        "-o",
+        p(&out),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("cannot allocate") && err.contains("not enough memory"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
