@@ -77,6 +77,8 @@ struct WarpPlan {
 ///   kind, fractal and warp ([`Field::range`]); the compat modes keep their references' range.
 /// * **Domain**: any finite f64 coordinates in input units whose lattice position
 ///   `x * frequency * lacunarity^i` stays below 2^52 in magnitude; other inputs give NaN.
+///   Every octave's frequency is at most [`MAX_OCTAVE_FREQUENCY`] (2^32; recipes beyond it are
+///   refused), so inputs within 2^20 units of the origin are always in the domain.
 /// * **Period**: none with the prime hash; the table size with the table hash; `period` cells
 ///   (at the base frequency) per axis when the recipe tiles.
 /// * **Cost** per sample: the kind's kernel cost (see its module) times the octave count, plus
@@ -238,7 +240,7 @@ impl Field {
 
     fn check_gradient(&self) -> Result<(), Error> {
         if self.has_gradient() {
-            return Ok(());
+            return self.check_warp_stretch();
         }
         let r = &self.recipe;
         let why = if matches!(r.kind, Kind::Cellular) {
@@ -252,6 +254,36 @@ impl Field {
             )
         };
         Err(Error::unsupported(format!("gradient: {why}")))
+    }
+
+    /// Refuse gradients of a warp that can stretch them past float32's range. Each iteration
+    /// multiplies the Jacobian by `I + amplitude dW`, and a warp layer's slope is at most about
+    /// `WARP_SLOPE` times its finest frequency (every kernel's slope in lattice units is below
+    /// 4, and the fractal's weights sum to 1); with D axes the stretch is at most
+    /// `(1 + amplitude * WARP_SLOPE * f * D)^iterations`. At most 2^60 leaves float32 (2^128)
+    /// room for the field's own gradient.
+    fn check_warp_stretch(&self) -> Result<(), Error> {
+        const WARP_SLOPE: f64 = 8.0;
+        let Some(w) = &self.warp else {
+            return Ok(());
+        };
+        let f = w
+            .components
+            .iter()
+            .flat_map(|l| l.octaves.iter().map(|o| o.freq))
+            .fold(0.0f64, f64::max);
+        let step = 1.0 + w.amplitude * WARP_SLOPE * f * self.dims as f64;
+        let stretch = step.powi(w.iterations as i32);
+        if stretch > 1.152_921_504_606_846_976e18 {
+            return Err(Error::unsupported(format!(
+                "gradient: the warp (amplitude {}, finest frequency {f:e} cells per input unit, \
+                 {} iterations) can stretch gradients by up to {stretch:e}, past float32's range; \
+                 allowed up to 2^60 (a smaller warp.amplitude, warp.frequency or \
+                 warp.iterations; values are not affected)",
+                w.amplitude, w.iterations
+            )));
+        }
+        Ok(())
     }
 
     /// The value at one point (`p.len() == dims`).
@@ -744,6 +776,13 @@ macro_rules! dispatch {
 }
 use dispatch;
 
+/// The largest frequency an octave may have, in lattice cells per input unit: 2^32. A lattice
+/// position `x * frequency` must stay below 2^52 (where float64 has fraction bits left), so with
+/// this bound every input within 2^20 units of the origin (a million pixels) is exact in every
+/// octave; a recipe whose fractal would pass it is refused when it is compiled rather than
+/// filled with NaN.
+pub const MAX_OCTAVE_FREQUENCY: f64 = 4_294_967_296.0;
+
 fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
     let d = s.dims;
     let tiling = s.period.is_some();
@@ -792,6 +831,19 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
         let mut f = freq;
         if i > 0 && jitter > 0.0 {
             f *= 1.0 + jitter * (2.0 * jgen.unit_f64() - 1.0);
+        }
+        if f > MAX_OCTAVE_FREQUENCY {
+            let (key, fr) = (s.key, s.fractal.as_ref());
+            let (octaves, lac) = (fplan.amps.len(), fr.map_or(2.0, |f| f.lacunarity));
+            return Err(Error::recipe(
+                format!("{key}fractal.octaves"),
+                format!(
+                    "is {octaves}; with lacunarity {lac} octave {i} would have {f:e} cells per \
+                     input unit, and the finest octave may have at most 2^32 ({MAX_OCTAVE_FREQUENCY:e}) \
+                     so that every input within 2^20 units of the origin keeps its fraction \
+                     (fewer octaves, a smaller lacunarity or a longer wavelength)"
+                ),
+            ));
         }
         let hasher = match (s.hash, s.compat) {
             (_, Some(_)) | (HashMode::Prime, None) => Hasher::Prime(PrimeHash::new(seed)),

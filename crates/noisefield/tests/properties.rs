@@ -810,3 +810,38 @@ fn recipe_text_is_parsed_strictly() {
     // White space after the object is fine.
     Recipe::from_json("{\"kind\": \"perlin\"}\n\n").unwrap();
 }
+
+/// A fractal whose finest octave would pass 2^32 cells per input unit is refused when it is
+/// compiled (it would give NaN from a few input units on); at the bound every sample of an
+/// image is finite. A warp that would stretch gradients past float32 refuses gradients, not
+/// values.
+#[test]
+fn octaves_and_warps_that_leave_the_exact_range_are_refused() {
+    let e = Field::from_json(
+        r#"{"kind":"perlin","fractal":{"type":"fbm","octaves":14,"lacunarity":16}}"#,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("fractal.octaves") && e.contains("2^32"), "{e}");
+    let e = Field::from_json(
+        r#"{"kind":"perlin","warp":{"amplitude":1,"frequency":1e9,"octaves":4}}"#,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("warp.fractal.octaves"), "{e}");
+    for kind in KINDS {
+        let f = field(json!({"kind": kind, "frequency": 1,
+                             "fractal": {"type": "fbm", "octaves": 32, "lacunarity": 2}}));
+        let v = fill(&f, &grid(2, 64, 0.0, 1.0));
+        assert!(v.iter().all(|x| x.is_finite()), "{kind}");
+    }
+    let strong = field(json!({"kind": "perlin", "wavelength": 16,
+        "warp": {"amplitude": 8, "frequency": 1e9, "iterations": 8}}));
+    let e = strong.sample_gradient(&[0.5, 0.25]).unwrap_err().to_string();
+    assert!(e.contains("stretch gradients"), "{e}");
+    assert!(strong.sample(&[0.5, 0.25]).unwrap().is_finite());
+    let mild = field(json!({"kind": "perlin", "wavelength": 16,
+        "warp": {"amplitude": 8, "frequency": 0.05, "iterations": 2}}));
+    let (v, g) = mild.sample_gradient(&[0.5, 0.25]).unwrap();
+    assert!(v.is_finite() && g.iter().all(|x| x.is_finite()));
+}
