@@ -274,7 +274,7 @@ impl Field {
             .fold(0.0f64, f64::max);
         let step = 1.0 + w.amplitude * WARP_SLOPE * f * self.dims as f64;
         let stretch = step.powi(w.iterations as i32);
-        if stretch > 1.152_921_504_606_846_976e18 {
+        if stretch > (1u64 << 60) as f64 {
             return Err(Error::unsupported(format!(
                 "gradient: the warp (amplitude {}, finest frequency {f:e} cells per input unit, \
                  {} iterations) can stretch gradients by up to {stretch:e}, past float32's range; \
