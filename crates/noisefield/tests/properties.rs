@@ -823,11 +823,10 @@ fn octaves_and_warps_that_leave_the_exact_range_are_refused() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("fractal.octaves") && e.contains("2^32"), "{e}");
-    let e = Field::from_json(
-        r#"{"kind":"perlin","warp":{"amplitude":1,"frequency":1e9,"octaves":4}}"#,
-    )
-    .unwrap_err()
-    .to_string();
+    let e =
+        Field::from_json(r#"{"kind":"perlin","warp":{"amplitude":1,"frequency":1e9,"octaves":4}}"#)
+            .unwrap_err()
+            .to_string();
     assert!(e.contains("warp.fractal.octaves"), "{e}");
     for kind in KINDS {
         let f = field(json!({"kind": kind, "frequency": 1,
@@ -837,7 +836,10 @@ fn octaves_and_warps_that_leave_the_exact_range_are_refused() {
     }
     let strong = field(json!({"kind": "perlin", "wavelength": 16,
         "warp": {"amplitude": 8, "frequency": 1e9, "iterations": 8}}));
-    let e = strong.sample_gradient(&[0.5, 0.25]).unwrap_err().to_string();
+    let e = strong
+        .sample_gradient(&[0.5, 0.25])
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("stretch gradients"), "{e}");
     assert!(strong.sample(&[0.5, 0.25]).unwrap().is_finite());
     let mild = field(json!({"kind": "perlin", "wavelength": 16,

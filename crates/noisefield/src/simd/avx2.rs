@@ -29,9 +29,8 @@
 //! function compiled with AVX2 enabled, which [`run`] provides.
 
 use crate::lanes::{Divisor, FAST_SPLIT_MAX, Lane, LaneJob};
-use crate::simd::LaneFn;
 use core::arch::x86_64::*;
-use core::ops::{Add, BitAnd, BitOr, BitXor, Mul, Neg, Sub};
+use core::ops::Neg;
 
 /// The AVX2 lane type (8 lanes). Only instantiated by [`run`], after the CPU check in
 /// [`crate::simd::Backend::run`]; see the module documentation of [`crate::simd`] for why it is
@@ -54,51 +53,21 @@ pub(crate) struct U32x8(__m256i);
 #[repr(transparent)]
 pub(crate) struct M32x8(__m256);
 
-/// Run `f` with the AVX2 lanes, inside an AVX2 context so every lane method inlines to its
-/// instruction.
-///
-/// # Safety
-///
-/// The CPU must support AVX2.
-#[target_feature(enable = "avx2")]
-pub(crate) unsafe fn run<F: LaneFn>(f: F) -> F::Output {
-    f.call::<Avx2>()
-}
+super::shape::entry_points!(Avx2, "avx2");
 
-/// [`Lane::outline`] for these lanes: `job` as its own function in the `avx2` context.
-///
-/// # Safety
-///
-/// As [`run`]: the CPU must support `avx2` (it does wherever a `Avx2` value exists).
-#[target_feature(enable = "avx2")]
-#[inline(never)]
-unsafe fn outline<J: LaneJob<Avx2>>(job: J) -> J::Output {
-    job.call()
-}
+super::shape::lane_operators!(
+    F32x8 {
+        add: _mm256_add_ps,
+        sub: _mm256_sub_ps,
+        mul: _mm256_mul_ps
+    },
+    U32x8 {
+        xor: _mm256_xor_si256,
+        and: _mm256_and_si256,
+        or: _mm256_or_si256
+    }
+);
 
-impl Add for F32x8 {
-    type Output = F32x8;
-    #[inline(always)]
-    fn add(self, b: F32x8) -> F32x8 {
-        // SAFETY (this and every intrinsic below): the lane types are only created inside
-        // `run`, which requires AVX2.
-        F32x8(unsafe { _mm256_add_ps(self.0, b.0) })
-    }
-}
-impl Sub for F32x8 {
-    type Output = F32x8;
-    #[inline(always)]
-    fn sub(self, b: F32x8) -> F32x8 {
-        F32x8(unsafe { _mm256_sub_ps(self.0, b.0) })
-    }
-}
-impl Mul for F32x8 {
-    type Output = F32x8;
-    #[inline(always)]
-    fn mul(self, b: F32x8) -> F32x8 {
-        F32x8(unsafe { _mm256_mul_ps(self.0, b.0) })
-    }
-}
 impl Neg for F32x8 {
     type Output = F32x8;
     #[inline(always)]
@@ -106,28 +75,6 @@ impl Neg for F32x8 {
         F32x8(unsafe { _mm256_xor_ps(self.0, _mm256_set1_ps(-0.0)) })
     }
 }
-impl BitXor for U32x8 {
-    type Output = U32x8;
-    #[inline(always)]
-    fn bitxor(self, b: U32x8) -> U32x8 {
-        U32x8(unsafe { _mm256_xor_si256(self.0, b.0) })
-    }
-}
-impl BitAnd for U32x8 {
-    type Output = U32x8;
-    #[inline(always)]
-    fn bitand(self, b: U32x8) -> U32x8 {
-        U32x8(unsafe { _mm256_and_si256(self.0, b.0) })
-    }
-}
-impl BitOr for U32x8 {
-    type Output = U32x8;
-    #[inline(always)]
-    fn bitor(self, b: U32x8) -> U32x8 {
-        U32x8(unsafe { _mm256_or_si256(self.0, b.0) })
-    }
-}
-
 /// The high 32 bits of the 64-bit products `a[i] * m` (unsigned), per lane.
 ///
 /// `vpmuludq` multiplies the even lanes (low words of each 64-bit half); the odd lanes are
@@ -453,6 +400,7 @@ impl Lane for Avx2 {
 mod tests {
     use super::*;
     use crate::lanes::Scalar;
+    use crate::simd::LaneFn;
 
     /// Evaluate a lane primitive on 8 lanes with AVX2 and lane by lane with Scalar.
     struct Prim<'a> {

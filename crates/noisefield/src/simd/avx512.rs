@@ -44,9 +44,8 @@
 //! `#[clippy::msrv = "1.89"]` on the module declaration tells clippy).
 
 use crate::lanes::{Divisor, FAST_SPLIT_MAX, Lane, LaneJob};
-use crate::simd::LaneFn;
 use core::arch::x86_64::*;
-use core::ops::{Add, BitAnd, BitOr, BitXor, Mul, Neg, Sub};
+use core::ops::Neg;
 
 /// The AVX-512 lane type (16 lanes). Only instantiated by [`run`], after the CPU check in
 /// [`crate::simd::Backend::run`]; see the module documentation of [`crate::simd`] for why it is
@@ -72,52 +71,21 @@ pub(crate) struct M16(__mmask16);
 /// The sign bit of an `f32`, as every lane of an integer register.
 const SIGN: i32 = i32::MIN;
 
-/// Run `f` with the AVX-512 lanes, inside an AVX-512F context so every lane method inlines to
-/// its instruction.
-///
-/// # Safety
-///
-/// The CPU (and the OS, which must save the `zmm` and `k` registers) must support AVX-512F;
-/// `is_x86_feature_detected!("avx512f")` checks both.
-#[target_feature(enable = "avx512f")]
-pub(crate) unsafe fn run<F: LaneFn>(f: F) -> F::Output {
-    f.call::<Avx512>()
-}
+super::shape::entry_points!(Avx512, "avx512f");
 
-/// [`Lane::outline`] for these lanes: `job` as its own function in the `avx512f` context.
-///
-/// # Safety
-///
-/// As [`run`]: the CPU must support `avx512f` (it does wherever a `Avx512` value exists).
-#[target_feature(enable = "avx512f")]
-#[inline(never)]
-unsafe fn outline<J: LaneJob<Avx512>>(job: J) -> J::Output {
-    job.call()
-}
+super::shape::lane_operators!(
+    F32x16 {
+        add: _mm512_add_ps,
+        sub: _mm512_sub_ps,
+        mul: _mm512_mul_ps
+    },
+    U32x16 {
+        xor: _mm512_xor_si512,
+        and: _mm512_and_si512,
+        or: _mm512_or_si512
+    }
+);
 
-impl Add for F32x16 {
-    type Output = F32x16;
-    #[inline(always)]
-    fn add(self, b: F32x16) -> F32x16 {
-        // SAFETY (this and every intrinsic below): the lane types are only created inside
-        // `run`, which requires AVX-512F.
-        F32x16(unsafe { _mm512_add_ps(self.0, b.0) })
-    }
-}
-impl Sub for F32x16 {
-    type Output = F32x16;
-    #[inline(always)]
-    fn sub(self, b: F32x16) -> F32x16 {
-        F32x16(unsafe { _mm512_sub_ps(self.0, b.0) })
-    }
-}
-impl Mul for F32x16 {
-    type Output = F32x16;
-    #[inline(always)]
-    fn mul(self, b: F32x16) -> F32x16 {
-        F32x16(unsafe { _mm512_mul_ps(self.0, b.0) })
-    }
-}
 impl Neg for F32x16 {
     type Output = F32x16;
     /// Flips the sign bit with an integer xor (`vxorps zmm` would need AVX-512DQ).
@@ -131,28 +99,6 @@ impl Neg for F32x16 {
         })
     }
 }
-impl BitXor for U32x16 {
-    type Output = U32x16;
-    #[inline(always)]
-    fn bitxor(self, b: U32x16) -> U32x16 {
-        U32x16(unsafe { _mm512_xor_si512(self.0, b.0) })
-    }
-}
-impl BitAnd for U32x16 {
-    type Output = U32x16;
-    #[inline(always)]
-    fn bitand(self, b: U32x16) -> U32x16 {
-        U32x16(unsafe { _mm512_and_si512(self.0, b.0) })
-    }
-}
-impl BitOr for U32x16 {
-    type Output = U32x16;
-    #[inline(always)]
-    fn bitor(self, b: U32x16) -> U32x16 {
-        U32x16(unsafe { _mm512_or_si512(self.0, b.0) })
-    }
-}
-
 /// The high 32 bits of the 64-bit products `a[i] * m` (unsigned), per lane.
 ///
 /// `vpmuludq` multiplies the even lanes (low words of each 64-bit half); the odd lanes are
@@ -474,6 +420,7 @@ mod tests {
     use super::*;
     use crate::hash::SplitMix64;
     use crate::lanes::Scalar;
+    use crate::simd::LaneFn;
     use crate::simd::{AVX512_ENV, Backend};
 
     /// Lanes per batch: the AVX-512 width.

@@ -93,6 +93,8 @@ use std::sync::OnceLock;
 
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2;
+#[cfg(target_arch = "x86_64")]
+mod shape;
 // AVX-512 intrinsics and the `avx512f` target feature are stable since Rust 1.89, the
 // workspace's rust-version.
 #[cfg(target_arch = "x86_64")]
