@@ -331,7 +331,7 @@ class Field:
         jitter: float | None = None,
         offset: float | None = None,
         warp: Mapping[str, Any] | None = None,
-        period: Sequence[int] | None = None,
+        period: int | Sequence[int] | None = None,
         cellular: Mapping[str, Any] | None = None,
         sines: Mapping[str, Any] | None = None,
         compat: Literal["perlin2002", "gustavson2005"] | None = None,

@@ -155,7 +155,13 @@ def shade(
     if light is None:
         lt = DEFAULT_LIGHT
     else:
-        lv = [float(x) for x in light]
+        try:
+            lv = [float(x) for x in light]
+        except (TypeError, ValueError):
+            raise TypeError(
+                f"argument `light` is {light!r}; allowed a non-zero 3-vector of numbers, "
+                "e.g. (-1, -1, 1.4)"
+            ) from None
         n = math.sqrt(sum(x * x for x in lv))
         if len(lv) != 3 or not (math.isfinite(n) and n > 0):
             raise ValueError(f"argument `light` is {light!r}; allowed a non-zero 3-vector")

@@ -81,6 +81,10 @@ def grid(
             f"argument `shape` {shp} has {n} samples; at most 2^40 samples per grid "
             "(the core's limit on one grid's indices)"
         )
+    if any(x <= 0 for x in _chunk_sizes(chunks)):
+        raise ValueError(
+            f"argument `chunks` is {chunks!r}; chunk sizes must be at least 1 (or 'auto')"
+        )
     try:
         norm = normalize_chunks(chunks, shp, dtype=np.float32)
     except (ValueError, TypeError) as e:
@@ -97,3 +101,14 @@ def grid(
     graph = HighLevelGraph.from_collections(name, dsk, dependencies=())
     meta = np.empty((0,) * d, dtype=np.float32)
     return da.Array(graph, name, norm, dtype=np.float32, meta=meta)
+
+
+def _chunk_sizes(chunks: object) -> list[int]:
+    """Every whole-number chunk size in a ``chunks`` argument (an int, or sequences of them)."""
+    if isinstance(chunks, bool):
+        return []
+    if isinstance(chunks, int):
+        return [chunks]
+    if isinstance(chunks, (tuple, list)):
+        return [x for c in chunks for x in _chunk_sizes(c)]
+    return []

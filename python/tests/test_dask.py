@@ -141,3 +141,10 @@ def test_zarr_command_on_the_cluster(cluster, tmp_path) -> None:
     assert rc == 0
     back = np.asarray(zarr.open_array(str(out), mode="r")[...])
     assert np.array_equal(bits(back), bits(FIELD.grid((150, 130))))
+
+
+def test_zero_or_negative_chunks_are_refused_with_the_argument() -> None:
+    f = nf.Field(kind="value")
+    for bad in (0, -4, (0, 5), ((5, 0), (10,))):
+        with pytest.raises(ValueError, match=r"argument `chunks`.*at least 1"):
+            nfd.grid(f, (10, 10), chunks=bad)  # type: ignore[arg-type]

@@ -335,3 +335,17 @@ def test_empty_and_4d_grids() -> None:
     a = f4.grid((2, 3, 4, 5), threads=3)
     assert np.array_equal(bits(a), bits(f4.grid((2, 3, 4, 5))))
     assert bits(f4.sample([[4, 3, 2, 1]]))[0] == bits(a)[1, 2, 3, 4]
+
+
+def test_messages_name_the_argument_and_what_is_allowed() -> None:
+    with pytest.raises(ValueError, match=r"`seed` is 18446744073709551616; allowed a whole number"):
+        nf.Field(seed=2**64)
+    with pytest.raises(TypeError, match=r"argument `light` is 5; allowed a non-zero 3-vector"):
+        nf.shade(np.zeros((2, 2, 2), np.float32), light=5)  # type: ignore[arg-type]
+
+
+def test_a_single_period_means_every_axis_as_in_the_cli() -> None:
+    a = nf.Field(kind="perlin", dims=3, wavelength=8, period=4)
+    b = nf.Field(kind="perlin", dims=3, wavelength=8, period=[4, 4, 4])
+    assert a.to_json() == b.to_json()
+    assert np.array_equal(a.grid((4, 8, 8)), b.grid((4, 8, 8)))

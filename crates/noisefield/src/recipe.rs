@@ -276,7 +276,7 @@ pub struct Recipe {
     #[serde(default = "default_dims")]
     pub dims: u32,
     /// 64-bit seed. Default 0.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "seed_u64")]
     pub seed: u64,
     /// Hash mode. Default prime.
     #[serde(default)]
@@ -353,7 +353,19 @@ impl Recipe {
     }
 
     /// Parse a recipe already held as a JSON object (front ends that merge flags into one).
-    fn from_object(m: serde_json::Map<String, serde_json::Value>) -> Result<Self, Error> {
+    fn from_object(mut m: serde_json::Map<String, serde_json::Value>) -> Result<Self, Error> {
+        // `"period": P` means P on every axis (as the CLI's `--period P`).
+        if let Some(p) = m.get("period")
+            && p.is_number()
+        {
+            let dims = m
+                .get("dims")
+                .and_then(|d| d.as_u64())
+                .unwrap_or(2)
+                .clamp(1, 4);
+            let every = serde_json::Value::Array(vec![p.clone(); dims as usize]);
+            m.insert("period".into(), every);
+        }
         for key in OBJECT_KEYS {
             if let Some(v) = m.get(key)
                 && !v.is_object()
@@ -690,6 +702,23 @@ fn check_frequency(
         return Err(Error::recipe(wkey, format!("is {w}; allowed 1e-9 to 1e12")));
     }
     Ok(())
+}
+
+/// A seed: a whole number from 0 to 2^64 - 1. (serde_json reads larger integers as floats,
+/// which the plain `u64` impl would report as "floating point"; this says what was given.)
+fn seed_u64<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+    use serde::de::Error as _;
+    let v = serde_json::Value::deserialize(d)?;
+    if let Some(s) = v.as_u64() {
+        return Ok(s);
+    }
+    let shown = match v.as_f64() {
+        Some(f) if f.fract() == 0.0 && f.abs() < 1e300 => format!("{f:.0}"),
+        _ => v.to_string(),
+    };
+    Err(D::Error::custom(format!(
+        "is {shown}; allowed a whole number from 0 to 18446744073709551615 (2^64 - 1)"
+    )))
 }
 
 /// The recipe keys whose value is an object. (serde would also read their structs from arrays,

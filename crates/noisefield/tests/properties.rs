@@ -847,3 +847,20 @@ fn octaves_and_warps_that_leave_the_exact_range_are_refused() {
     let (v, g) = mild.sample_gradient(&[0.5, 0.25]).unwrap();
     assert!(v.is_finite() && g.iter().all(|x| x.is_finite()));
 }
+
+/// One number for `period` means that period on every axis (the CLI's `--period P`, Python's
+/// `period=P`); a seed past 2^64 - 1 is named with its value.
+#[test]
+fn a_single_period_is_every_axis_and_big_seeds_are_named() {
+    let a = field(json!({"kind": "simplex", "dims": 3, "wavelength": 4, "period": 5}));
+    let b = field(json!({"kind": "simplex", "dims": 3, "wavelength": 4, "period": [5, 5, 5]}));
+    assert_eq!(a.recipe(), b.recipe());
+    let e = Recipe::from_json(r#"{"kind":"perlin","seed":18446744073709551616}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`seed` is 18446744073709551616; allowed a whole number"),
+        "{e}"
+    );
+    Recipe::from_json(r#"{"kind":"perlin","seed":18446744073709551615}"#).unwrap();
+}
