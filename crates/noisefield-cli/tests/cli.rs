@@ -31,6 +31,18 @@ fn ok(args: &[&str]) -> Output {
     o
 }
 
+/// Run `args`, expecting a usage error (exit 2) whose message contains every `want`; returns
+/// the message.
+fn refused(args: &[&str], want: &[&str]) -> String {
+    let o = run(args);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    for w in want {
+        assert!(err.contains(w), "{args:?}: {w:?} not in {err}");
+    }
+    err
+}
+
 fn p(path: &Path) -> &str {
     path.to_str().unwrap()
 }
@@ -1145,21 +1157,18 @@ fn bad_recipe_input_is_refused_with_the_key() {
     }
     // A fractal value that is not an object is not dropped when --octaves adds to it.
     let f = write("junk.json", r#"{"kind":"perlin","fractal":7}"#);
-    let o = run(&[
-        "render",
-        p(&f),
-        "--octaves",
-        "3",
-        "-s",
-        "8x8",
-        "-o",
-        p(&out),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("--octaves") && err.contains("fractal"),
-        "{err}"
+    refused(
+        &[
+            "render",
+            p(&f),
+            "--octaves",
+            "3",
+            "-s",
+            "8x8",
+            "-o",
+            p(&out),
+        ],
+        &["--octaves", "fractal"],
     );
     assert!(!out.exists(), "nothing is written for a refused recipe");
 }
@@ -1290,7 +1299,7 @@ fn a_fill_larger_than_memory_is_refused() {
     }
     let d = tmp("oom");
     let out = d.join("x.npy");
-    let o = run(&[
+    let args = [
         "--max-memory",
         "15EiB",
         "render",
@@ -1302,12 +1311,7 @@ fn a_fill_larger_than_memory_is_refused() {
         "1000000x1000000",
         "-o",
         p(&out),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("cannot allocate") && err.contains("not enough memory"),
-        "{err}"
-    );
+    ];
+    refused(&args, &["cannot allocate", "not enough memory"]);
     assert!(!out.exists());
 }
