@@ -22,36 +22,15 @@ use crate::grid::Grid;
 use crate::hash::{Hasher, LatticeHash, PrimeHash, SplitMix64, Stream, TableHash};
 use crate::kinds::simplex::{self, CellCache};
 use crate::kinds::sines::{self, SinesPlan};
-use crate::kinds::{Batch, Kernel, KernelFn, KernelPlan};
-use crate::lanes::{Lane, LaneJob, Scalar};
-use crate::recipe::{
-    CellularOptions, Compat, FractalKind, HashMode, Interp, Kind, OutputRange, Recipe,
-    SinesOptions, TableOptions,
-};
+use crate::kinds::{Batch, Kernel, KernelFn, KernelPlan, LayerSpec, Octave};
+use crate::lanes::{Lane, LaneJob, Scalar, clamp};
+use crate::recipe::{FractalKind, HashMode, Interp, Kind, OutputRange, Recipe};
 use crate::simd::{Backend, LaneFn};
 use std::sync::Arc;
 
 mod rows;
 
 pub use crate::lattice::MAX_LATTICE;
-
-/// One octave: its frequency, amplitude, hash and period, and the per-octave data of the kinds
-/// that have some (sines' waves, simplex's skew).
-#[derive(Clone, Debug)]
-pub(crate) struct Octave {
-    /// Lattice cells per input unit.
-    pub(crate) freq: f64,
-    pub(crate) freq32: f32,
-    pub(crate) amp: f32,
-    pub(crate) hasher: Hasher,
-    /// Period in lattice cells per axis (0: none).
-    pub(crate) period: [u64; 4],
-    pub(crate) sines: Option<Arc<SinesPlan>>,
-    /// Simplex: the skew (F as float32, or the tiling skew j/g) as a fraction.
-    pub(crate) sk: simplex::Skew,
-    /// Simplex on a tiling field: `(j, g)` of the skew, for the exact vertex reduction.
-    pub(crate) canon: Option<(u64, u64)>,
-}
 
 /// A kind summed over octaves: the main field, or one component of a warp.
 #[derive(Clone, Debug)]
@@ -93,24 +72,6 @@ pub struct Field {
     dims: usize,
     main: Layer,
     warp: Option<WarpPlan>,
-}
-
-/// The settings a layer is compiled from (the main field and warp components share this path).
-pub(crate) struct LayerSpec<'a> {
-    pub(crate) kind: Kind,
-    pub(crate) dims: usize,
-    pub(crate) seed: u64,
-    pub(crate) hash: HashMode,
-    pub(crate) table: Option<&'a TableOptions>,
-    pub(crate) interp: Interp,
-    pub(crate) frequency: f64,
-    pub(crate) fractal: Option<crate::recipe::Fractal>,
-    pub(crate) period: Option<Vec<u64>>,
-    pub(crate) cellular: Option<&'a CellularOptions>,
-    pub(crate) sines: Option<&'a SinesOptions>,
-    pub(crate) compat: Option<Compat>,
-    /// Key prefix for error messages ("" or "warp.").
-    pub(crate) key: &'a str,
 }
 
 impl Field {
@@ -719,15 +680,6 @@ impl<const GRAD: bool> LaneFn for PointsJob<'_, GRAD> {
         let f = self.field;
         dispatch!(f.dims, D => f.fill_points_d::<L, D, GRAD>(self.points, self.out, self.grad));
     }
-}
-
-/// `f32::clamp` over lanes, written as its definition (`if v < lo { lo }`, then
-/// `if v > hi { hi }`) so that -0.0 and the order of tests match the scalar reference exactly.
-#[inline(always)]
-pub(crate) fn clamp<L: Lane>(v: L::F, lo: f32, hi: f32) -> L::F {
-    let (lo, hi) = (L::splat(lo), L::splat(hi));
-    let v = L::select(L::lt(v, lo), lo, v);
-    L::select(L::lt(hi, v), hi, v)
 }
 
 fn check_len(name: &str, got: usize, want: usize) -> Result<(), Error> {

@@ -23,8 +23,8 @@
 
 use crate::detmath;
 use crate::error::Error;
-use crate::field::clamp;
 use crate::lanes::Lane;
+use crate::lanes::clamp;
 use crate::recipe::{Fractal, FractalKind, OutputRange};
 
 /// The recipe name of a fractal type.

@@ -199,6 +199,15 @@ pub trait Lane: Copy + 'static {
     }
 }
 
+/// `f32::clamp` over lanes, written as its definition (`if v < lo { lo }`, then
+/// `if v > hi { hi }`) so that -0.0 and the order of tests match the scalar reference exactly.
+#[inline(always)]
+pub fn clamp<L: Lane>(v: L::F, lo: f32, hi: f32) -> L::F {
+    let (lo, hi) = (L::splat(lo), L::splat(hi));
+    let v = L::select(L::lt(v, lo), lo, v);
+    L::select(L::lt(hi, v), hi, v)
+}
+
 /// The scalar reference backend: one sample per lane.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Scalar;

@@ -53,16 +53,18 @@
 //! `2^(D-1)` hash steps only where the outer cells change) or `3^(D-1)` hash steps (cellular),
 //! on `N` lanes.
 
-use super::{Field, Octave, clamp, eval_octave};
+use super::{Field, eval_octave};
 use crate::fractal::Acc;
 use crate::grid::Grid;
 use crate::hash::{Cell, Hasher, LatticeHash};
 use crate::interp;
 use crate::kinds::KernelPlan;
+use crate::kinds::Octave;
 use crate::kinds::cellular::{self, Nearest};
 use crate::kinds::perlin::{self, Perlin};
 use crate::kinds::simplex::{self, Corners, Simplex, SimplexPlan};
 use crate::kinds::value::{self, Value};
+use crate::lanes::clamp;
 use crate::lanes::{Lane, LaneJob, Scalar};
 use crate::lattice::Gradients;
 use crate::lattice::{Axis, Words, blend_x, corner_hashes, split, words};

@@ -21,8 +21,8 @@
 //! * Gradient: not offered.
 
 use crate::error::Error;
-use crate::field::LayerSpec;
 use crate::hash::LatticeHash;
+use crate::kinds::LayerSpec;
 use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::lattice::Axis;

@@ -14,8 +14,8 @@
 //! for speed. They take the lattice coordinate `u = x * frequency` directly.
 
 use crate::error::Error;
-use crate::field::LayerSpec;
 use crate::hash::LatticeHash;
+use crate::kinds::LayerSpec;
 use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::recipe::OutputRange;

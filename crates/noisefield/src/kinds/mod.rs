@@ -28,12 +28,52 @@ pub mod value_cubic;
 pub mod white;
 
 use crate::error::Error;
-use crate::field::{LayerSpec, Octave};
+use crate::hash::Hasher;
 use crate::hash::LatticeHash;
 use crate::lanes::Lane;
 use crate::lattice::{Axis, Words};
 use crate::recipe::OutputRange;
+use crate::recipe::{
+    CellularOptions, Compat, Fractal, HashMode, Interp, SinesOptions, TableOptions,
+};
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// The settings a layer is compiled from (the main field and warp components share this path).
+pub(crate) struct LayerSpec<'a> {
+    pub(crate) kind: Kind,
+    pub(crate) dims: usize,
+    pub(crate) seed: u64,
+    pub(crate) hash: HashMode,
+    pub(crate) table: Option<&'a TableOptions>,
+    pub(crate) interp: Interp,
+    pub(crate) frequency: f64,
+    pub(crate) fractal: Option<Fractal>,
+    pub(crate) period: Option<Vec<u64>>,
+    pub(crate) cellular: Option<&'a CellularOptions>,
+    pub(crate) sines: Option<&'a SinesOptions>,
+    pub(crate) compat: Option<Compat>,
+    /// Key prefix for error messages ("" or "warp.").
+    pub(crate) key: &'a str,
+}
+
+/// One octave: its frequency, amplitude, hash and period, and the per-octave data of the kinds
+/// that have some (sines' waves, simplex's skew).
+#[derive(Clone, Debug)]
+pub(crate) struct Octave {
+    /// Lattice cells per input unit.
+    pub(crate) freq: f64,
+    pub(crate) freq32: f32,
+    pub(crate) amp: f32,
+    pub(crate) hasher: Hasher,
+    /// Period in lattice cells per axis (0: none).
+    pub(crate) period: [u64; 4],
+    pub(crate) sines: Option<Arc<sines::SinesPlan>>,
+    /// Simplex: the skew (F as float32, or the tiling skew j/g) as a fraction.
+    pub(crate) sk: simplex::Skew,
+    /// Simplex on a tiling field: `(j, g)` of the skew, for the exact vertex reduction.
+    pub(crate) canon: Option<(u64, u64)>,
+}
 
 /// One noise kind's compiled form and its per-octave evaluation.
 pub(crate) trait Kernel: Clone + core::fmt::Debug + Send + Sync + 'static {

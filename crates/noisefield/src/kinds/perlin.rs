@@ -14,9 +14,9 @@
 //! * Gradient: analytic (blend of corner gradients plus `ds (v1 - v0)`).
 
 use crate::error::Error;
-use crate::field::LayerSpec;
 use crate::hash::LatticeHash;
 use crate::interp;
+use crate::kinds::LayerSpec;
 use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::lattice::{Axis, Gradients, blend_outer, blend_x, corner_hashes, x_lines};

@@ -20,9 +20,9 @@
 
 use crate::detmath::{self, sin_turns};
 use crate::error::Error;
-use crate::field::LayerSpec;
 use crate::hash::LatticeHash;
 use crate::hash::{SplitMix64, Stream};
+use crate::kinds::LayerSpec;
 use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::lattice::Axis;

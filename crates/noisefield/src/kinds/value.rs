@@ -16,9 +16,9 @@
 //! * Gradient: analytic, `ds (v1 - v0)` along each axis (see [`crate::lattice::blend`]).
 
 use crate::error::Error;
-use crate::field::LayerSpec;
 use crate::hash::LatticeHash;
 use crate::interp;
+use crate::kinds::LayerSpec;
 use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::lattice::{Axis, blend, blend_outer, corner_hashes};

@@ -28,8 +28,8 @@
 //! * Gradient: analytic, through the derivative weights `dw_i / dt`.
 
 use crate::error::Error;
-use crate::field::LayerSpec;
 use crate::hash::{Cell, LatticeHash};
+use crate::kinds::LayerSpec;
 use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::recipe::OutputRange;

@@ -9,8 +9,8 @@
 //! * Cost: D hash steps. Gradient: zero (piecewise constant).
 
 use crate::error::Error;
-use crate::field::LayerSpec;
 use crate::hash::LatticeHash;
+use crate::kinds::LayerSpec;
 use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
 use crate::lattice::Axis;

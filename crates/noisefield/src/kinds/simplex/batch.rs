@@ -4,9 +4,9 @@
 
 use super::{Corners, SimplexPlan};
 use crate::error::Error;
-use crate::field::{LayerSpec, Octave};
 use crate::hash::{Cell, LatticeHash};
 use crate::kinds::{Batch, Kernel, words_mode};
+use crate::kinds::{LayerSpec, Octave};
 use crate::lanes::{Lane, Scalar};
 use crate::lattice::{Axis, Gradients, Words, corner_hashes, neighbour_words, words};
 use crate::recipe::OutputRange;
