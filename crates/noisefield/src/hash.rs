@@ -312,16 +312,6 @@ pub enum Hasher {
     Table(Arc<TableHash>),
 }
 
-impl Hasher {
-    /// The table size `m` when in table mode (cells are reduced modulo it before hashing).
-    pub fn table_size(&self) -> Option<u32> {
-        match self {
-            Hasher::Prime(_) => None,
-            Hasher::Table(t) => Some(t.size()),
-        }
-    }
-}
-
 /// Which independent random stream of a seed a setup step draws from.
 #[derive(Clone, Copy, Debug)]
 pub enum Stream {

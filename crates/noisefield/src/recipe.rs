@@ -151,7 +151,7 @@ pub struct Warp {
     /// Wavelength of the warp field in input units; the alternative to `frequency`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wavelength: Option<f64>,
-    /// Kind of the warp field; value, perlin or simplex. Default simplex (perlin if tiling).
+    /// Kind of the warp field; value, perlin or simplex. Default simplex.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kind: Option<Kind>,
     /// fBm octaves of each warp component, 1 to 16. Default 1.

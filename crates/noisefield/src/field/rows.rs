@@ -46,10 +46,9 @@
 //! per-point path.
 //!
 //! Cost, measured with callgrind at frequency 0.01 (AVX2 instructions per sample, the fill
-//! alone, 1024 x 1024 or 128^3, 2026-12-16): value 2D 6.5, perlin 2D 8.7, cellular 2D 40.2,
-//! 8-octave perlin fBm 116, perlin 3D 12.5, simplex 2D 16.4 (512 x 512; 38.6 with the
-//! float64 skew of the old definition), simplex 3D 79.4 (old definition) (the per-point
-//! perlin 2D path: about 190). Per row and x cell add the outer blends (value, perlin; the
+//! alone, 1024 x 1024 or 128^3; docs/PERFORMANCE.md has the method): value 2D 6.5, perlin 2D
+//! 8.7, cellular 2D 40.2, 8-octave perlin fBm 116, perlin 3D 12.5, simplex 2D 16.4 (512 x 512)
+//! (the per-point perlin 2D path: about 190). Per row and x cell add the outer blends (value, perlin; the
 //! `2^(D-1)` hash steps only where the outer cells change) or `3^(D-1)` hash steps (cellular),
 //! on `N` lanes.
 
@@ -441,7 +440,7 @@ fn simplex_x<L: Lane>(o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
 
 /// Octaves whose batches span more x cells than this hash every batch lane by lane: the
 /// [`RowCache`] would miss so often that hashing every batch's vertices is faster. Measured
-/// (simplex 2D, 1024^2, `examples/bench_recipe`, 2026-12-16): with AVX-512 (N = 16) the two
+/// (simplex 2D, 1024^2, `examples/bench_recipe`): with AVX-512 (N = 16) the two
 /// break even near frequency 0.04 (span 0.64), with AVX2 (N = 8) above 0.06 (0.48).
 const ROW_CACHE_SPAN: f64 = 0.6;
 
@@ -1045,7 +1044,7 @@ impl<L: Lane, const D: usize> RowCache<L, D> {
     /// The lanes whose low words `id` are the cell `key`'s.
     #[inline(always)]
     fn lanes_in(id: &[L::U; D], key: &[L::U; D]) -> L::M {
-        // An index loop: this iterator chain was once compiled as a call.
+        // An index loop: the iterator chain compiles as a call (seen in callgrind).
         let mut m = L::eq_u(id[0], key[0]);
         #[allow(clippy::needless_range_loop)]
         for a in 1..D {

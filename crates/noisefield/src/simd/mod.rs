@@ -18,8 +18,8 @@
 //!   `vcvtudq2ps` converts, the remainder is the same multiply-high, tables of up to 16 / 32
 //!   entries are read with `vpermps` / `vpermt2ps`; no FMA, no `vrcp14ps`/`vrsqrt14ps`). The
 //!   test suite (every primitive, every kernel, the backend comparisons on random grids, the
-//!   vectors) passes on it on an Intel Xeon with AVX-512F (Sapphire Rapids generation,
-//!   2026-12-15); [`Backend::detect`] picks it where the CPU has it, unless the environment
+//!   vectors) runs on it wherever the CPU has AVX-512F; [`Backend::detect`] picks it where the
+//!   CPU has it, unless the environment
 //!   variable `NOISEFIELD_AVX512` ([`AVX512_ENV`]) is `0` (for comparing backends, or on CPUs
 //!   that lower their clock for 512-bit work). (The one deviation from the AVX2 rules: rustc's
 //!   `avx512f` feature implies `fma`, so FMA cannot be left disabled; Rust never marks float
