@@ -74,6 +74,10 @@ RECIPE_KEYS: Final = (
 #: Fractal keys that ``Field(...)`` also accepts at the top level (``octaves=6``).
 FRACTAL_KEYS: Final = ("octaves", "lacunarity", "gain", "hurst", "seed_offset", "jitter", "offset")
 
+#: Grid fills are cut into bands of about this many samples (``Field._fill_bands``), so that
+#: Ctrl-C is seen between two of them: a band takes milliseconds to a few tenths of a second.
+_BAND_SAMPLES: Final = 1 << 21
+
 #: Fills of fewer samples than this run on one thread when ``threads`` is None.
 _AUTO_THREADS_MIN: Final = 1 << 16
 
@@ -468,8 +472,7 @@ class Field:
         n = _check_size("shape", shp, 4)
         t = _threads(threads, n)
         arr = np.empty(shp, dtype=np.float32) if out is None else _check_out(out, shp)
-        x = shp[::-1]
-        self._native.fill_grid(x, org[::-1], stp[::-1], (0,) * d, x, arr, None, t)
+        self._fill_bands(shp, org, stp, arr, None, t)
         return arr
 
     def sample(
@@ -535,9 +538,35 @@ class Field:
         t = _threads(threads, n)
         vals = np.empty(shp, dtype=np.float32)
         grad = np.empty((*shp, d), dtype=np.float32)
-        x = shp[::-1]
-        self._native.fill_grid(x, org[::-1], stp[::-1], (0,) * d, x, vals, grad, t)
+        self._fill_bands(shp, org, stp, vals, grad, t)
         return vals, grad
+
+    def _fill_bands(
+        self,
+        shp: tuple[int, ...],
+        org: tuple[float, ...],
+        stp: tuple[float, ...],
+        vals: FloatArray,
+        grad: FloatArray | None,
+        threads: int,
+    ) -> None:
+        """Fill the grid ``shp`` into ``vals`` (and ``grad``) in bands of the first (outermost)
+        axis of about ``_BAND_SAMPLES`` samples each: between two bands the interpreter runs
+        its signal handlers, so Ctrl-C stops a long fill within one band's time. Each band is
+        a region of the whole grid, so the bits do not depend on the banding."""
+        d = len(shp)
+        x = shp[::-1]
+        if math.prod(shp) == 0:
+            self._native.fill_grid(x, org[::-1], stp[::-1], (0,) * d, x, vals, grad, threads)
+            return
+        per_row = math.prod(shp[1:])
+        rows = max(1, _BAND_SAMPLES // max(1, per_row))
+        for r0 in range(0, shp[0], rows):
+            r1 = min(shp[0], r0 + rows)
+            start = (0,) * (d - 1) + (r0,)
+            region = (*x[:-1], r1 - r0)
+            g = None if grad is None else grad[r0:r1]
+            self._native.fill_grid(x, org[::-1], stp[::-1], start, region, vals[r0:r1], g, threads)
 
     def _fill_region(
         self,

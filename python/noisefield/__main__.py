@@ -139,6 +139,29 @@ def _run_distributed(address: str, jobs: list[tuple[Any, ...]], bar: _Bar) -> No
             bar.step()
 
 
+def _free_bytes(folder: str) -> int | None:
+    """Free bytes for an unprivileged writer in ``folder`` (its nearest existing parent), or
+    None where the platform cannot tell."""
+    d = folder or "."
+    while not os.path.isdir(d) and os.path.dirname(d) != d:
+        d = os.path.dirname(d)
+    try:
+        st = os.statvfs(d)
+    except (AttributeError, OSError):
+        return None
+    return st.f_bavail * st.f_frsize
+
+
+def _human(n: int) -> str:
+    """Bytes in binary units, e.g. ``3.6 TiB``."""
+    x = float(n)
+    for unit in ("bytes", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if x < 1024 or unit == "PiB":
+            return f"{x:.0f} {unit}" if unit == "bytes" else f"{x:.1f} {unit}"
+        x /= 1024
+    raise AssertionError("unreachable")
+
+
 def zarr_command(argv: Sequence[str] | None = None, stderr: TextIO = sys.stderr) -> int:
     p = argparse.ArgumentParser(
         prog="python -m noisefield zarr",
@@ -167,6 +190,11 @@ def zarr_command(argv: Sequence[str] | None = None, stderr: TextIO = sys.stderr)
         "--workers", type=int, default=os.cpu_count() or 1, help="local threads (default: cores)"
     )
     p.add_argument("--overwrite", action="store_true", help="replace an existing output")
+    p.add_argument(
+        "--no-space-check",
+        action="store_true",
+        help="write even when the output's folder has less free space than the array needs",
+    )
     p.add_argument("--progress", action="store_true", help="draw the progress bar even off a TTY")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     a = p.parse_args(argv)
@@ -194,6 +222,16 @@ def zarr_command(argv: Sequence[str] | None = None, stderr: TextIO = sys.stderr)
     if os.path.exists(path) and not a.overwrite:
         stderr.write(f"noisefield zarr: {a.output} exists; pass --overwrite to replace it\n")
         return USAGE_ERROR
+    if not a.no_space_check:
+        need = 4 * math.prod(shape)  # float32, before compression: noise barely compresses
+        free = _free_bytes(os.path.dirname(path))
+        if free is not None and need > free:
+            stderr.write(
+                f"noisefield zarr: {a.output} would need up to {_human(need)} and its folder has "
+                f"{_human(free)} free; write a smaller --shape, elsewhere, or pass "
+                "--no-space-check\n"
+            )
+            return USAGE_ERROR
     z = zarr.open_array(path, mode="w", shape=shape, chunks=chunks, dtype="float32")
     z.attrs.update(
         {

@@ -144,3 +144,12 @@ def test_bit_identical_to_the_rust_cli_npy(tmp_path: Path) -> None:
     a = np.load(out)
     assert a.dtype == np.float32 and a.shape == (64, 96)
     assert np.array_equal(bits(a), bits(nf.Field.from_recipe(RECIPE).grid((64, 96))))
+
+
+def test_zarr_command_checks_free_space_first(tmp_path: Path) -> None:
+    # 10^6 x 10^6 float32 is about 3.6 TiB: more than this disk has.
+    out = tmp_path / "huge.zarr"
+    r = run("zarr", json.dumps(RECIPE), "--shape", "1000000x1000000", "-o", str(out))
+    assert r.returncode == 2, r.stderr
+    assert "3.6 TiB" in r.stderr and "--no-space-check" in r.stderr
+    assert not out.exists()

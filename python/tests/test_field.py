@@ -349,3 +349,34 @@ def test_a_single_period_means_every_axis_as_in_the_cli() -> None:
     b = nf.Field(kind="perlin", dims=3, wavelength=8, period=[4, 4, 4])
     assert a.to_json() == b.to_json()
     assert np.array_equal(a.grid((4, 8, 8)), b.grid((4, 8, 8)))
+
+
+class _Stop(Exception):
+    pass
+
+
+def test_a_signal_stops_a_long_fill_between_bands() -> None:
+    # 2^28 samples of 8-octave simplex fBm on one thread: seconds of work. A timer signal 0.2 s
+    # in must stop it part-way (signal handlers run between two bands), leaving rows unfilled.
+    import signal
+
+    def stop(signum: int, frame: object) -> None:
+        raise _Stop
+
+    f = nf.Field(kind="simplex", wavelength=64, octaves=8)
+    out = np.full((16384, 16384), np.nan, dtype=np.float32)
+    old = signal.signal(signal.SIGALRM, stop)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.2)
+        with pytest.raises(_Stop):
+            f.grid((16384, 16384), out=out, threads=1)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    assert np.isnan(out[-1]).all(), "the fill ran to the end before the signal was handled"
+    assert not np.isnan(out[0]).any()
+    # Banding changes no bit: a banded fill equals region fills of the same grid.
+    g = f.grid((3000, 1000))
+    assert np.array_equal(
+        g[2047:2049], f._fill_region((3000, 1000), (0, 0), (1, 1), (2047, 0), (2, 1000))
+    )
