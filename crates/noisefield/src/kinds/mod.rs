@@ -28,13 +28,11 @@ pub mod value_cubic;
 pub mod white;
 
 use crate::error::Error;
-use crate::hash::Hasher;
-use crate::hash::LatticeHash;
+use crate::hash::{Hasher, LatticeHash};
 use crate::lanes::Lane;
 use crate::lattice::{Axis, Words};
-use crate::recipe::OutputRange;
 use crate::recipe::{
-    CellularOptions, Compat, Fractal, HashMode, Interp, SinesOptions, TableOptions,
+    CellularOptions, Compat, Fractal, HashMode, Interp, OutputRange, SinesOptions, TableOptions,
 };
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
