@@ -930,7 +930,7 @@ fn figures(quick: bool) -> Vec<Fig> {
         Extra,
         "31-fractals.png",
         "Every fractal",
-        "Perlin noise: one octave, then fbm, ridged, billow, turbulence and hybrid over 6 octaves.",
+        "Perlin noise: one octave, then fbm, ridged, billow, turbulence and hybrid over 6 octaves. Billow is turbulence mapped to [-1, 1] (2t - 1), so in one output range the two panels are the same field.",
         |c: &Ctx| side_by_side(
             c,
             "31-fractals.png",
