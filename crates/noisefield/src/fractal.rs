@@ -20,9 +20,9 @@
 //! **Billow and turbulence are one field in two ranges**: billow's terms are `2 t - 1` of
 //! turbulence's, so billow is turbulence mapped to [-1, 1], as in libnoise and FastNoise. A
 //! recipe's `range` maps every layer to the same output range, so with the same range the two
-//! give the same values up to the last rounding; they differ in their native range (which
-//! matters inside `ridged`-style uses and for warp), not in shape. Both rarely reach the top
-//! of their range: `abs(s)` of every octave would have to be near 1 at one point.
+//! give the same values up to the last rounding; they differ in their native range, not in
+//! shape. Both rarely reach the top of their range: `abs(s)` of every octave would have to be
+//! near 1 at one point.
 //!
 //! `M = max(offset, abs(1 - offset))` bounds `abs(offset - abs(s))`; `lo` and `hi` bound the
 //! hybrid sum (`(offset - 1) a_0` plus the negative parts, `(offset + 1) a_0` plus the positive
