@@ -73,6 +73,12 @@ pub fn zeroed(n: usize, what: &str) -> Result<Vec<f32>, CliError> {
     Ok(unsafe { Vec::from_raw_parts(ptr, n, n) })
 }
 
+/// A core error from a fill: what it refuses (a recipe without gradients, an argument that
+/// does not fit) is the user's to change, a usage error (exit 2).
+fn fill_error(e: Error) -> CliError {
+    CliError::usage(e.to_string())
+}
+
 /// Fill a grid in parallel; with `grad`, also the interleaved gradient (`grad[s * dims + a]`).
 pub fn fill_grid(
     field: &Field,
@@ -129,7 +135,7 @@ pub fn fill_grid(
                 })
         }
     })
-    .map_err(|e: Error| CliError::runtime(e.to_string()))?;
+    .map_err(fill_error)?;
     Ok((out, grad.then_some(g)))
 }
 
@@ -174,7 +180,7 @@ pub fn fill_points(
             })
         }
     })
-    .map_err(|e: Error| CliError::runtime(e.to_string()))?;
+    .map_err(fill_error)?;
     Ok((out, grad.then_some(g)))
 }
 

@@ -1315,3 +1315,23 @@ fn a_fill_larger_than_memory_is_refused() {
     refused(&args, &["cannot allocate", "not enough memory"]);
     assert!(!out.exists());
 }
+
+/// A gradient the recipe cannot give is a usage error (exit 2) that says why.
+#[test]
+fn an_unsupported_gradient_is_a_usage_error() {
+    let d = tmp("unsupported-gradient");
+    let pts = d.join("pts.npy");
+    write_npy_f64(&pts, &[0.5, 0.25, 3.0, 4.0], &[2, 2]);
+    let out = d.join("v.npy");
+    let args = [
+        "sample",
+        "--kind",
+        "cellular",
+        "--points",
+        p(&pts),
+        "-o",
+        p(&out),
+        "--gradient",
+    ];
+    refused(&args, &["gradient", "cellular"]);
+}
