@@ -860,21 +860,21 @@ fn run_octave<L: Lane, const D: usize, S: Sink<L>>(
                 xa,
                 t,
                 sink,
-                kind: ValueRows,
+                kind: core::marker::PhantomData,
             }),
             KernelPlan::Perlin(_) => L::outline(RowsJob::<L, D, S, PerlinRows> {
                 l,
                 xa,
                 t,
                 sink,
-                kind: PerlinRows,
+                kind: core::marker::PhantomData,
             }),
             KernelPlan::Cellular(_) => L::outline(RowsJob::<L, D, S, CellularRows> {
                 l,
                 xa,
                 t,
                 sink,
-                kind: CellularRows,
+                kind: core::marker::PhantomData,
             }),
             _ => unreachable!("only kernels with a row form get row tables"),
         },
@@ -935,15 +935,22 @@ impl<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>> LaneJob<L>
     }
 }
 
-/// A kind with a row form from its row tables: value, perlin or cellular.
+/// A kind with a row form from its row tables: value, perlin or cellular. [`RowsJob`] runs
+/// the one batch loop; a kind gives what its batches read from the layer (taken once per row
+/// octave, so it is plainly loop-invariant to the optimiser) and one batch's value.
 trait RowKind {
-    /// Every batch of the row into `sink`.
-    fn rows<L: Lane, const D: usize, S: Sink<L>>(
-        l: &super::Layer,
-        xa: &XAxis<L>,
+    /// What a batch reads besides the tables.
+    type State;
+    /// The state of a layer of this kind.
+    fn state(l: &super::Layer) -> Self::State;
+    /// One batch's value in the kind's native range, from the row tables (the same
+    /// operations, in the same order, as the kernel's per-point `eval` after its x-lines).
+    fn batch<L: Lane, const D: usize>(
+        s: &Self::State,
+        xb: &XBatch<L>,
         t: &Tables,
-        sink: &mut S,
-    );
+        win: Option<(u32, u32)>,
+    ) -> L::F;
 }
 
 /// One kind's fast octave over a row as a function of its own (see [`BuildJob`] for why).
@@ -952,15 +959,26 @@ struct RowsJob<'a, L: Lane, const D: usize, S, K> {
     xa: &'a XAxis<L>,
     t: &'a Tables,
     sink: &'a mut S,
-    kind: K,
+    kind: core::marker::PhantomData<K>,
 }
 
 impl<L: Lane, const D: usize, S: Sink<L>, K: RowKind> LaneJob<L> for RowsJob<'_, L, D, S, K> {
     type Output = ();
+    /// The batches by iterator (no index check per batch); a batch whose lanes all lie within
+    /// `N` cells (the common window) has its own copy with the window's length a constant, so
+    /// each lookup is one permute.
     #[inline(always)]
     fn call(self) {
-        let _ = self.kind;
-        K::rows::<L, D, S>(self.l, self.xa, self.t, self.sink);
+        let state = K::state(self.l);
+        for (b, xb) in self.xa.batches.iter().enumerate() {
+            let v = match xb.win {
+                Some((w, n)) if n as usize == L::N => {
+                    K::batch::<L, D>(&state, xb, self.t, Some((w, L::N as u32)))
+                }
+                win => K::batch::<L, D>(&state, xb, self.t, win),
+            };
+            self.sink.put(b, v);
+        }
     }
 }
 
@@ -1271,78 +1289,58 @@ struct PerlinRows;
 /// Cellular rows: 3^D distance updates per batch ([`cellular_batch`]).
 struct CellularRows;
 
-// Each kind's fast octave over a row: the kernel finished from the row tables (the same
-// operations, in the same order, as the kernel's per-point `eval` after its x-lines), added to
-// each batch's fractal sum. The batches by iterator (no index check per batch); a batch whose
-// lanes all lie within `N` cells (the common window) has its own copy with the window's length
-// a constant, so each lookup is one permute.
-
 impl RowKind for ValueRows {
+    type State = ();
+    fn state(_: &super::Layer) {}
     #[inline(always)]
-    fn rows<L: Lane, const D: usize, S: Sink<L>>(
-        _: &super::Layer,
-        xa: &XAxis<L>,
+    fn batch<L: Lane, const D: usize>(
+        _: &(),
+        xb: &XBatch<L>,
         t: &Tables,
-        sink: &mut S,
-    ) {
-        for (b, xb) in xa.batches.iter().enumerate() {
-            match xb.win {
-                Some((w, n)) if n as usize == L::N => {
-                    sink.put(b, value_batch::<L, D>(xb, t, Some((w, L::N as u32))));
-                }
-                win => sink.put(b, value_batch::<L, D>(xb, t, win)),
-            }
-        }
+        win: Option<(u32, u32)>,
+    ) -> L::F {
+        value_batch::<L, D>(xb, t, win)
     }
 }
 
 impl RowKind for PerlinRows {
-    #[inline(always)]
-    fn rows<L: Lane, const D: usize, S: Sink<L>>(
-        l: &super::Layer,
-        xa: &XAxis<L>,
-        t: &Tables,
-        sink: &mut S,
-    ) {
+    /// The kernel's scale.
+    type State = f32;
+    fn state(l: &super::Layer) -> f32 {
         let KernelPlan::Perlin(Perlin { scale, .. }) = &l.kernel else {
             unreachable!("perlin rows belong to a perlin layer")
         };
-        let k = L::splat(*scale);
-        for (b, xb) in xa.batches.iter().enumerate() {
-            let v = match xb.win {
-                Some((w, n)) if n as usize == L::N => {
-                    perlin_batch::<L, D>(xb, t, Some((w, L::N as u32)))
-                }
-                win => perlin_batch::<L, D>(xb, t, win),
-            };
-            sink.put(b, v * k);
-        }
+        *scale
+    }
+    #[inline(always)]
+    fn batch<L: Lane, const D: usize>(
+        scale: &f32,
+        xb: &XBatch<L>,
+        t: &Tables,
+        win: Option<(u32, u32)>,
+    ) -> L::F {
+        perlin_batch::<L, D>(xb, t, win) * L::splat(*scale)
     }
 }
 
 impl RowKind for CellularRows {
-    #[inline(always)]
-    fn rows<L: Lane, const D: usize, S: Sink<L>>(
-        l: &super::Layer,
-        xa: &XAxis<L>,
-        t: &Tables,
-        sink: &mut S,
-    ) {
+    /// A copy of the plan: its metric and return are then loop-invariant locals, and their
+    /// branches leave the batch loop.
+    type State = cellular::CellularPlan;
+    fn state(l: &super::Layer) -> cellular::CellularPlan {
         let KernelPlan::Cellular(cp) = &l.kernel else {
             unreachable!("cellular rows belong to a cellular layer")
         };
-        // A local copy: its fields are then plainly loop-invariant to the optimiser, which
-        // takes the metric's and the return's branches out of the loops.
-        let cp = cp.clone();
-        for (b, xb) in xa.batches.iter().enumerate() {
-            match xb.win {
-                Some((w, n)) if n as usize == L::N => {
-                    let v = cellular_batch::<L, D>(&cp, xb, t, Some((w, L::N as u32)));
-                    sink.put(b, v);
-                }
-                win => sink.put(b, cellular_batch::<L, D>(&cp, xb, t, win)),
-            }
-        }
+        cp.clone()
+    }
+    #[inline(always)]
+    fn batch<L: Lane, const D: usize>(
+        cp: &cellular::CellularPlan,
+        xb: &XBatch<L>,
+        t: &Tables,
+        win: Option<(u32, u32)>,
+    ) -> L::F {
+        cellular_batch::<L, D>(cp, xb, t, win)
     }
 }
 

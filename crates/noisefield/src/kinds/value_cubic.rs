@@ -32,6 +32,7 @@ use crate::hash::{Cell, LatticeHash};
 use crate::kinds::LayerSpec;
 use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
+use crate::lattice::Axis;
 use crate::recipe::OutputRange;
 
 /// The factor `2 / 1.25^D` that maps the centred sum into [-1, 1] (see the module
@@ -70,8 +71,8 @@ pub fn weights<L: Lane>(t: L::F) -> ([L::F; 4], [L::F; 4]) {
 #[allow(clippy::needless_range_loop)] // the axis index selects digits, cells and weights at once
 pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     h: &H,
-    p: &[crate::lattice::Axis<L>; D],
-    q: &[crate::lattice::Axis<L>; D],
+    p: &[Axis<L>; D],
+    q: &[Axis<L>; D],
     scale: f32,
 ) -> (L::F, [L::F; D]) {
     let zero = L::splat(0.0);
@@ -80,8 +81,6 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     for a in 0..D {
         (w[a], dw[a]) = weights::<L>(p[a].frac);
     }
-    let cell =
-        |a: usize, k: usize| -> Cell<L> { if k < 3 { p[a].cells[k] } else { q[a].cells[2] } };
     // Partial sums per axis level: `part[a][k]` is the value (and gradient) of the 4^a points
     // already reduced for offset k of axis a. Offsets are visited as a base-4 counter with axis
     // 0 fastest. The hash state of axes D-1 .. a is kept per level (`pre[a]`, a >= 1; the
@@ -99,10 +98,10 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
             } else {
                 pre[a + 1]
             };
-            pre[a] = h.step::<L>(above, cell(a, digits[a]));
+            pre[a] = h.step::<L>(above, cell_at(p, q, a, digits[a]));
         }
         let above = if D == 1 { h.start::<L>() } else { pre[1] };
-        let v = h.unit::<L>(h.step::<L>(above, cell(0, digits[0])));
+        let v = h.unit::<L>(h.step::<L>(above, cell_at(p, q, 0, digits[0])));
         part[0][digits[0]] = (v, [zero; D]);
         // Reduce every level whose four offsets are now complete.
         let mut a = 0;
@@ -135,6 +134,19 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
         }
     }
     ((v - L::splat(0.5)) * k, g)
+}
+
+/// The words of axis `a`'s cell at offset `k - 1` (offsets -1, 0, 1 from `p`, 2 from `q`).
+/// (A function, not a closure: a closure over lane values may be compiled outside the
+/// backend's target-feature context.)
+#[inline(always)]
+fn cell_at<L: Lane, const D: usize>(
+    p: &[Axis<L>; D],
+    q: &[Axis<L>; D],
+    a: usize,
+    k: usize,
+) -> Cell<L> {
+    if k < 3 { p[a].cells[k] } else { q[a].cells[2] }
 }
 
 /// One four-point reduction along axis `a`: `((w_0 v_0 + w_1 v_1) + w_2 v_2) + w_3 v_3`, the
