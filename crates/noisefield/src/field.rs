@@ -218,11 +218,11 @@ impl Field {
     }
 
     /// Refuse gradients of a warp that can stretch them past float32's range. Each iteration
-    /// multiplies the Jacobian by `I + amplitude dW`, and a warp layer's slope is at most about
-    /// `WARP_SLOPE` times its finest frequency (every kernel's slope in lattice units is below
-    /// 4, and the fractal's weights sum to 1); with D axes the stretch is at most
-    /// `(1 + amplitude * WARP_SLOPE * f * D)^iterations`. At most 2^60 leaves float32 (2^128)
-    /// room for the field's own gradient.
+    /// multiplies the Jacobian by `I + amplitude dW`, and a warp layer's slope is taken as at
+    /// most `WARP_SLOPE` times its finest frequency (the warp kinds' slopes in lattice units are
+    /// a few units, and the fractal's weights sum to 1; 8 is an estimate with margin, not a
+    /// proven bound); with D axes that puts the stretch at `(1 + amplitude * WARP_SLOPE * f *
+    /// D)^iterations`. Up to 2^60 leaves float32 (2^128) room for the field's own gradient.
     fn check_warp_stretch(&self) -> Result<(), Error> {
         const WARP_SLOPE: f64 = 8.0;
         let Some(w) = &self.warp else {
