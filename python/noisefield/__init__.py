@@ -53,26 +53,14 @@ FloatArray: TypeAlias = npt.NDArray[np.float32]
 Shape: TypeAlias = int | Sequence[int]
 Coords: TypeAlias = float | Sequence[float] | None
 
-#: Top-level recipe keys (see ``spec/recipe.schema.json``).
-RECIPE_KEYS: Final = (
-    "kind",
-    "dims",
-    "seed",
-    "hash",
-    "table",
-    "interp",
-    "frequency",
-    "wavelength",
-    "range",
-    "fractal",
-    "warp",
-    "period",
-    "cellular",
-    "sines",
-    "compat",
-)
+#: Top-level recipe keys, from the core's parameter table (``spec/recipe.schema.json``).
+RECIPE_KEYS: Final = tuple(k for k, _, _ in _native.RECIPE_PARAMS if "." not in k)
 #: Fractal keys that ``Field(...)`` also accepts at the top level (``octaves=6``).
-FRACTAL_KEYS: Final = ("octaves", "lacunarity", "gain", "hurst", "seed_offset", "jitter", "offset")
+FRACTAL_KEYS: Final = tuple(
+    k.removeprefix("fractal.")
+    for k, _, _ in _native.RECIPE_PARAMS
+    if k.startswith("fractal.") and k != "fractal.type"
+)
 
 #: Grid fills are cut into bands of about this many samples (``Field._fill_bands``), so that
 #: Ctrl-C is seen between two of them: a band takes milliseconds to a few tenths of a second.

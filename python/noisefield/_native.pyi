@@ -8,6 +8,7 @@ import numpy.typing as npt
 
 CORE_VERSION: Final[str]
 MAX_SAMPLES: Final[int]
+RECIPE_PARAMS: Final[list[tuple[str, str, str]]]
 
 class NativeField:
     def __init__(self, json: str) -> None: ...

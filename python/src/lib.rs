@@ -597,5 +597,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PRESETS", color::PRESETS.to_vec())?;
     m.add("CORE_VERSION", noisefield::VERSION)?;
     m.add("MAX_SAMPLES", noisefield::grid::MAX_SAMPLES)?;
+    // The core's parameter table: (key, allowed values in words, description) per recipe key.
+    let params: Vec<(&str, String, String)> = noisefield::params::PARAMS
+        .iter()
+        .map(|p| (p.key, p.allowed(), noisefield::params::description(p)))
+        .collect();
+    m.add("RECIPE_PARAMS", params)?;
     Ok(())
 }

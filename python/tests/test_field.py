@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import pickle
+import re
 import threading
 import time
 
@@ -201,6 +202,26 @@ def test_gradient_refused_with_reason() -> None:
 
 
 # ---- bad input: a ValueError/TypeError naming the argument and what is allowed -----------
+
+
+def test_keywords_are_the_parameter_tables_keys() -> None:
+    """Field(...) takes every top-level key of the core's table and the fractal's keys, and
+    nothing else: a key added to the table fails here until Python offers it."""
+    import inspect
+
+    from noisefield import _native
+
+    params = inspect.signature(nf.Field).parameters
+    keywords = [k for k, p in params.items() if p.kind is not inspect.Parameter.VAR_KEYWORD]
+    table = [k for k, _, _ in _native.RECIPE_PARAMS]
+    top = [k for k in table if "." not in k]
+    fractal = [k.removeprefix("fractal.") for k in table if k.startswith("fractal.")]
+    assert sorted(keywords) == sorted(top + [k for k in fractal if k != "type"])
+    assert tuple(top) == nf.RECIPE_KEYS
+    # Each key's allowed range is what the core reports for a bad value.
+    allowed = {k: a for k, a, _ in _native.RECIPE_PARAMS}
+    with pytest.raises(ValueError, match=re.escape(allowed["fractal.octaves"])):
+        nf.Field(octaves=40)
 
 
 def test_unknown_recipe_keys() -> None:

@@ -36,6 +36,8 @@ pub mod interp;
 pub mod kinds;
 pub mod lanes;
 pub mod lattice;
+#[macro_use]
+pub mod params;
 pub mod recipe;
 pub mod simd;
 

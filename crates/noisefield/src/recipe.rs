@@ -1,24 +1,27 @@
 //! The recipe: one small serialisable description of a whole field.
 //!
 //! The same JSON drives the core, the CLI, Python and (later) TypeScript; its schema is
-//! `spec/recipe.schema.json`. Parsing rejects unknown keys and wrong types with the key's path;
-//! [`Recipe::validate`] rejects out-of-range values with the key, the value and the allowed range.
-//! Nothing here panics on bad input.
+//! `spec/recipe.schema.json`, generated from the parameter table ([`crate::params`]), which also
+//! gives every key's type, range and default here. Parsing and [`Recipe::validate`] reject
+//! unknown keys, wrong types and out-of-range values with the key's path, the value and what is
+//! allowed. Nothing here panics on bad input.
 
 use crate::error::Error;
+use crate::params::{self, describe};
 use serde::{Deserialize, Serialize};
 
 pub use crate::kinds::Kind;
 
-/// How lattice cells are turned into random numbers (see [`crate::hash`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum HashMode {
-    /// 64-bit integer hash of the full cell; aperiodic. The default.
-    #[default]
-    Prime,
-    /// The lecture's `hashTable` + `noiseTable`; periodic with the table size.
-    Table,
+choices! {
+    /// How lattice cells are turned into random numbers (see [`crate::hash`]).
+    #[derive(Default)]
+    pub enum HashMode {
+        /// 64-bit integer hash of the full cell; aperiodic. The default.
+        #[default]
+        Prime = "prime",
+        /// The lecture's `hashTable` + `noiseTable`; periodic with the table size.
+        Table = "table",
+    }
 }
 
 /// Options of the table hash (used when `hash = "table"`).
@@ -40,54 +43,58 @@ pub struct TableOptions {
     pub noise_table: Option<Vec<f32>>,
 }
 
-/// Interpolation between lattice points (see [`crate::interp`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Interp {
-    /// Straight lines: C0, spiky.
-    Lerp,
-    /// The lecture's S-curve 3t^2 - 2t^3: C1, zero slope at lattice points.
-    Smerp,
-    /// Perlin's 6t^5 - 15t^4 + 10t^3: C2. The default.
-    #[default]
-    Quintic,
-    /// (1 - cos(pi t)) / 2 with the project's own cosine: C1.
-    Cosine,
+choices! {
+    /// Interpolation between lattice points (see [`crate::interp`]).
+    #[derive(Default)]
+    pub enum Interp {
+        /// Straight lines: C0, spiky.
+        Lerp = "lerp",
+        /// The lecture's S-curve 3t^2 - 2t^3: C1, zero slope at lattice points.
+        Smerp = "smerp",
+        /// Perlin's 6t^5 - 15t^4 + 10t^3: C2. The default.
+        #[default]
+        Quintic = "quintic",
+        /// (1 - cos(pi t)) / 2 with the project's own cosine: C1.
+        Cosine = "cosine",
+    }
 }
 
-/// The output range every kind guarantees.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum OutputRange {
-    /// [-1, 1]. The default.
-    #[default]
-    Signed,
-    /// [0, 1], the lecture's.
-    Unit,
+choices! {
+    /// The output range every kind guarantees.
+    #[derive(Default)]
+    pub enum OutputRange {
+        /// [-1, 1]. The default.
+        #[default]
+        Signed = "signed",
+        /// [0, 1], the lecture's.
+        Unit = "unit",
+    }
 }
 
-/// Fractal sums of octaves (see [`crate::fractal`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FractalKind {
-    /// Fractal Brownian motion, the lecture's pink noise: sum of gain^i * noise(lacunarity^i x).
-    Fbm,
-    /// Ridged multifractal: sharp crests from (1 - |noise|)^2 with octave feedback.
-    Ridged,
-    /// fBm of 2|noise| - 1: puffy, billowing shapes.
-    Billow,
-    /// Perlin's turbulence: fBm of |noise|.
-    Turbulence,
-    /// Musgrave's hybrid multifractal: rough peaks, smooth valleys.
-    Hybrid,
+choices! {
+    /// Fractal sums of octaves (see [`crate::fractal`]).
+    #[derive(Default)]
+    pub enum FractalKind {
+        /// Fractal Brownian motion, the lecture's pink noise: sum of gain^i * noise(lacunarity^i x).
+        #[default]
+        Fbm = "fbm",
+        /// Ridged multifractal: sharp crests from (1 - |noise|)^2 with octave feedback.
+        Ridged = "ridged",
+        /// fBm of 2|noise| - 1: puffy, billowing shapes.
+        Billow = "billow",
+        /// Perlin's turbulence: fBm of |noise|.
+        Turbulence = "turbulence",
+        /// Musgrave's hybrid multifractal: rough peaks, smooth valleys.
+        Hybrid = "hybrid",
+    }
 }
 
 /// The fractal part of a recipe.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Fractal {
-    /// The fractal type (`type` in JSON).
-    #[serde(rename = "type")]
+    /// The fractal type (`type` in JSON). Default fbm.
+    #[serde(rename = "type", default)]
     pub kind: FractalKind,
     /// Number of octaves, 1 to 32. Default 6.
     #[serde(default = "default_octaves")]
@@ -113,14 +120,15 @@ pub struct Fractal {
     pub offset: Option<f64>,
 }
 
+// The serde defaults of the keys below are the parameter table's.
 fn default_octaves() -> u32 {
-    6
+    params::default_u64("fractal.octaves") as u32
 }
 fn default_lacunarity() -> f64 {
-    2.0
+    params::default_f64("fractal.lacunarity")
 }
 fn default_seed_offset() -> u64 {
-    1
+    params::default_u64("fractal.seed_offset")
 }
 
 impl Fractal {
@@ -129,10 +137,10 @@ impl Fractal {
         Fractal {
             kind: FractalKind::Fbm,
             octaves,
-            lacunarity: 2.0,
+            lacunarity: default_lacunarity(),
             gain: None,
             hurst: None,
-            seed_offset: 1,
+            seed_offset: default_seed_offset(),
             jitter: 0.0,
             offset: None,
         }
@@ -155,15 +163,18 @@ pub struct Warp {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kind: Option<Kind>,
     /// fBm octaves of each warp component, 1 to 16. Default 1.
-    #[serde(default = "default_one")]
+    #[serde(default = "default_warp_octaves")]
     pub octaves: u32,
     /// How many times the warp is applied, 1 to 8. Default 1.
-    #[serde(default = "default_one")]
+    #[serde(default = "default_warp_iterations")]
     pub iterations: u32,
 }
 
-fn default_one() -> u32 {
-    1
+fn default_warp_octaves() -> u32 {
+    params::default_u64("warp.octaves") as u32
+}
+fn default_warp_iterations() -> u32 {
+    params::default_u64("warp.iterations") as u32
 }
 
 /// Options of the cellular kind.
@@ -177,51 +188,52 @@ pub struct CellularOptions {
     #[serde(default, rename = "return")]
     pub returns: CellularReturn,
     /// How far feature points stray from the cell centre, 0 to 1. Default 1.
-    #[serde(default = "default_jitter_one")]
+    #[serde(default = "default_cellular_jitter")]
     pub jitter: f64,
 }
 
-fn default_jitter_one() -> f64 {
-    1.0
+fn default_cellular_jitter() -> f64 {
+    params::default_f64("cellular.jitter")
 }
 
 impl Default for CellularOptions {
     fn default() -> Self {
         CellularOptions {
-            metric: Metric::Euclidean,
-            returns: CellularReturn::F1,
-            jitter: 1.0,
+            metric: Metric::default(),
+            returns: CellularReturn::default(),
+            jitter: default_cellular_jitter(),
         }
     }
 }
 
-/// Distance metric of the cellular kind.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Metric {
-    /// Straight-line distance.
-    #[default]
-    Euclidean,
-    /// Sum of absolute differences: diamond-shaped cells.
-    Manhattan,
-    /// Largest absolute difference: square-ish cells.
-    Chebyshev,
+choices! {
+    /// Distance metric of the cellular kind.
+    #[derive(Default)]
+    pub enum Metric {
+        /// Straight-line distance.
+        #[default]
+        Euclidean = "euclidean",
+        /// Sum of absolute differences: diamond-shaped cells.
+        Manhattan = "manhattan",
+        /// Largest absolute difference: square-ish cells.
+        Chebyshev = "chebyshev",
+    }
 }
 
-/// What the cellular kind returns.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CellularReturn {
-    /// Distance to the nearest feature point.
-    #[default]
-    F1,
-    /// Distance to the second nearest.
-    F2,
-    /// F2 - F1: cell borders.
-    #[serde(rename = "f2-f1")]
-    F2MinusF1,
-    /// The random value of the nearest feature point's cell: flat Voronoi cells.
-    Cell,
+choices! {
+    /// What the cellular kind returns.
+    #[derive(Default)]
+    pub enum CellularReturn {
+        /// Distance to the nearest feature point.
+        #[default]
+        F1 = "f1",
+        /// Distance to the second nearest.
+        F2 = "f2",
+        /// F2 - F1: cell borders.
+        F2MinusF1 = "f2-f1",
+        /// The random value of the nearest feature point's cell: flat Voronoi cells.
+        Cell = "cell",
+    }
 }
 
 /// Options of the sines kind.
@@ -232,7 +244,7 @@ pub struct SinesOptions {
     #[serde(default = "default_waves")]
     pub waves: u32,
     /// Waves per octave (frequency doubling), 1 to 16. Default 1.
-    #[serde(default = "default_one")]
+    #[serde(default = "default_per_octave")]
     pub per_octave: u32,
     /// Amplitude ∝ wavelength^exponent, -2 to 4: 0 white, 1 pink (the default), 2 brown.
     #[serde(default = "default_exponent")]
@@ -240,30 +252,33 @@ pub struct SinesOptions {
 }
 
 fn default_waves() -> u32 {
-    8
+    params::default_u64("sines.waves") as u32
+}
+fn default_per_octave() -> u32 {
+    params::default_u64("sines.per_octave") as u32
 }
 fn default_exponent() -> f64 {
-    1.0
+    params::default_f64("sines.exponent")
 }
 
 impl Default for SinesOptions {
     fn default() -> Self {
         SinesOptions {
-            waves: 8,
-            per_octave: 1,
-            exponent: 1.0,
+            waves: default_waves(),
+            per_octave: default_per_octave(),
+            exponent: default_exponent(),
         }
     }
 }
 
-/// Reference implementations a recipe can reproduce instead of the project's own definition.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Compat {
-    /// Ken Perlin's Improved Noise (2002) reference: 3D perlin only.
-    Perlin2002,
-    /// Stefan Gustavson's "Simplex noise demystified" (2005) reference: 2D and 3D simplex only.
-    Gustavson2005,
+choices! {
+    /// Reference implementations a recipe can reproduce instead of the project's own definition.
+    pub enum Compat {
+        /// Ken Perlin's Improved Noise (2002) reference: 3D perlin only.
+        Perlin2002 = "perlin2002",
+        /// Stefan Gustavson's "Simplex noise demystified" (2005) reference: 2D and 3D simplex only.
+        Gustavson2005 = "gustavson2005",
+    }
 }
 
 /// A whole field. See `spec/recipe.schema.json` and the user guide for every key.
@@ -276,7 +291,7 @@ pub struct Recipe {
     #[serde(default = "default_dims")]
     pub dims: u32,
     /// 64-bit seed. Default 0.
-    #[serde(default, deserialize_with = "seed_u64")]
+    #[serde(default)]
     pub seed: u64,
     /// Hash mode. Default prime.
     #[serde(default)]
@@ -317,10 +332,11 @@ pub struct Recipe {
 }
 
 fn default_dims() -> u32 {
-    2
+    params::default_u64("dims") as u32
 }
 
-/// The largest tiling period: periods must fit the prime hash's low word comfortably.
+/// The largest tiling period (the parameter table's limit of `period`): periods must fit the
+/// prime hash's low word comfortably.
 pub const MAX_PERIOD: u64 = 1 << 31;
 
 impl Recipe {
@@ -329,13 +345,13 @@ impl Recipe {
         Recipe {
             kind,
             dims,
-            seed: 0,
-            hash: HashMode::Prime,
+            seed: params::default_u64("seed"),
+            hash: HashMode::default(),
             table: None,
-            interp: Interp::Quintic,
+            interp: Interp::default(),
             frequency: None,
             wavelength: None,
-            range: OutputRange::Signed,
+            range: OutputRange::default(),
             fractal: None,
             warp: None,
             period: None,
@@ -361,28 +377,19 @@ impl Recipe {
             let dims = m
                 .get("dims")
                 .and_then(|d| d.as_u64())
-                .unwrap_or(2)
+                .unwrap_or(default_dims() as u64)
                 .clamp(1, 4);
             let every = serde_json::Value::Array(vec![p.clone(); dims as usize]);
             m.insert("period".into(), every);
         }
-        for key in OBJECT_KEYS {
-            if let Some(v) = m.get(key)
-                && !v.is_object()
-            {
-                return Err(Error::recipe(
-                    key,
-                    format!("is {}; allowed an object of its own keys", describe(v)),
-                ));
-            }
-        }
+        params::check(&mut m, false)?;
         let r: Recipe =
             serde_path_to_error::deserialize(serde_json::Value::Object(m)).map_err(|e| {
                 let path = e.path().to_string();
                 let key = if path == "." { String::new() } else { path };
                 Error::recipe(key, e.into_inner().to_string())
             })?;
-        r.validate()?;
+        r.validate_relations()?;
         Ok(r)
     }
 
@@ -415,28 +422,21 @@ impl Recipe {
         }
     }
 
-    /// Check every value against its allowed range; the first problem found is returned.
+    /// Check every key against the parameter table (type, range, alternatives, what it applies
+    /// with) and the relations between keys; the first problem found is returned.
     pub fn validate(&self) -> Result<(), Error> {
-        let d = self.dims;
-        if !(1..=4).contains(&d) {
-            return Err(Error::recipe("dims", format!("is {d}; allowed 1 to 4")));
+        match serde_json::to_value(self) {
+            Ok(serde_json::Value::Object(mut m)) => params::check(&mut m, true)?,
+            _ => unreachable!("a recipe serialises to an object"),
         }
-        check_frequency("frequency", "wavelength", self.frequency, self.wavelength)?;
+        self.validate_relations()
+    }
+
+    /// The checks that relate keys beyond the table: the table hash's sizes against its
+    /// tables, the period against `dims` and the jitter, what `compat` reproduces.
+    fn validate_relations(&self) -> Result<(), Error> {
+        let d = self.dims;
         if let Some(t) = &self.table {
-            if self.hash != HashMode::Table {
-                return Err(Error::recipe(
-                    "table",
-                    "is given but `hash` is not \"table\"; set \"hash\": \"table\" or drop `table`",
-                ));
-            }
-            if let Some(m) = t.size
-                && !(2..=65536).contains(&m)
-            {
-                return Err(Error::recipe(
-                    "table.size",
-                    format!("is {m}; allowed 2 to 65536"),
-                ));
-            }
             if let (Some(m), Some(h)) = (t.size, &t.hash_table)
                 && m as usize != h.len()
             {
@@ -459,105 +459,6 @@ impl Recipe {
                     ),
                 ));
             }
-            if let Some(n) = t.noise_size
-                && !(2..=65536).contains(&n)
-            {
-                return Err(Error::recipe(
-                    "table.noise_size",
-                    format!("is {n}; allowed 2 to 65536"),
-                ));
-            }
-        }
-        if let Some(f) = &self.fractal {
-            let o = f.octaves;
-            if !(1..=32).contains(&o) {
-                return Err(Error::recipe(
-                    "fractal.octaves",
-                    format!("is {o}; allowed 1 to 32"),
-                ));
-            }
-            let l = f.lacunarity;
-            if !(l.is_finite() && l > 1.0 && l <= 16.0) {
-                return Err(Error::recipe(
-                    "fractal.lacunarity",
-                    format!("is {l}; allowed greater than 1, at most 16"),
-                ));
-            }
-            if f.gain.is_some() && f.hurst.is_some() {
-                return Err(Error::recipe(
-                    "fractal.hurst",
-                    "is given together with `fractal.gain`; give one of them",
-                ));
-            }
-            if let Some(g) = f.gain
-                && !(g.is_finite() && g > 0.0 && g <= 1.0)
-            {
-                return Err(Error::recipe(
-                    "fractal.gain",
-                    format!("is {g}; allowed greater than 0, at most 1"),
-                ));
-            }
-            if let Some(h) = f.hurst
-                && !(h.is_finite() && (0.0..=2.0).contains(&h))
-            {
-                return Err(Error::recipe(
-                    "fractal.hurst",
-                    format!("is {h}; allowed 0 to 2"),
-                ));
-            }
-            let j = f.jitter;
-            if !(j.is_finite() && (0.0..=0.5).contains(&j)) {
-                return Err(Error::recipe(
-                    "fractal.jitter",
-                    format!("is {j}; allowed 0 to 0.5"),
-                ));
-            }
-            if let Some(off) = f.offset
-                && !(off.is_finite() && (0.0..=2.0).contains(&off))
-            {
-                return Err(Error::recipe(
-                    "fractal.offset",
-                    format!("is {off}; allowed 0 to 2"),
-                ));
-            }
-        }
-        if let Some(w) = &self.warp {
-            let a = w.amplitude;
-            if !(a.is_finite() && (0.0..=1e6).contains(&a)) {
-                return Err(Error::recipe(
-                    "warp.amplitude",
-                    format!("is {a}; allowed 0 to 1e6"),
-                ));
-            }
-            check_frequency(
-                "warp.frequency",
-                "warp.wavelength",
-                w.frequency,
-                w.wavelength,
-            )?;
-            if let Some(k) = w.kind
-                && !matches!(k, Kind::Value | Kind::Perlin | Kind::Simplex)
-            {
-                return Err(Error::recipe(
-                    "warp.kind",
-                    format!(
-                        "is \"{}\"; allowed \"value\", \"perlin\", \"simplex\"",
-                        k.name()
-                    ),
-                ));
-            }
-            if !(1..=16).contains(&w.octaves) {
-                return Err(Error::recipe(
-                    "warp.octaves",
-                    format!("is {}; allowed 1 to 16", w.octaves),
-                ));
-            }
-            if !(1..=8).contains(&w.iterations) {
-                return Err(Error::recipe(
-                    "warp.iterations",
-                    format!("is {}; allowed 1 to 8", w.iterations),
-                ));
-            }
         }
         if let Some(p) = &self.period {
             if p.len() != d as usize {
@@ -569,14 +470,6 @@ impl Recipe {
                     ),
                 ));
             }
-            for (i, &v) in p.iter().enumerate() {
-                if !(1..=MAX_PERIOD).contains(&v) {
-                    return Err(Error::recipe(
-                        format!("period[{i}]"),
-                        format!("is {v}; allowed 1 to {MAX_PERIOD} (2^31) lattice cells"),
-                    ));
-                }
-            }
             if let Some(f) = &self.fractal
                 && f.jitter != 0.0
             {
@@ -587,53 +480,6 @@ impl Recipe {
                          octaves have no integer period",
                         f.jitter
                     ),
-                ));
-            }
-        }
-        if let Some(c) = &self.cellular {
-            if self.kind != Kind::Cellular {
-                return Err(Error::recipe(
-                    "cellular",
-                    format!(
-                        "is given but `kind` is \"{}\", not \"cellular\"",
-                        self.kind.name()
-                    ),
-                ));
-            }
-            if !(c.jitter.is_finite() && (0.0..=1.0).contains(&c.jitter)) {
-                return Err(Error::recipe(
-                    "cellular.jitter",
-                    format!("is {}; allowed 0 to 1", c.jitter),
-                ));
-            }
-        }
-        if let Some(s) = &self.sines {
-            if self.kind != Kind::Sines {
-                return Err(Error::recipe(
-                    "sines",
-                    format!(
-                        "is given but `kind` is \"{}\", not \"sines\"",
-                        self.kind.name()
-                    ),
-                ));
-            }
-            if !(1..=64).contains(&s.waves) {
-                return Err(Error::recipe(
-                    "sines.waves",
-                    format!("is {}; allowed 1 to 64", s.waves),
-                ));
-            }
-            if !(1..=16).contains(&s.per_octave) {
-                return Err(Error::recipe(
-                    "sines.per_octave",
-                    format!("is {}; allowed 1 to 16", s.per_octave),
-                ));
-            }
-            let e = s.exponent;
-            if !(e.is_finite() && (-2.0..=4.0).contains(&e)) {
-                return Err(Error::recipe(
-                    "sines.exponent",
-                    format!("is {e}; allowed -2 to 4"),
                 ));
             }
         }
@@ -673,66 +519,6 @@ impl Recipe {
             }
         }
         Ok(())
-    }
-}
-
-fn check_frequency(
-    fkey: &str,
-    wkey: &str,
-    frequency: Option<f64>,
-    wavelength: Option<f64>,
-) -> Result<(), Error> {
-    if frequency.is_some() && wavelength.is_some() {
-        return Err(Error::recipe(
-            wkey,
-            format!("is given together with `{fkey}`; give one of them"),
-        ));
-    }
-    if let Some(f) = frequency
-        && !(f.is_finite() && f > 0.0 && f <= 1e9)
-    {
-        return Err(Error::recipe(
-            fkey,
-            format!("is {f}; allowed greater than 0, at most 1e9"),
-        ));
-    }
-    if let Some(w) = wavelength
-        && !(w.is_finite() && (1e-9..=1e12).contains(&w))
-    {
-        return Err(Error::recipe(wkey, format!("is {w}; allowed 1e-9 to 1e12")));
-    }
-    Ok(())
-}
-
-/// A seed: a whole number from 0 to 2^64 - 1. (serde_json reads larger integers as floats,
-/// which the plain `u64` impl would report as "floating point"; this says what was given.)
-fn seed_u64<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
-    use serde::de::Error as _;
-    let v = serde_json::Value::deserialize(d)?;
-    if let Some(s) = v.as_u64() {
-        return Ok(s);
-    }
-    let shown = match v.as_f64() {
-        Some(f) if f.fract() == 0.0 && f.abs() < 1e300 => format!("{f:.0}"),
-        _ => v.to_string(),
-    };
-    Err(D::Error::custom(format!(
-        "is {shown}; allowed a whole number from 0 to 18446744073709551615 (2^64 - 1)"
-    )))
-}
-
-/// The recipe keys whose value is an object. (serde would also read their structs from arrays,
-/// field by field, which no front end means.)
-const OBJECT_KEYS: [&str; 5] = ["table", "fractal", "warp", "cellular", "sines"];
-
-/// A JSON value's type, with the value where it is short, for messages.
-fn describe(v: &serde_json::Value) -> String {
-    match v {
-        serde_json::Value::Array(_) => "an array".into(),
-        serde_json::Value::Object(_) => "an object".into(),
-        serde_json::Value::String(s) if s.len() <= 40 => format!("the string {s:?}"),
-        serde_json::Value::String(_) => "a string".into(),
-        other => other.to_string(),
     }
 }
 

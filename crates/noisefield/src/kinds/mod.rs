@@ -148,22 +148,30 @@ pub(crate) trait KernelFn {
 /// and the driver's `KernelPlan` with its one dispatch, [`KernelPlan::with`].
 macro_rules! registry {
     (
-        kinds { $( $(#[$doc:meta])* $variant:ident = $name:literal => $kernel:ty, )* }
+        kinds { $( $variant:ident = $name:literal => $kernel:ty, $summary:literal; )* }
         compat { $( $cvariant:ident => $ckernel:ty, )* }
     ) => {
         /// The noise kinds. Each lives in its own module of [`crate::kinds`] and works in 1D to 4D.
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
         pub enum Kind {
-            $( $(#[$doc])* #[serde(rename = $name)] $variant, )*
+            $( #[doc = $summary] #[serde(rename = $name)] $variant, )*
         }
 
         impl Kind {
             /// Every kind, in registry (and documentation) order.
             pub const ALL: [Kind; [$(Kind::$variant),*].len()] = [$(Kind::$variant),*];
+            /// Every kind's recipe name, in registry order.
+            pub const NAMES: [&'static str; Self::ALL.len()] = [$($name),*];
             /// The recipe name.
             pub const fn name(self) -> &'static str {
                 match self {
                     $( Kind::$variant => $name, )*
+                }
+            }
+            /// One sentence on what the kind is (the schema's and `--help`'s description).
+            pub const fn summary(self) -> &'static str {
+                match self {
+                    $( Kind::$variant => $summary, )*
                 }
             }
         }
@@ -199,20 +207,20 @@ macro_rules! registry {
 
 registry! {
     kinds {
-        /// The lattice value of the cell containing the point: white noise on the lattice.
         White = "white" => white::White,
-        /// Lattice ("value") noise: random values at lattice points, interpolated.
+            "The lattice value of the cell containing the point: white noise on the lattice.";
         Value = "value" => value::Value,
-        /// Cubic value noise: lattice values through Catmull-Rom splines over 4 points per axis.
+            "Lattice (value) noise: random values at lattice points, interpolated.";
         ValueCubic = "value-cubic" => value_cubic::ValueCubic,
-        /// Gradient noise: random gradients at lattice points, interpolated dot products.
+            "Cubic value noise: lattice values through Catmull-Rom splines over 4 points per axis.";
         Perlin = "perlin" => perlin::Perlin,
-        /// Simplex noise: radial kernels on the simplices of a skewed lattice.
+            "Gradient noise: random gradients at lattice points, interpolated dot products.";
         Simplex = "simplex" => simplex::Simplex,
-        /// Worley noise: distances to random feature points, one per cell.
+            "Simplex noise: radial kernels on the simplices of a skewed lattice.";
         Cellular = "cellular" => cellular::CellularPlan,
-        /// A sum of sine waves with random directions and phases, amplitude ∝ wavelength^k.
+            "Worley noise: distances to random feature points, one per cell.";
         Sines = "sines" => sines::Sines,
+            "A sum of sine waves with random directions and phases, amplitude proportional to wavelength^exponent.";
     }
     compat {
         Perlin2002 => compat::Perlin2002,
