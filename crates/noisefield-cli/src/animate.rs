@@ -157,8 +157,12 @@ pub fn animate(a: &AnimateArgs, c: &Common) -> Result<(), CliError> {
     }
     let (w, h) = (a.size[0], a.size[1]);
     let nframes = a.frames as usize + usize::from(a.include_end);
+    // Bytes per sample of every frame at the peak: .npy, the values and their encoding (4 + 4);
+    // images, the values, their copy per frame, the coloured copy, RGB and the encoder's
+    // buffers (measured 19, rounded up).
+    let per_sample = if fmt == AnimFormat::Npy { 8 } else { 24 };
     c.check_memory(
-        (w * h) as u128 * nframes as u128 * 8,
+        (w * h) as u128 * nframes as u128 * per_sample,
         &format!("{nframes} frames of {w}x{h}"),
     )?;
     let (mut m, random) = a.recipe.to_value(3, "perlin")?;
@@ -233,21 +237,19 @@ pub fn animate(a: &AnimateArgs, c: &Common) -> Result<(), CliError> {
     if let Some(pb) = pb {
         pb.finish_and_clear();
     }
+    if fmt == AnimFormat::Npy {
+        // The grid is already the frames in order, time slowest.
+        return Ok(output::write_bytes(
+            &a.output,
+            &output::npy_f32(&all, &[nframes, h, w]),
+        )?);
+    }
     let frames = Frames {
         w,
         h,
         values: all.chunks(w * h).map(|s| s.to_vec()).collect(),
     };
-    if fmt == AnimFormat::Npy {
-        let mut flat = Vec::with_capacity(all.len());
-        for f in &frames.values {
-            flat.extend_from_slice(f);
-        }
-        return Ok(output::write_bytes(
-            &a.output,
-            &output::npy_f32(&flat, &[nframes, h, w]),
-        )?);
-    }
+    drop(all);
     if fmt == AnimFormat::Gif {
         // GIF stores each frame's delay in hundredths of a second; the encoder truncates the
         // delay to whole milliseconds and then to whole hundredths.

@@ -78,12 +78,16 @@ impl Common {
         fill::pool(self.threads.map(|t| t as usize)).map_err(CliError::runtime)
     }
 
-    /// Refuse up front when `bytes` exceed `--max-memory`.
+    /// Refuse up front when a command's peak memory would exceed `--max-memory`. `bytes` is
+    /// what its buffers take at their largest (each command's bytes per sample are measured
+    /// peaks, rounded up: `tests/memory.rs` checks the peak resident size stays under the
+    /// estimate); [`BASE_MEMORY`] is added for the program itself.
     pub fn check_memory(&self, bytes: u128, what: &str) -> Result<(), CliError> {
+        let bytes = bytes + BASE_MEMORY as u128;
         if bytes > self.max_memory as u128 {
             return Err(CliError::usage(format!(
-                "{what} would need {} of memory; --max-memory is {} (raise it, e.g. --max-memory {}, \
-                 or render a smaller size or tiles with --origin)",
+                "{what} would need {} ({bytes} bytes) of memory; --max-memory is {} (raise it, \
+                 e.g. --max-memory {}, or render a smaller size or tiles with --origin)",
                 human_bytes(bytes),
                 human_bytes(self.max_memory as u128),
                 human_bytes_ceil_gib(bytes)
@@ -99,6 +103,10 @@ impl Common {
         }
     }
 }
+
+/// The program's own resident memory beside its buffers: code, the thread pool, the encoders'
+/// state (about 6 MiB measured with 2 threads; rounded up for more threads and other libcs).
+pub const BASE_MEMORY: u64 = 24 << 20;
 
 /// `1.5 GiB`-style sizes.
 pub fn human_bytes(b: u128) -> String {

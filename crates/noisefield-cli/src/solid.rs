@@ -237,7 +237,9 @@ pub fn solid(a: &SolidArgs, c: &Common) -> Result<(), CliError> {
     }
     output::check_output(&a.output)?;
     c.check_memory(
-        (a.size * a.size) as u128 * 40,
+        // Bytes per pixel at the peak: points, values, gradients, shading and RGB (measured
+        // 53, rounded up).
+        (a.size * a.size) as u128 * 64,
         &format!("--size {}", a.size),
     )?;
     let gradient = a
