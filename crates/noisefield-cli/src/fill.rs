@@ -63,7 +63,7 @@ pub fn zeroed(n: usize, what: &str) -> Result<Vec<f32>, CliError> {
     // Zeroed pages from the allocator, as `vec![0.0; n]` gets them (nothing is touched before
     // the fill), but a failure is a null pointer rather than an abort.
     // SAFETY: `layout` has a non-zero size (n >= 1).
-    let ptr = unsafe { std::alloc::alloc_zeroed(layout) }.cast::<f32>();
+    let ptr = crate::alloc::fallible(|| unsafe { std::alloc::alloc_zeroed(layout) }).cast::<f32>();
     if ptr.is_null() {
         return Err(refuse());
     }

@@ -8,6 +8,7 @@
 //! are the `noisefield-image` crate's ([`output`] is its module, re-exported), shared with the
 //! Python binding.
 
+pub mod alloc;
 pub mod animate;
 pub mod fill;
 pub mod gallery;

@@ -101,3 +101,37 @@ fn the_memory_estimate_is_an_upper_bound_of_the_peak() {
     }
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Under an address-space limit, every refused allocation is a message and exit 2, the fill's
+/// own (naming the buffer) or the allocator's, never an abort; some limit in the ladder lets
+/// the fill through and refuses an encoder's buffer, some refuses the fill.
+#[test]
+fn out_of_memory_is_a_message_and_exit_2_wherever_it_happens() {
+    let d = std::env::temp_dir().join(format!("noisefield-oom-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let out = d.join("x.png");
+    let mut refused = 0;
+    for limit_kib in (100_000..=400_000).step_by(20_000) {
+        let cmd = format!(
+            "ulimit -v {limit_kib}; exec '{BIN}' render --kind perlin --seed 1 -s 4096x4096 \
+             --max-memory 100G -q -o '{}'",
+            out.display()
+        );
+        let o = Command::new("bash").args(["-c", &cmd]).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        match o.status.code() {
+            Some(0) => {}
+            Some(2) => {
+                assert!(
+                    err.contains("out of memory: the system refused")
+                        || err.contains("cannot allocate"),
+                    "{limit_kib} KiB: {err}"
+                );
+                refused += 1;
+            }
+            code => panic!("{limit_kib} KiB: exit {code:?}: {err}"),
+        }
+    }
+    assert!(refused > 0, "no limit of the ladder refused anything");
+    std::fs::remove_dir_all(&d).ok();
+}
