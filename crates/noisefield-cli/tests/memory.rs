@@ -25,6 +25,7 @@ fn estimate(args: &[&str]) -> u64 {
 }
 
 /// The peak resident size of one run, in bytes.
+#[allow(clippy::zombie_processes)] // reaped by wait4, which also gives its rusage
 fn peak(args: &[&str]) -> u64 {
     let child = Command::new(BIN)
         .args(args)
