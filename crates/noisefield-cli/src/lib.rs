@@ -284,11 +284,17 @@ pub fn parse_size(s: &str) -> Result<Size, String> {
     let names = ["width", "height", "depth", "time"];
     let mut v = Vec::new();
     for (i, p) in parts.iter().enumerate() {
-        let n: usize = p.trim().parse().map_err(|_| {
-            format!(
-                "`{s}`: {} `{p}` is not a whole number; allowed 1 to 1048576",
-                names[i]
-            )
+        let t = p.trim();
+        let n: usize = t.parse().map_err(|_| {
+            if !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit()) {
+                // A whole number, only too large for any size.
+                format!("`{s}`: {} is {t}; allowed 1 to 1048576", names[i])
+            } else {
+                format!(
+                    "`{s}`: {} `{p}` is not a whole number; allowed 1 to 1048576",
+                    names[i]
+                )
+            }
         })?;
         if !(1..=1 << 20).contains(&n) {
             return Err(format!("`{s}`: {} is {n}; allowed 1 to 1048576", names[i]));

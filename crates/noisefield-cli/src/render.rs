@@ -159,6 +159,57 @@ pub struct RenderArgs {
     /// Write rows bottom to top (RAW16 and PNG): the lower-left origin of terrain engines.
     #[arg(long)]
     pub flip_y: bool,
+    /// Refuse, instead of a note, a tiling field (--period) whose image is not a whole number
+    /// of periods wide or high (it would show a seam where tiles meet).
+    #[arg(long)]
+    pub strict: bool,
+}
+
+/// A tiling field's image tiles seamlessly when each imaged axis spans a whole number of
+/// periods (period cells / base frequency input units each). Otherwise: a note, or with
+/// `strict` an error, naming the axis, its extent and a size that would tile.
+fn check_tile(
+    c: &Common,
+    field: &noisefield::Field,
+    size: &[usize],
+    grid: &Grid,
+    strict: bool,
+) -> Result<(), CliError> {
+    let Some(period) = &field.recipe().period else {
+        return Ok(());
+    };
+    let base = field.recipe().base_frequency();
+    for (axis, &n) in size.iter().enumerate() {
+        if n < 2 {
+            continue;
+        }
+        let unit = period[axis] as f64 / base;
+        let step = grid.step()[axis].abs();
+        let extent = n as f64 * step;
+        let periods = extent / unit;
+        if (periods - periods.round()).abs() <= 1e-9 * periods.max(1.0) {
+            continue;
+        }
+        let whole = periods.round().max(1.0);
+        let fits = whole * unit / step;
+        let suggestion = if (fits - fits.round()).abs() < 1e-9 * fits.max(1.0) {
+            format!("--size with {} samples on that axis", fits.round())
+        } else {
+            "a size and --step that span whole periods".to_string()
+        };
+        let msg = format!(
+            "axis {} of --size spans {extent} input units, {periods:.4} periods of {unit} \
+             (--period {} cells at frequency {base}); tiles of this image will show a seam. Use \
+             {suggestion}",
+            "xyzw".as_bytes()[axis] as char,
+            period[axis],
+        );
+        if strict {
+            return Err(CliError::usage(format!("--strict: {msg}")));
+        }
+        c.note(&msg);
+    }
+    Ok(())
 }
 
 fn format_of(
@@ -284,6 +335,7 @@ pub fn render(a: &RenderArgs, c: &Common) -> Result<(), CliError> {
     let field = &built.field;
     let dims = field.dims();
     let grid = make_grid(dims, &a.size, a.origin.as_deref(), a.step.as_deref())?;
+    check_tile(c, field, &a.size, &grid, a.strict)?;
     let need_grad = a.shade || a.normal_map.is_some();
     let image2d = a.size.len() <= 2 || a.size[2..].iter().all(|&s| s == 1);
     if need_grad && (!image2d || dims < 2) {

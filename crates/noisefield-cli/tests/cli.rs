@@ -1335,3 +1335,51 @@ fn an_unsupported_gradient_is_a_usage_error() {
     ];
     refused(&args, &["gradient", "cellular"]);
 }
+
+/// A tiling image that is not a whole number of periods says so (it would show a seam where
+/// tiles meet), and `--strict` refuses it; a whole number of periods says nothing.
+#[test]
+fn a_tile_that_is_not_whole_periods_is_named() {
+    let d = tmp("tile-seam");
+    let out = d.join("t.png");
+    let base = [
+        "render", "--kind", "perlin", "--seed", "1", "-w", "128", "--period", "4",
+    ];
+    let o = ok(&[&base[..], &["-s", "500x512", "-o", p(&out)]].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("axis x") && err.contains("seam") && err.contains("512 samples"),
+        "{err}"
+    );
+    refused(
+        &[
+            &base[..],
+            &["-s", "500x512", "--strict", "-o", p(&d.join("s.png"))],
+        ]
+        .concat(),
+        &["--strict", "axis x", "seam"],
+    );
+    assert!(!d.join("s.png").exists());
+    let o = ok(&[&base[..], &["-s", "512x1024", "--strict", "-o", p(&out)]].concat());
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// A size too large for any machine is named as the number it is, not as "not a number".
+#[test]
+fn an_overflowing_size_is_named_as_given() {
+    let d = tmp("big-size");
+    refused(
+        &[
+            "render",
+            "-s",
+            "99999999999999999999x2",
+            "-o",
+            p(&d.join("a.npy")),
+        ],
+        &["width is 99999999999999999999; allowed 1 to 1048576"],
+    );
+}
