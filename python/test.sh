@@ -33,7 +33,7 @@ if [ ! -x "$VENV/bin/python" ] || [ "$(cat "$STAMP" 2>/dev/null)" != "$WANT" ]; 
 fi
 export PATH="$VENV/bin:$PATH"
 
-echo "== python: build and install (pip install ./python)"
+echo "== python: build and install (pip install ./python; a release build of the core and the binding, about 3 minutes on 2 cores the first time, silent)"
 rm -f noisefield/_native*.so   # never ship a stray development build
 python -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps \
   --force-reinstall "$HERE"
