@@ -100,6 +100,11 @@ def _dumps(recipe: Mapping[str, Any]) -> str:
                 f"recipe key `{k}` holds {v!r}; NaN and infinity are not allowed in a recipe "
                 "(allowed finite numbers)"
             ) from None
+        except RecursionError:
+            raise ValueError(
+                f"recipe key `{k}` is nested too deeply; allowed the recipe's own keys, whose "
+                "objects hold numbers, strings and lists (spec/recipe.schema.json)"
+            ) from None
     return "{" + ", ".join(f"{json.dumps(k)}: {v}" for k, v in parts.items()) + "}"
 
 

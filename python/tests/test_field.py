@@ -363,6 +363,15 @@ def test_messages_name_the_argument_and_what_is_allowed() -> None:
         nf.Field(seed=2**64)
     with pytest.raises(TypeError, match=r"argument `light` is 5; allowed a non-zero 3-vector"):
         nf.shade(np.zeros((2, 2, 2), np.float32), light=5)  # type: ignore[arg-type]
+    deep: dict[str, object] = {"amplitude": 1}
+    for _ in range(5000):
+        deep = {"x": deep}
+    with pytest.raises(ValueError, match=r"recipe key `warp` is nested too deeply"):
+        nf.Field.from_recipe({"kind": "perlin", "warp": deep})
+    with pytest.raises(ValueError, match=r"recipe key `interp` is 3; allowed \"lerp\""):
+        nf.Field.from_recipe({"kind": "perlin", "interp": 3})
+    with pytest.raises(ValueError, match=r"`wavelength` is 1e300; allowed 1e-9 to 1e12"):
+        nf.Field(wavelength=1e300)
 
 
 def test_a_single_period_means_every_axis_as_in_the_cli() -> None:

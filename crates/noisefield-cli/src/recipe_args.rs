@@ -248,9 +248,17 @@ pub fn load_file(path: &std::path::Path) -> Result<Map<String, Value>, CliError>
     let bad = |e: String| CliError::usage(format!("recipe file `{}`: {e}", path.display()));
     if is_toml {
         let t: toml::Table = toml::from_str(&text).map_err(|e| {
+            // TOML's integers end at 2^63 - 1; a seed can be larger.
+            let hint = if e.to_string().contains("too large") {
+                " (TOML integers stop at 9223372036854775807 = 2^63 - 1; give a larger seed with \
+                 --seed or in a JSON recipe)"
+            } else {
+                ""
+            };
             CliError::usage(format!(
-                "recipe file `{}`: not valid TOML: {e}",
-                path.display()
+                "recipe file `{}`: not valid TOML: {}{hint}",
+                path.display(),
+                e.to_string().trim_end()
             ))
         })?;
         toml_table(t, "").map_err(bad)

@@ -1127,6 +1127,21 @@ fn bad_recipe_input_is_refused_with_the_key() {
             write("date.toml", "kind = \"perlin\"\nseed = 1979-05-27\n"),
             "date-time",
         ),
+        (
+            write(
+                "bigseed.toml",
+                "kind = \"perlin\"\nseed = 9223372036854775808\n",
+            ),
+            "TOML integers stop at 9223372036854775807",
+        ),
+        (
+            write("choice.json", r#"{"kind":"perlin","interp":3}"#),
+            "recipe key `interp` is 3; allowed \"lerp\"",
+        ),
+        (
+            write("long.json", r#"{"kind":"perlin","wavelength":1e300}"#),
+            "`wavelength` is 1e300; allowed 1e-9 to 1e12",
+        ),
     ];
     for (f, want) in &files {
         let o = run(&["render", p(f), "-s", "8x8", "-o", p(&out)]);
