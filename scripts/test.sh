@@ -20,4 +20,8 @@ if [ -f python/test.sh ]; then
   echo "== python"
   bash python/test.sh
 fi
+echo "== docs: every command in README.md and docs/*.md runs as written (scripts/doc_commands.py)"
+# `noisefield` there is the debug CLI that `cargo test --workspace` built above; python3 is the
+# virtual environment's, where python/test.sh installed the package.
+PATH="$PWD/python/.venv/bin:$PATH" python3 scripts/doc_commands.py
 echo "== all tests passed"
