@@ -24,11 +24,14 @@ use crate::kinds::simplex::{self, CellCache};
 use crate::kinds::sines::{self, SinesPlan};
 use crate::kinds::{Batch, Kernel, KernelFn, KernelPlan, LayerSpec, Octave};
 use crate::lanes::{Lane, LaneJob, Scalar, clamp};
-use crate::recipe::{FractalKind, HashMode, Interp, Kind, OutputRange, Recipe};
+use crate::recipe::{FractalKind, HashMode, Kind, OutputRange, Recipe};
 use crate::simd::{Backend, LaneFn};
 use std::sync::Arc;
 
 mod rows;
+mod warp;
+
+use warp::{WarpPlan, warp};
 
 pub use crate::lattice::MAX_LATTICE;
 
@@ -40,14 +43,6 @@ struct Layer {
     fractal: FractalPlan,
     /// Range of the kernel's output.
     kind_native: OutputRange,
-}
-
-#[derive(Clone, Debug)]
-struct WarpPlan {
-    amplitude: f64,
-    amplitude32: f32,
-    iterations: u32,
-    components: Vec<Layer>,
 }
 
 /// A compiled recipe: evaluate points, fill grids and point arrays, with or without gradients.
@@ -95,68 +90,7 @@ impl Field {
             compat: recipe.compat,
             key: "",
         })?;
-        let warp = match &recipe.warp {
-            None => None,
-            Some(w) => {
-                let wf = match (w.frequency, w.wavelength) {
-                    (Some(f), _) => f,
-                    (None, Some(l)) => 1.0 / l,
-                    (None, None) => base,
-                };
-                // A tiling field needs warp fields with the same period in input units:
-                // P_warp = P * wf / f0 cells, which must be an integer.
-                let period = match &recipe.period {
-                    None => None,
-                    Some(p) => {
-                        let mut out = Vec::with_capacity(p.len());
-                        for (a, &pa) in p.iter().enumerate() {
-                            let q = pa as f64 * wf / base;
-                            let qr = q.round();
-                            if (q - qr).abs() > 1e-9 * q.max(1.0) || qr < 1.0 {
-                                return Err(Error::recipe(
-                                    "warp.frequency",
-                                    format!(
-                                        "is {wf}; with `period[{a}]` = {pa} at frequency {base} the warp \
-                                         field would repeat every {q} of its cells, which is not a whole \
-                                         number: choose a warp frequency that is a whole multiple of \
-                                         frequency / period"
-                                    ),
-                                ));
-                            }
-                            out.push(qr as u64);
-                        }
-                        Some(out)
-                    }
-                };
-                let kind = w.kind.unwrap_or(Kind::Simplex);
-                let mut rng = SplitMix64::stream(recipe.seed, Stream::Warp);
-                let mut components = Vec::with_capacity(dims);
-                for _ in 0..dims {
-                    let seed = rng.next_u64();
-                    components.push(compile_layer(&LayerSpec {
-                        kind,
-                        dims,
-                        seed,
-                        hash: HashMode::Prime,
-                        table: None,
-                        interp: Interp::Quintic,
-                        frequency: wf,
-                        fractal: (w.octaves > 1).then(|| crate::recipe::Fractal::fbm(w.octaves)),
-                        period: period.clone(),
-                        cellular: None,
-                        sines: None,
-                        compat: None,
-                        key: "warp.",
-                    })?);
-                }
-                Some(WarpPlan {
-                    amplitude: w.amplitude,
-                    amplitude32: w.amplitude as f32,
-                    iterations: w.iterations,
-                    components,
-                })
-            }
-        };
+        let warp = WarpPlan::compile(&recipe, base, dims, &main)?;
         Ok(Field {
             recipe,
             dims,
@@ -201,7 +135,7 @@ impl Field {
 
     fn check_gradient(&self) -> Result<(), Error> {
         if self.has_gradient() {
-            return self.check_warp_stretch();
+            return self.warp.as_ref().map_or(Ok(()), |w| w.check_stretch(self.dims));
         }
         let r = &self.recipe;
         let why = if matches!(r.kind, Kind::Cellular) {
@@ -215,36 +149,6 @@ impl Field {
             )
         };
         Err(Error::unsupported(format!("gradient: {why}")))
-    }
-
-    /// Refuse gradients of a warp that can stretch them past float32's range. Each iteration
-    /// multiplies the Jacobian by `I + amplitude dW`, and a warp layer's slope is taken as at
-    /// most `WARP_SLOPE` times its finest frequency (the warp kinds' slopes in lattice units are
-    /// a few units, and the fractal's weights sum to 1; 8 is an estimate with margin, not a
-    /// proven bound); with D axes that puts the stretch at `(1 + amplitude * WARP_SLOPE * f *
-    /// D)^iterations`. Up to 2^60 leaves float32 (2^128) room for the field's own gradient.
-    fn check_warp_stretch(&self) -> Result<(), Error> {
-        const WARP_SLOPE: f64 = 8.0;
-        let Some(w) = &self.warp else {
-            return Ok(());
-        };
-        let f = w
-            .components
-            .iter()
-            .flat_map(|l| l.octaves.iter().map(|o| o.freq))
-            .fold(0.0f64, f64::max);
-        let step = 1.0 + w.amplitude * WARP_SLOPE * f * self.dims as f64;
-        let stretch = step.powi(w.iterations as i32);
-        if stretch > (1u64 << 60) as f64 {
-            return Err(Error::unsupported(format!(
-                "gradient: the warp (amplitude {}, finest frequency {f:e} cells per input unit, \
-                 {} iterations) can stretch gradients by up to {stretch:e}, past float32's range; \
-                 allowed up to 2^60 (a smaller warp.amplitude, warp.frequency or \
-                 warp.iterations; values are not affected)",
-                w.amplitude, w.iterations
-            )));
-        }
-        Ok(())
     }
 
     /// The value at one point (`p.len() == dims`).
@@ -1008,58 +912,6 @@ fn eval_layer<L: Lane, const D: usize, const GRAD: bool>(
         acc.add::<GRAD>(&l.fractal, l.kind_native, o.amp, v, g);
     }
     acc.finish::<GRAD>(&l.fractal)
-}
-
-/// Apply the warp to a batch in place; returns the Jacobian d x' / d x (identity when not
-/// `GRAD`).
-#[inline(always)]
-fn warp<L: Lane, const D: usize, const GRAD: bool>(
-    w: &WarpPlan,
-    p: &mut [L::Scratch<f64>; D],
-    nan: &mut L::Scratch<bool>,
-) -> [[L::F; D]; D] {
-    let zero = L::splat(0.0);
-    let mut jac = [[zero; D]; D];
-    if GRAD {
-        for (a, row) in jac.iter_mut().enumerate() {
-            row[a] = L::splat(1.0);
-        }
-    }
-    for _ in 0..w.iterations {
-        let mut disp = [L::scratch(0.0f32); D];
-        let mut step_j = [[zero; D]; D];
-        for a in 0..D {
-            let l = &w.components[a];
-            let (v, g) = eval_layer::<L, D, GRAD>(l, p, nan, &mut []);
-            let (v, g) = to_range::<L, D, GRAD>(l.fractal.native, OutputRange::Signed, v, g);
-            L::store(clamp::<L>(v, -1.0, 1.0), disp[a].as_mut());
-            if GRAD {
-                let amp = L::splat(w.amplitude32);
-                for b in 0..D {
-                    step_j[a][b] = amp * g[b];
-                }
-            }
-        }
-        if GRAD {
-            // J <- (I + A dW) J
-            let prev = jac;
-            for a in 0..D {
-                for b in 0..D {
-                    let mut s = prev[a][b];
-                    for (c, prow) in prev.iter().enumerate() {
-                        s = s + step_j[a][c] * prow[b];
-                    }
-                    jac[a][b] = s;
-                }
-            }
-        }
-        for (pa, da) in p.iter_mut().zip(disp.iter()) {
-            for (x, &d) in pa.as_mut().iter_mut().zip(da.as_ref()) {
-                *x += w.amplitude * d as f64;
-            }
-        }
-    }
-    jac
 }
 
 /// Map a value (and gradient) from one range to another: unit -> signed is `2v - 1`,

@@ -716,6 +716,11 @@ fn bad_recipes_name_key_value_and_range() {
         ),
         (r#"{"kind":"sines","period":[70000,4]}"#, "period[0]"),
         (r#"{"kind":"perlin","colour":"red"}"#, "colour"),
+        // A warp that moves points far enough for the finest octave to pass 2^52 cells.
+        (
+            r#"{"kind":"perlin","fractal":{"type":"fbm","octaves":32},"warp":{"amplitude":1e6,"iterations":8}}"#,
+            "warp.amplitude",
+        ),
         (r#"[1,2]"#, "recipe"),
         (r#"{"kind":"perlin""#, "recipe"),
     ];
