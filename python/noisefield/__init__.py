@@ -70,46 +70,120 @@ _BAND_SAMPLES: Final = 1 << 21
 _AUTO_THREADS_MIN: Final = 1 << 16
 
 
-def _json_default(key: str) -> Any:
-    def conv(o: object) -> object:
-        if isinstance(o, np.integer):
-            return int(o)
-        if isinstance(o, np.floating):
-            return float(o)
-        if isinstance(o, np.ndarray):
-            return o.tolist()
-        if isinstance(o, tuple):
-            return list(o)
-        raise TypeError(
-            f"recipe key `{key}` holds a {type(o).__name__}; allowed numbers, strings, "
-            "lists and dicts (JSON values)"
-        )
+#: The allowed values of every recipe key, in words (the core's parameter table).
+_ALLOWED: Final = {k: words for k, words, _ in _native.RECIPE_PARAMS}
 
-    return conv
+#: Recipes nest a few levels deep (``warp.fractal.octaves``); deeper is refused by name.
+_MAX_DEPTH: Final = 64
+
+
+def _show_int(v: int) -> str:
+    """An integer as a message shows it: in full up to 40 digits, else by its digit count and
+    size (``str()`` of an integer past 4300 digits raises)."""
+    a = abs(v)
+    if a < 10**40:
+        return str(v)
+    digits = int(math.log10(a)) + 1
+    if 10 ** (digits - 1) > a:  # log10 rounded up at a power of ten
+        digits -= 1
+    elif 10**digits <= a:
+        digits += 1
+    try:
+        about = repr(float(v))
+    except OverflowError:
+        lead = a // 10 ** (digits - 3)
+        about = f"{'-' if v < 0 else ''}{lead // 100}.{lead % 100:02d}e+{digits - 1}"
+    return f"an integer of {digits} digits, about {about}"
+
+
+def _show(v: object) -> str:
+    """A value as a message shows it: its repr (shortened past 80 characters) and its type;
+    None as None, integers as :func:`_show_int` spells them."""
+    if v is None:
+        return "None"
+    if isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_)):
+        return _show_int(int(v))
+    if isinstance(v, float):
+        return repr(v)
+    try:
+        r = repr(v)
+    except ValueError:  # (a container of integers past 4300 digits)
+        return f"a {type(v).__name__}"
+    if len(r) > 80:
+        return f"{r[:60]}...{r[-12:]} ({type(v).__name__}, {len(r)} characters in full)"
+    return f"{r} ({type(v).__name__})"
+
+
+def _allowed(path: str, fallback: str = "") -> str:
+    """`; allowed ...` for the recipe key at `path` (`period[1]`: an entry of `period`), from
+    the core's parameter table; `fallback` for a key the table does not have."""
+    key = re.sub(r"\[\d+\]", "", path)
+    words = _ALLOWED.get(key)
+    if words is None:
+        return f"; allowed {fallback}" if fallback else ""
+    return f"; allowed {words}" if key == path else f"; `{key}` allows {words}"
+
+
+def _plain(v: object, path: str, depth: int = 0) -> object:
+    """`v` as plain JSON data (numpy scalars and arrays, tuples made lists), refusing by its key
+    path what JSON cannot carry to the core: NaN, infinity, numbers past float64's range
+    (about 1.8e308) and values that are not JSON values."""
+    if depth > _MAX_DEPTH:
+        top = re.split(r"[.\[]", path, maxsplit=1)[0]
+        raise ValueError(
+            f"recipe key `{top}` is nested too deeply (more than {_MAX_DEPTH} levels); allowed "
+            "the recipe's own keys, whose objects hold numbers, strings and lists "
+            "(spec/recipe.schema.json)"
+        )
+    if v is None or isinstance(v, (str, bool)):
+        return v
+    if isinstance(v, np.bool_):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        i = int(v)
+        try:
+            float(i)
+        except OverflowError:
+            raise ValueError(
+                f"recipe key `{path}` is {_show_int(i)}, past the largest number a recipe can "
+                f"hold (about 1.8e308){_allowed(path)}"
+            ) from None
+        return i
+    if isinstance(v, (float, np.floating)):
+        x = float(v)
+        if not math.isfinite(x):
+            raise ValueError(
+                f"recipe key `{path}` is {x!r}{_allowed(path, 'finite numbers')} (a recipe "
+                "holds finite numbers only: no NaN or infinity)"
+            )
+        return x
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
+    if isinstance(v, (list, tuple)):
+        return [_plain(x, f"{path}[{i}]", depth + 1) for i, x in enumerate(v)]
+    if isinstance(v, Mapping):
+        return {k: _plain(x, f"{path}.{k}", depth + 1) for k, x in v.items()}
+    raise TypeError(
+        f"recipe key `{path}` is {_show(v)}; allowed numbers, strings, true/false, None, lists "
+        "and dicts (JSON values)"
+    )
 
 
 def _dumps(recipe: Mapping[str, Any]) -> str:
-    parts = {}
+    plain = {}
     for k, v in recipe.items():
         if not isinstance(k, str):
-            raise TypeError(f"recipe keys must be strings; got {k!r}")
-        try:
-            parts[k] = json.dumps(v, default=_json_default(k), allow_nan=False)
-        except ValueError:
-            raise ValueError(
-                f"recipe key `{k}` holds {v!r}; NaN and infinity are not allowed in a recipe "
-                "(allowed finite numbers)"
-            ) from None
-        except RecursionError:
-            raise ValueError(
-                f"recipe key `{k}` is nested too deeply; allowed the recipe's own keys, whose "
-                "objects hold numbers, strings and lists (spec/recipe.schema.json)"
-            ) from None
-    return "{" + ", ".join(f"{json.dumps(k)}: {v}" for k, v in parts.items()) + "}"
+            raise TypeError(f"recipe keys must be strings; got {_show(k)}")
+        plain[k] = _plain(v, k)
+    try:
+        return json.dumps(plain, allow_nan=False)
+    except (TypeError, ValueError) as e:  # (a nested key that JSON cannot hold, e.g. a tuple)
+        raise TypeError(f"recipe is not JSON data: {e}") from None
 
 
-def _load_source(source: object) -> str:
-    """JSON text of a recipe given as JSON text, a dict, or a path to a .json/.toml file."""
+def _load_source(source: object, name: str = "recipe") -> str:
+    """JSON text of a recipe given as JSON text, a dict, or a path to a .json/.toml file
+    (`name`: the argument that holds it, for the messages)."""
     if isinstance(source, Mapping):
         return _dumps(source)
     if isinstance(source, str) and source.lstrip().startswith("{"):
@@ -118,7 +192,7 @@ def _load_source(source: object) -> str:
         path = Path(source)
         if not path.is_file():
             raise ValueError(
-                f"argument `recipe` is {str(source)!r}: neither JSON text (starting with '{{') "
+                f"argument `{name}` is {str(source)!r}: neither JSON text (starting with '{{') "
                 "nor the path of an existing .json or .toml file"
             )
         text = path.read_text(encoding="utf-8")
@@ -130,21 +204,20 @@ def _load_source(source: object) -> str:
             except tomllib.TOMLDecodeError as e:
                 raise ValueError(f"recipe file {str(path)!r} is not valid TOML: {e}") from None
         return text
+    what = "a noisefield.Field, " if name == "field" else ""
     raise TypeError(
-        f"argument `recipe` is a {type(source).__name__}; allowed a dict, JSON text, "
+        f"argument `{name}` is {_show(source)}; allowed {what}a dict, JSON text, "
         "or a path (str or os.PathLike) to a .json or .toml file"
     )
 
 
-def _index(name: str, v: object) -> int:
-    if isinstance(v, bool):
-        raise TypeError(f"argument `{name}` is a bool; allowed a whole number")
+def _index(name: str, v: object, allowed: str = "a whole number") -> int:
+    if isinstance(v, (bool, np.bool_)):
+        raise TypeError(f"argument `{name}` is {_show(v)}; allowed {allowed}")
     try:
         return operator.index(v)  # type: ignore[arg-type]
     except TypeError:
-        raise TypeError(
-            f"argument `{name}` is {v!r} ({type(v).__name__}); allowed a whole number"
-        ) from None
+        raise TypeError(f"argument `{name}` is {_show(v)}; allowed {allowed}") from None
 
 
 def _shape(shape: object, dims: int, name: str = "shape") -> tuple[int, ...]:
@@ -154,7 +227,7 @@ def _shape(shape: object, dims: int, name: str = "shape") -> tuple[int, ...]:
         items = list(shape)
     else:
         raise TypeError(
-            f"argument `{name}` is a {type(shape).__name__}; allowed a tuple of {dims} whole "
+            f"argument `{name}` is {_show(shape)}; allowed a tuple of {dims} whole "
             f"numbers in numpy order ({_axes_names(dims)})"
         )
     if len(items) != dims:
@@ -165,7 +238,7 @@ def _shape(shape: object, dims: int, name: str = "shape") -> tuple[int, ...]:
     out = tuple(_index(f"{name}[{i}]", v) for i, v in enumerate(items))
     for i, v in enumerate(out):
         if v < 0:
-            raise ValueError(f"argument `{name}[{i}]` is {v}; allowed 0 or more samples")
+            raise ValueError(f"argument `{name}[{i}]` is {_show_int(v)}; allowed 0 or more samples")
     return out
 
 
@@ -182,7 +255,7 @@ def _coords(name: str, v: object, dims: int, default: float) -> tuple[float, ...
         items = list(v)
     else:
         raise TypeError(
-            f"argument `{name}` is a {type(v).__name__}; allowed a number or a sequence of "
+            f"argument `{name}` is {_show(v)}; allowed a number or a sequence of "
             f"{dims} numbers in the shape's order ({_axes_names(dims)})"
         )
     if len(items) != dims:
@@ -190,13 +263,22 @@ def _coords(name: str, v: object, dims: int, default: float) -> tuple[float, ...
             f"argument `{name}` has {len(items)} values; this field is {dims}D and needs {dims} "
             f"in the shape's order ({_axes_names(dims)})"
         )
+    one = not isinstance(v, (Sequence, np.ndarray))  # (a number for every axis)
     out = []
     for i, x in enumerate(items):
+        at = name if one else f"{name}[{i}]"
         if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)):
-            raise TypeError(f"argument `{name}[{i}]` is {x!r}; allowed a finite number")
-        f = float(x)
+            raise TypeError(f"argument `{at}` is {_show(x)}; allowed a finite number")
+        try:
+            f = float(x)
+        except OverflowError:
+            f = math.inf
         if not math.isfinite(f):
-            raise ValueError(f"argument `{name}[{i}]` is {f}; allowed a finite number")
+            shown = _show_int(int(x)) if isinstance(x, (int, np.integer)) else repr(f)
+            raise ValueError(
+                f"argument `{at}` is {shown}; allowed a finite number (float64: at most about "
+                "1.8e308 in magnitude)"
+            )
         out.append(f)
     return tuple(out)
 
@@ -215,12 +297,17 @@ def _fmt_bytes(n: int) -> str:
     return f"{n} bytes"
 
 
+def _show_shape(shape: tuple[int, ...]) -> str:
+    return "(" + ", ".join(map(_show_int, shape)) + ("," if len(shape) == 1 else "") + ")"
+
+
 def _check_size(name: str, shape: tuple[int, ...], bytes_per_sample: int) -> int:
     n = math.prod(shape)
     need = n * bytes_per_sample
     if n > MAX_SAMPLES:
         raise ValueError(
-            f"argument `{name}` {shape} has {n} samples ({_fmt_bytes(need)}); at most 2^40 "
+            f"argument `{name}` {_show_shape(shape)} has {_show_int(n)} samples "
+            f"({_fmt_bytes(need)}); at most 2^40 "
             "samples per grid: use noisefield.dask.grid for larger fields"
         )
     mem = _physical_memory()
@@ -238,9 +325,10 @@ def _threads(threads: object, n: int) -> int:
         if n < _AUTO_THREADS_MIN:
             return 1
         return max(1, min(os.cpu_count() or 1, 64))
-    t = _index("threads", threads)
+    allowed = "a whole number from 1 to 1024, or None (automatic)"
+    t = _index("threads", threads, allowed)
     if not 1 <= t <= 1024:
-        raise ValueError(f"argument `threads` is {t}; allowed 1 to 1024, or None (automatic)")
+        raise ValueError(f"argument `threads` is {_show_int(t)}; allowed {allowed}")
     return t
 
 
@@ -378,7 +466,7 @@ class Field:
                 fr = dict(fractal)
             else:
                 raise TypeError(
-                    f"argument `fractal` is a {type(fractal).__name__}; allowed a type name "
+                    f"argument `fractal` is {_show(fractal)}; allowed a type name "
                     "(fbm, ridged, billow, turbulence, hybrid) or a dict"
                 )
             for k, v in flat.items():
@@ -406,8 +494,13 @@ class Field:
     def from_recipe(cls, recipe: str | os.PathLike[str] | Mapping[str, Any]) -> Field:
         """A field from a recipe: a dict, JSON text, or the path of a ``.json`` or ``.toml``
         file (the same files the ``noisefield`` command reads)."""
+        return cls._from_source(recipe, "recipe")
+
+    @classmethod
+    def _from_source(cls, source: object, name: str) -> Field:
+        """:meth:`from_recipe` of a recipe that the argument `name` holds (for the messages)."""
         self = cls.__new__(cls)
-        self._set(_load_source(recipe))
+        self._set(_load_source(source, name))
         return self
 
     @property
@@ -514,7 +607,8 @@ class Field:
         """
         d = self.dims
         if (shape is None) == (points is None):
-            raise TypeError("gradient() needs exactly one of `shape` (a grid) or `points=`")
+            got = "both are None" if shape is None else f"got both (shape {_show(shape)})"
+            raise TypeError(f"gradient() needs exactly one of `shape` (a grid) or `points=`; {got}")
         t: int
         if points is not None:
             pts, lead = _points(points, d)

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any, Final, TypeAlias
 import numpy as np
 import numpy.typing as npt
 
-from . import _native
+from . import _native, _show
 
 if TYPE_CHECKING:
     from . import Field
@@ -27,6 +27,21 @@ GradientSpec: TypeAlias = str | Sequence[tuple[float, Color]]
 GRADIENTS: Final[tuple[str, ...]] = tuple(_native.PRESETS)
 #: The default light of :func:`shade`: from the upper left, 45 degrees up (x right, y down, z up).
 DEFAULT_LIGHT: Final[tuple[float, float, float]] = tuple(_native.DEFAULT_LIGHT)  # type: ignore[assignment]
+
+
+def _number(name: str, v: object, allowed: str = "a finite number") -> float:
+    """`v` as a float, refused by name and value where it is not a finite number."""
+    if isinstance(v, (bool, np.bool_)):
+        raise TypeError(f"argument `{name}` is {_show(v)}; allowed {allowed}")
+    try:
+        x = float(v)  # type: ignore[arg-type]
+    except OverflowError:
+        x = math.inf
+    except (TypeError, ValueError):
+        raise TypeError(f"argument `{name}` is {_show(v)}; allowed {allowed}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"argument `{name}` is {_show(v)}; allowed {allowed}")
+    return x
 
 
 def _rgb(i: int, c: object) -> tuple[int, int, int]:
@@ -68,10 +83,18 @@ def _stops(gradient: object) -> tuple[str | None, list[tuple[float, tuple[int, i
             pos, col = s
             if isinstance(pos, bool) or not isinstance(pos, (int, float, np.integer, np.floating)):
                 raise TypeError(f"argument `gradient` stop {i}: position {pos!r} is not a number")
-            stops.append((float(pos), _rgb(i, col)))
+            try:
+                p = float(pos)
+            except OverflowError:
+                p = math.inf
+            if not math.isfinite(p):
+                raise ValueError(
+                    f"argument `gradient` stop {i}: position {_show(pos)}; allowed 0 to 1"
+                )
+            stops.append((p, _rgb(i, col)))
         return None, stops
     raise TypeError(
-        f"argument `gradient` is a {type(gradient).__name__}; allowed a preset name "
+        f"argument `gradient` is {_show(gradient)}; allowed a preset name "
         f"({', '.join(GRADIENTS)}), a stop string like '0:#001040,1:#ffffff', or a list of "
         "(position, colour) pairs"
     )
@@ -90,11 +113,12 @@ def _range(range: object) -> tuple[float, float]:
     if isinstance(range, Field):
         return range.range
     if isinstance(range, (Sequence, np.ndarray)) and not isinstance(range, str) and len(range) == 2:
-        lo, hi = (float(x) for x in range)
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise ValueError(f"argument `range` is {range!r}; allowed finite (lo, hi) with lo < hi")
+        allowed = "finite (lo, hi) with lo < hi"
+        lo, hi = (_number(f"range[{i}]", x, allowed) for i, x in enumerate(range))
+        if not lo < hi:
+            raise ValueError(f"argument `range` is {_show(range)}; allowed {allowed}")
         return lo, hi
-    raise TypeError(f"argument `range` is {range!r}; allowed (lo, hi) or a Field (its range)")
+    raise TypeError(f"argument `range` is {_show(range)}; allowed (lo, hi) or a Field (its range)")
 
 
 def colorize(
@@ -157,18 +181,18 @@ def shade(
     else:
         try:
             lv = [float(x) for x in light]
+        except OverflowError:
+            lv = [math.inf]
         except (TypeError, ValueError):
             raise TypeError(
-                f"argument `light` is {light!r}; allowed a non-zero 3-vector of numbers, "
+                f"argument `light` is {_show(light)}; allowed a non-zero 3-vector of numbers, "
                 "e.g. (-1, -1, 1.4)"
             ) from None
         n = math.sqrt(sum(x * x for x in lv))
         if len(lv) != 3 or not (math.isfinite(n) and n > 0):
-            raise ValueError(f"argument `light` is {light!r}; allowed a non-zero 3-vector")
+            raise ValueError(f"argument `light` is {_show(light)}; allowed a non-zero 3-vector")
         lt = (lv[0] / n, lv[1] / n, lv[2] / n)
-    z = float(z_scale)
-    if not math.isfinite(z):
-        raise ValueError(f"argument `z_scale` is {z_scale!r}; allowed a finite number")
+    z = _number("z_scale", z_scale)
     s: npt.NDArray[np.float32] = _native.hillshade(g, z, lt)
     if rgb is None:
         return s
@@ -177,9 +201,9 @@ def shade(
         raise TypeError(f"argument `rgb` has dtype {c.dtype}; allowed uint8 (from colorize)")
     if c.shape != (*s.shape, 3):
         raise ValueError(f"argument `rgb` has shape {c.shape}; this gradient needs {(*s.shape, 3)}")
-    a = float(ambient)
+    a = _number("ambient", ambient, "0 to 1")
     if not 0.0 <= a <= 1.0:
-        raise ValueError(f"argument `ambient` is {ambient!r}; allowed 0 to 1")
+        raise ValueError(f"argument `ambient` is {_show(ambient)}; allowed 0 to 1")
     out: npt.NDArray[np.uint8] = _native.shade_rgb(np.ascontiguousarray(c), s, a)
     return out
 
@@ -187,7 +211,7 @@ def shade(
 def normal_map(grad: npt.ArrayLike, z_scale: float = 1.0) -> npt.NDArray[np.uint8]:
     """A tangent-space normal map (OpenGL convention: red +x, green +y up, blue +z), uint8
     ``(rows, cols, 3)``, from ``grad`` as in :func:`shade`."""
-    out: npt.NDArray[np.uint8] = _native.normal_map(_grad(grad), float(z_scale))
+    out: npt.NDArray[np.uint8] = _native.normal_map(_grad(grad), _number("z_scale", z_scale))
     return out
 
 
@@ -231,7 +255,10 @@ def save(
     else:
         rng = _range(range)
     spec, stops = (None, None) if gradient is None else _stops(gradient)
-    b = int(bits)
-    if b not in (8, 16):
-        raise ValueError(f"argument `bits` is {bits!r}; allowed 8 or 16")
+    try:
+        b = int(bits)
+    except (TypeError, ValueError, OverflowError):
+        b = 0
+    if b not in (8, 16) or isinstance(bits, bool):
+        raise ValueError(f"argument `bits` is {_show(bits)}; allowed 8 or 16")
     _native.save(p, v, format, b, rng, bool(flip_y), spec, stops)

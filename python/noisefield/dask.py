@@ -21,7 +21,18 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import Coords, Field, FloatArray, Shape, _coords, _native, _shape
+from . import (
+    Coords,
+    Field,
+    FloatArray,
+    Shape,
+    _coords,
+    _native,
+    _shape,
+    _show,
+    _show_int,
+    _show_shape,
+)
 
 if TYPE_CHECKING:
     import dask.array
@@ -70,7 +81,7 @@ def grid(
     from dask.base import tokenize
     from dask.highlevelgraph import HighLevelGraph
 
-    f = field if isinstance(field, Field) else Field.from_recipe(field)
+    f = field if isinstance(field, Field) else Field._from_source(field, "field")
     d = f.dims
     shp = _shape(shape, d)
     org = _coords("origin", origin, d, 0.0)
@@ -78,17 +89,23 @@ def grid(
     n = math.prod(shp)
     if n > _native.MAX_SAMPLES:
         raise ValueError(
-            f"argument `shape` {shp} has {n} samples; at most 2^40 samples per grid "
-            "(the core's limit on one grid's indices)"
+            f"argument `shape` {_show_shape(shp)} has {_show_int(n)} samples; at most 2^40 "
+            "samples per grid (the core's limit on one grid's indices)"
+        )
+    if _has_bool(chunks):
+        raise TypeError(
+            f"argument `chunks` is {_show(chunks)}; allowed a whole number of samples per chunk "
+            "(at least 1) for every axis, one per axis, a tuple of chunk sizes per axis, or "
+            "'auto' (not True or False)"
         )
     if any(x <= 0 for x in _chunk_sizes(chunks)):
         raise ValueError(
-            f"argument `chunks` is {chunks!r}; chunk sizes must be at least 1 (or 'auto')"
+            f"argument `chunks` is {_show(chunks)}; chunk sizes must be at least 1 (or 'auto')"
         )
     try:
         norm = normalize_chunks(chunks, shp, dtype=np.float32)
-    except (ValueError, TypeError) as e:
-        raise ValueError(f"argument `chunks` is {chunks!r}: {e}") from None
+    except (ValueError, TypeError, ArithmeticError) as e:
+        raise ValueError(f"argument `chunks` is {_show(chunks)}: {e}") from None
     recipe_json = f.to_json()
     name = "noisefield-grid-" + tokenize(recipe_json, shp, norm, org, stp)
     xs, xo, xt = shp[::-1], org[::-1], stp[::-1]
@@ -105,10 +122,20 @@ def grid(
 
 def _chunk_sizes(chunks: object) -> list[int]:
     """Every whole-number chunk size in a ``chunks`` argument (an int, or sequences of them)."""
-    if isinstance(chunks, bool):
+    if isinstance(chunks, (bool, np.bool_)):
         return []
-    if isinstance(chunks, int):
-        return [chunks]
+    if isinstance(chunks, (int, np.integer)):
+        return [int(chunks)]
     if isinstance(chunks, (tuple, list)):
         return [x for c in chunks for x in _chunk_sizes(c)]
     return []
+
+
+def _has_bool(chunks: object) -> bool:
+    """Whether a ``chunks`` argument holds True or False anywhere (dask would read them as 1
+    and 0)."""
+    if isinstance(chunks, (bool, np.bool_)):
+        return True
+    if isinstance(chunks, (tuple, list)):
+        return any(_has_bool(c) for c in chunks)
+    return False

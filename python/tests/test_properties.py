@@ -447,16 +447,18 @@ def test_finite_input_gives_finite_values_in_range(data: st.DataObject) -> None:
             assert np.isfinite(gg).all(), pts[~np.isfinite(gg).all(axis=-1)][:3].tolist()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 17 item 5: the exact-range refusal counts the octaves, not the warp's "
-    "displacement (amplitude x iterations), so warped points near the origin give NaN",
-)
 def test_a_warp_cannot_carry_points_out_of_the_exact_range() -> None:
-    # The finest octave has 2^31 cells per unit (accepted); a warp of up to 8e6 units moves
-    # points from within 64 units of the origin to where that octave passes 2^52.
-    f = nf.Field(kind="perlin", octaves=32, lacunarity=2, warp={"amplitude": 1e6, "iterations": 8})
-    v = f.grid((64, 64))
+    # The finest octave has 2^31 cells per unit (accepted alone); a warp of up to 8e6 units
+    # would move points from near the origin to where that octave passes 2^52 cells, where
+    # they would give NaN (issue 17 item 5): the core refuses the recipe at compile instead.
+    recipe: Recipe = {"octaves": 32, "lacunarity": 2, "warp": {"amplitude": 1e6, "iterations": 8}}
+    msg = check_refusal(lambda: nf.Field(kind="perlin", **recipe), "warp.amplitude", 1e6)
+    assert "2^52" in msg, msg
+    # ... and a smaller warp of the same field is compiled, and stays finite near the origin.
+    small = nf.Field(
+        kind="perlin", octaves=32, lacunarity=2, warp={"amplitude": 1, "iterations": 8}
+    )
+    v = small.grid((64, 64))
     assert np.isfinite(v).all(), f"{np.isnan(v).sum()} of {v.size} samples are NaN"
 
 
@@ -900,18 +902,9 @@ def class_type_pairs() -> list[Any]:
     return out
 
 
-_NESTED_NAN = (
-    "issue 17 item 8: NaN or infinity in a nested key names the parent object "
-    "(`table` holds {'size': nan}, in python/noisefield/__init__.py's _dumps), not the key"
-)
-_DIGITS = (
-    "issue 17 item 8: a number past 1e308 gives 'recipe: not valid JSON: number out of range at "
-    "line 1 column N', naming neither the key nor the value"
-)
-KNOWN_RECIPE_GAPS: dict[tuple[str, str], str] = {
-    **{("nonfinite", t): _NESTED_NAN for t in (INT, NUM, ENUM, LIST)},
-    **{("over 308 digits", t): _DIGITS for t in (INT, NUM, ENUM, OBJ, LIST)},
-}
+#: (class of bad value, key type) -> why its messages fall short today (none at present: an
+#: entry makes the pair a strict xfail, which must leave this table when its gap is closed).
+KNOWN_RECIPE_GAPS: dict[tuple[str, str], str] = {}
 
 
 def checked(known: bool) -> Callable[[Callable[..., None]], Callable[..., None]]:
@@ -975,14 +968,8 @@ def keyword_classes() -> list[Any]:
     ]
 
 
-_KW = (
-    "Field(fractal=False) and fractal=nan: 'argument `fractal` is a bool', the type, not the value"
-)
-KNOWN_KEYWORD_GAPS: dict[str, str] = {
-    "bool": _KW,
-    "nonfinite": _KW + "; " + _NESTED_NAN,
-    "over 308 digits": _DIGITS,
-}
+#: class of bad value -> why Field(**keywords)' messages fall short today (none at present).
+KNOWN_KEYWORD_GAPS: dict[str, str] = {}
 
 
 @pytest.mark.parametrize("cls", keyword_classes())
@@ -1163,23 +1150,8 @@ FILL_ARGS = (
     "dask chunks",
     "dask field",
 )
-_FLOAT = "issue 17 item 8: an integer past 1e308 in `origin`/`step` raises OverflowError (float())"
-_TYPE = "the message names the value's type (`is a str`, `is a bool`), not the value"
-KNOWN_FILL_GAPS: dict[str, str] = {
-    "grid shape": _TYPE,
-    "grid origin": _FLOAT + "; " + _TYPE,
-    "grid step": _FLOAT + "; " + _TYPE,
-    "grid threads": _TYPE,
-    "sample threads": _TYPE,
-    "gradient shape": _TYPE,
-    "gradient origin": _FLOAT + "; " + _TYPE,
-    "gradient threads": _TYPE,
-    "dask shape": _TYPE,
-    "dask origin": _FLOAT + "; " + _TYPE,
-    "dask step": _FLOAT + "; " + _TYPE,
-    "dask chunks": "chunks=True is taken as 1, chunks=False raises ZeroDivisionError",
-    "dask field": "a bad `field` is reported as argument `recipe`",
-}
+#: fill argument -> why its messages fall short today (none at present).
+KNOWN_FILL_GAPS: dict[str, str] = {}
 
 
 def fill_params() -> list[Any]:
@@ -1233,3 +1205,71 @@ def test_bad_fill_arguments_are_refused_by_name(arg: str) -> None:
         check_refusal(calls[call_name], must_name, shown)
 
     prop()
+
+
+def raised(exc: type[Exception], call: Callable[..., object], *args: Any, **kw: Any) -> str:
+    """The message of the `exc` that `call(*args, **kw)` raises."""
+    with pytest.raises(exc) as e:
+        call(*args, **kw)
+    return str(e.value)
+
+
+def test_the_closed_gaps_give_these_messages() -> None:
+    """The messages of the gaps once listed in KNOWN_*_GAPS (issue 17 item 8), as written: the
+    full key path or argument, the value (shortened where long), and what is allowed."""
+    import noisefield.dask as nfd
+
+    from_recipe, V, T = nf.Field.from_recipe, ValueError, TypeError
+    table: Recipe = {"kind": "value", "hash": "table"}
+    m = raised(V, from_recipe, {**table, "table": {"size": math.nan}})
+    assert m.startswith("recipe key `table.size` is nan; allowed 2 to 65536 (a recipe"), m
+    m = raised(V, nf.Field, period=[4, -math.inf])
+    assert m.startswith("recipe key `period[1]` is -inf; `period` allows one whole number"), m
+    m = raised(V, from_recipe, {"kind": "perlin", "warp": {"amplitude": math.inf}})
+    assert m.startswith("recipe key `warp.amplitude` is inf; allowed 0 to 1e6"), m
+    # Numbers past float64 never reach the core's JSON reader ("number out of range at line 1").
+    m = raised(V, nf.Field, frequency=10**400)
+    assert m == (
+        "recipe key `frequency` is an integer of 401 digits, about 1.00e+400, past the largest "
+        "number a recipe can hold (about 1.8e308); allowed greater than 0, at most 1e9"
+    ), m
+    m = raised(V, from_recipe, {**table, "table": {"noise_table": [0.5, -(10**400)]}})
+    assert m.startswith("recipe key `table.noise_table[1]` is an integer of 401 digits, about -1")
+    # (str() of an integer past 4300 digits raises: the message must not need it)
+    assert "an integer of 5001 digits" in raised(V, nf.Field, seed=10**5000)
+    m = raised(T, from_recipe, {"kind": "perlin", "warp": {"x": {1, 2}}})
+    assert m.startswith("recipe key `warp.x` is {1, 2} (set); allowed numbers, strings"), m
+    for v, shown in ((False, "False (bool)"), (math.nan, "nan")):
+        m = raised(T, nf.Field, fractal=v)
+        assert m.startswith(f"argument `fractal` is {shown}; allowed a type name"), m
+
+    f = FIELDS[2]
+    m = raised(V, f.grid, (2, 2), origin=10**400)
+    assert m.startswith("argument `origin` is an integer of 401 digits, about 1.00e+400; allowed")
+    m = raised(V, f.grid, (2, 2), step=(1, -(10**400)))
+    assert m.startswith("argument `step[1]` is an integer of 401 digits, about -1.00e+400;"), m
+    assert raised(T, f.grid, "ab").startswith("argument `shape` is 'ab' (str); allowed a tuple")
+    m = raised(T, f.grid, (2, 2), threads=True)
+    assert m.startswith("argument `threads` is True (bool); allowed a whole number from 1 to"), m
+    assert raised(T, f.grid, (2, 2), origin="ab").startswith("argument `origin` is 'ab' (str)")
+    m = raised(T, f.gradient, None)
+    assert m.endswith("exactly one of `shape` (a grid) or `points=`; both are None"), m
+    m = raised(T, f.grid, (2, 2), threads="x" * 200)
+    assert "xxx' (str, 202 characters in full); allowed" in m and len(m) < 200, m
+    for bad in (False, True, (True, 2)):
+        m = raised(T, nfd.grid, f, (2, 2), chunks=bad)
+        assert m.startswith(f"argument `chunks` is {bad!r}") and "not True or False" in m, m
+    assert "at least 1" in raised(V, nfd.grid, f, (2, 2), chunks=np.int64(0))
+    m = raised(T, nfd.grid, 3, (2, 2))
+    assert m.startswith("argument `field` is 3; allowed a noisefield.Field, a dict"), m
+    assert raised(V, nfd.grid, "nope.json", (2, 2)).startswith("argument `field` is 'nope.json'")
+
+    # The render helpers, the same way.
+    g = np.zeros((2, 2, 2), np.float32)
+    assert raised(V, nf.shade, g, light=(1, 1, 10**400)).startswith("argument `light` is (1, 1,")
+    assert raised(T, nf.shade, g, z_scale="a").startswith("argument `z_scale` is 'a' (str)")
+    assert raised(V, nf.normal_map, g, z_scale=math.nan).startswith("argument `z_scale` is nan")
+    m = raised(V, nf.colorize, g[..., 0], range=(0, 10**400))
+    assert m.startswith("argument `range[1]` is an integer of 401 digits"), m
+    m = raised(T, nf.colorize, g[..., 0], gradient=5)
+    assert m.startswith("argument `gradient` is 5; allowed a preset name"), m
