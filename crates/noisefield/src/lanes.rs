@@ -142,8 +142,15 @@ pub trait Lane: Copy + 'static {
     fn u_to_f(a: Self::U) -> Self::F;
     /// Exact conversion of a whole float in [0, 2^24) to an integer.
     fn f_to_u(a: Self::F) -> Self::U;
-    /// Unsigned remainder `a % b` (`b` is the same for every lane; never 0).
-    fn rem_u(a: Self::U, b: u32) -> Self::U;
+    /// The high 32 bits of the 64-bit product `a * b` (unsigned).
+    fn mulhi_u(a: Self::U, b: Self::U) -> Self::U;
+    /// Unsigned remainder `a % b` (`b` is the same for every lane; never 0): [`Lane::rem_by`]
+    /// with the divisor's constants derived here (one 64-bit division, which LLVM hoists when
+    /// `b` is loop-invariant).
+    #[inline(always)]
+    fn rem_u(a: Self::U, b: u32) -> Self::U {
+        Self::rem_by(a, Divisor::new(b))
+    }
     /// Per-lane table lookup `table[idx]`; every index is in range by construction.
     fn gather_u(table: &[u32], idx: Self::U) -> Self::U;
     /// Per-lane float table lookup `table[idx]`.
@@ -185,11 +192,22 @@ pub trait Lane: Copy + 'static {
     /// once per call site ([`LaneJob`]).
     fn outline<J: LaneJob<Self>>(job: J) -> J::Output;
 
-    /// `a % d.get()` per lane, exactly [`Lane::rem_u`]; SIMD backends use the divisor's
-    /// precomputed constants instead of deriving them per call.
+    /// `a % d` per lane for every u32 `a`, without a divide, from the divisor's precomputed
+    /// constants ([`Divisor`]). Powers of two: `a & (d - 1)`. Otherwise Granlund and Montgomery
+    /// (1994), figure 4.1: `l = ceil(log2 d)`, `m = floor(2^32 (2^l - d) / d) + 1` (fits 32
+    /// bits as `d > 2^(l-1)`), `t = mulhi(m, a)`, `q = (t + ((a - t) >> 1)) >> (l - 1)`, which
+    /// is `floor(a / d)` for all `0 <= a < 2^32`; then `a - q d`. Cost: 4 multiplies (the
+    /// multiply-high is two) and 8 simple operations.
     #[inline(always)]
     fn rem_by(a: Self::U, d: Divisor) -> Self::U {
-        Self::rem_u(a, d.get())
+        let (l, m) = d.magic();
+        let d = d.get();
+        if d.is_power_of_two() {
+            return a & Self::splat_u(d - 1);
+        }
+        let t = Self::mulhi_u(a, Self::splat_u(m));
+        let q = Self::shr_u(Self::add_u(t, Self::shr_u(Self::sub_u(a, t), 1)), l - 1);
+        Self::sub_u(a, Self::mul_u(q, Self::splat_u(d)))
     }
 
     /// Rotate left by a constant.
@@ -333,22 +351,12 @@ impl Lane for Scalar {
         a as u32
     }
     #[inline(always)]
+    fn mulhi_u(a: u32, b: u32) -> u32 {
+        ((a as u64 * b as u64) >> 32) as u32
+    }
+    #[inline(always)]
     fn rem_u(a: u32, b: u32) -> u32 {
         a % b
-    }
-    /// `a % d` by the multiply-high of the [`Divisor`] (the SIMD backends' formula, one lane):
-    /// the same remainder without a hardware divide, for drivers that pick gradients of one
-    /// cell in scalar code.
-    #[inline(always)]
-    fn rem_by(a: u32, d: Divisor) -> u32 {
-        let (l, m) = d.magic();
-        let d = d.get();
-        if d.is_power_of_two() {
-            return a & (d - 1);
-        }
-        let t = ((a as u64 * m as u64) >> 32) as u32;
-        let q = (t + ((a - t) >> 1)) >> (l - 1);
-        a - q * d
     }
     #[inline(always)]
     fn gather_u(table: &[u32], idx: u32) -> u32 {

@@ -43,7 +43,7 @@
 //! 1.89, so this module needs Rust 1.89 or newer (the workspace's `rust-version` must say so;
 //! `#[clippy::msrv = "1.89"]` on the module declaration tells clippy).
 
-use crate::lanes::{Divisor, FAST_SPLIT_MAX, Lane, LaneJob};
+use crate::lanes::{FAST_SPLIT_MAX, Lane, LaneJob};
 use core::arch::x86_64::*;
 use core::ops::Neg;
 
@@ -297,35 +297,9 @@ impl Lane for Avx512 {
     fn f_to_u(a: F32x16) -> U32x16 {
         U32x16(unsafe { _mm512_cvttps_epi32(a.0) })
     }
-    /// `a % d` for every u32 `a`, `d != 0` (panics on 0, like the scalar `%`).
-    ///
-    /// Powers of two: `a & (d - 1)`. Otherwise Granlund and Montgomery (1994), figure 4.1, as in
-    /// the AVX2 backend: `l = ceil(log2 d)`, `m = floor(2^32 (2^l - d) / d) + 1` (fits 32 bits as
-    /// `d > 2^(l-1)`), `t = mulhi(m, a)`, `q = (t + ((a - t) >> 1)) >> (l - 1)`, which is
-    /// `floor(a / d)` for all `0 <= a < 2^32`; then `a - q d`. The magic number costs one 64-bit
-    /// division per call, which LLVM hoists when `d` is loop-invariant; [`Lane::rem_by`] takes
-    /// them precomputed ([`Divisor`]).
     #[inline(always)]
-    fn rem_u(a: U32x16, d: u32) -> U32x16 {
-        Self::rem_by(a, Divisor::new(d))
-    }
-    /// [`Lane::rem_u`] with the constants of `d` computed ahead ([`Divisor`]).
-    #[inline(always)]
-    fn rem_by(a: U32x16, d: Divisor) -> U32x16 {
-        let (l, m) = d.magic();
-        let d = d.get();
-        if d.is_power_of_two() {
-            return a & Self::splat_u(d - 1);
-        }
-        unsafe {
-            let t = mulhi_u32(a.0, _mm512_set1_epi32(m as i32));
-            let q = _mm512_add_epi32(t, _mm512_srli_epi32::<1>(_mm512_sub_epi32(a.0, t)));
-            let q = _mm512_srl_epi32(q, _mm_cvtsi32_si128(l as i32 - 1));
-            U32x16(_mm512_sub_epi32(
-                a.0,
-                _mm512_mullo_epi32(q, _mm512_set1_epi32(d as i32)),
-            ))
-        }
+    fn mulhi_u(a: U32x16, b: U32x16) -> U32x16 {
+        U32x16(unsafe { mulhi_u32(a.0, b.0) })
     }
     #[inline(always)]
     fn gather_u(table: &[u32], idx: U32x16) -> U32x16 {
