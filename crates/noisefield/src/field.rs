@@ -135,7 +135,10 @@ impl Field {
 
     fn check_gradient(&self) -> Result<(), Error> {
         if self.has_gradient() {
-            return self.warp.as_ref().map_or(Ok(()), |w| w.check_stretch(self.dims));
+            return self
+                .warp
+                .as_ref()
+                .map_or(Ok(()), |w| w.check_stretch(self.dims));
         }
         let r = &self.recipe;
         let why = if matches!(r.kind, Kind::Cellular) {

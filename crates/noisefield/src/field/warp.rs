@@ -206,4 +206,3 @@ pub(super) fn warp<L: Lane, const D: usize, const GRAD: bool>(
     }
     jac
 }
-
