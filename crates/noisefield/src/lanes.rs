@@ -157,7 +157,7 @@ pub trait Lane: Copy + 'static {
     fn gather_f(table: &[f32], idx: Self::U) -> Self::F;
 
     /// Split `N` f64 lattice coordinates at once, lane `i` exactly as
-    /// [`split`](crate::lattice::split::split) splits `v[i]`: the fraction `v - floor(v)` rounded once
+    /// [`split`](crate::lattice::exact::split) splits `v[i]`: the fraction `v - floor(v)` rounded once
     /// to f32 (the next cell with fraction 0 where that rounds to 1), and the low and high 32-bit
     /// words of the 64-bit cell `floor(v)`. `None` when some lane is NaN or not below
     /// [`FAST_SPLIT_MAX`] in magnitude; the caller then splits lane by lane.
@@ -174,7 +174,7 @@ pub trait Lane: Copy + 'static {
             if !(x.abs() < FAST_SPLIT_MAX) {
                 return None;
             }
-            let (c, fr) = crate::lattice::split::split(x)?;
+            let (c, fr) = crate::lattice::exact::split(x)?;
             f.as_mut()[i] = fr;
             lo.as_mut()[i] = c as u32;
             hi.as_mut()[i] = (c >> 32) as u32;

@@ -10,9 +10,9 @@
 use crate::hash::{Cell, LatticeHash};
 use crate::lanes::{Divisor, Lane, Scalar};
 
-pub mod split;
+pub mod exact;
 
-pub use split::{MAX_LATTICE, split};
+pub use exact::{MAX_LATTICE, split};
 
 /// How the driver turns cells into hash words.
 #[derive(Clone, Copy, Debug)]
