@@ -475,7 +475,7 @@ fn outer<L: Lane, const D: usize>(
     }; D];
     let mut s = [zero; D];
     let mut ds = [zero; D];
-    let mut key = [[0u32; 2]; 4];
+    let mut key = [[0u32; 4]; 4];
     for a in 1..D {
         let (c, fr) = split(x[a] * o.freq)?;
         p[a].frac = L::splat(fr);
@@ -485,8 +485,9 @@ fn outer<L: Lane, const D: usize>(
                 lo: L::splat_u(w.lo),
                 hi: L::splat_u(w.hi),
             };
-            if k == 1 {
-                key[a] = [w.lo, w.hi];
+            if k >= 1 {
+                key[a][2 * (k - 1)] = w.lo;
+                key[a][2 * (k - 1) + 1] = w.hi;
             }
         }
         if let KernelPlan::Value(Value { interp: cv })
@@ -498,10 +499,12 @@ fn outer<L: Lane, const D: usize>(
     Some((p, s, ds, key))
 }
 
-/// The hash words of a row's outer cells (offset 0, axes 1..): they fix the words at the other
-/// offsets too (`c + 1` wraps, or is reduced modulo a table size or period, as a function of
-/// `c`'s own words), so rows with the same key have the same corner hashes.
-type CellKey = [[u32; 2]; 4];
+/// The hash words (low, high) of a row's outer cells at offsets 0 and +1 (axes 1..), all that
+/// the x-line corners read, so rows with the same key have the same corner hashes. Offset 0's
+/// words alone do not fix those of +1 where a table hash meets a period that the table size
+/// does not divide: the words are `(c mod P) mod m`, and cells 0 and P - 1 can share them while
+/// their +1 cells do not.
+type CellKey = [[u32; 4]; 4];
 
 /// Room past the last table entry: a window of up to 4N entries (N <= 16) may start at the
 /// last entry, and the builder writes whole batches of N entries.

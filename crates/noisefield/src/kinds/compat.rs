@@ -18,6 +18,7 @@ use crate::hash::LatticeHash;
 use crate::kinds::LayerSpec;
 use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
+use crate::lattice::MAX_LATTICE;
 use crate::recipe::OutputRange;
 
 /// Ken Perlin's permutation of 0..255, as published with Improved Noise (2002).
@@ -68,11 +69,19 @@ fn lerp(t: f64, a: f64, b: f64) -> f64 {
     a + t * (b - a)
 }
 
+/// The domain every kind has: lattice coordinates below 2^52 in magnitude (NaN outside, as for
+/// the project's own kernels). Within it the references' integer cells and sums of cells stay
+/// far inside 64 bits.
+#[inline(always)]
+fn in_domain(u: &[f64]) -> bool {
+    u.iter().all(|x| x.abs() < MAX_LATTICE)
+}
+
 /// Improved Noise at lattice coordinate `u` (3D; other dimensions are refused by the recipe).
 pub fn perlin2002<const D: usize, const GRAD: bool>(u: &[f64; D]) -> Option<(f32, [f32; D])> {
     let c = |a: usize| if a < D { u[a] } else { 0.0 };
     let (mut x, mut y, mut z) = (c(0), c(1), c(2));
-    if !(x.is_finite() && y.is_finite() && z.is_finite()) {
+    if !in_domain(&[x, y, z]) {
         return None;
     }
     let (fx, fy, fz) = (x.floor(), y.floor(), z.floor());
@@ -147,7 +156,7 @@ fn fastfloor(x: f64) -> i64 {
 
 /// Simplex noise as in "Simplex noise demystified" at lattice coordinate `u` (2D or 3D).
 pub fn gustavson2005<const D: usize>(u: &[f64; D]) -> Option<(f32, [f32; D])> {
-    if u.iter().any(|x| !x.is_finite()) {
+    if !in_domain(u) {
         return None;
     }
     let v = if D == 2 {

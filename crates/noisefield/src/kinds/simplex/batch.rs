@@ -299,7 +299,18 @@ pub(crate) fn simplex_split<L: Lane, const D: usize>(
             u[a] = us[a].as_ref()[i];
         }
         let Some((k, fv)) = super::skewed_split::<D>(&u, &o.sk) else {
+            // The lane's value is discarded (NaN), but its words still reach the cell cache,
+            // which keys on the offset-0 words and takes the +1 words from the same lane: the
+            // lane is given cell 0's words on both offsets, as a lane split into cell 0 has,
+            // so that cell 0 is never cached with the wrong +1 corners.
             nan.as_mut()[i] = true;
+            for a in 0..D {
+                for e in 0..2 {
+                    let w = words(e as i64, 0, wm);
+                    lo[a][e].as_mut()[i] = w.lo;
+                    hi[a][e].as_mut()[i] = w.hi;
+                }
+            }
             continue;
         };
         for a in 0..D {

@@ -85,6 +85,11 @@ pub fn tiling_skew(p: &[u64]) -> (u64, u64) {
 /// skew `j / g` and periods `p` (see the module documentation). Exact in 128-bit integers:
 /// with `den = g + D j` and `S = sum(k)`, `N_a = k_a den - j S` is `den` times the vertex's input
 /// position; it is wrapped into `[0, P_a den)`; then `k'_a = (N'_a g + j sum(N')) / (den g)`.
+///
+/// That numerator reaches `P^3` (times up to 3), past 128 bits for octave periods beyond about
+/// 2^42 cells, so the quotient is taken in parts: with `N'_a = A_a den + R_a` and
+/// `j sum(A) = Q g + r` (all non-negative), `k'_a = A_a + Q + (r den + R_a g + j sum(R)) /
+/// (den g)`, the same integer, with every term below 2^108 for periods up to 2^52.
 pub fn canonical_cell<const D: usize>(k: &[i64; D], j: u64, g: u64, p: &[u64]) -> [i64; D] {
     let (j, g) = (j as i128, g as i128);
     let den = g + D as i128 * j;
@@ -93,8 +98,12 @@ pub fn canonical_cell<const D: usize>(k: &[i64; D], j: u64, g: u64, p: &[u64]) -
     for a in 0..D {
         n[a] = (k[a] as i128 * den - j * s).rem_euclid(p[a] as i128 * den);
     }
-    let sn: i128 = n.iter().sum();
-    core::array::from_fn(|a| ((n[a] * g + j * sn) / (den * g)) as i64)
+    let whole: [i128; D] = core::array::from_fn(|a| n[a] / den);
+    let rest: [i128; D] = core::array::from_fn(|a| n[a] % den);
+    let js = j * whole.iter().sum::<i128>();
+    let (q, r) = (js / g, js % g);
+    let jr = j * rest.iter().sum::<i128>();
+    core::array::from_fn(|a| (whole[a] + q + (r * den + rest[a] * g + jr) / (den * g)) as i64)
 }
 
 /// The skew of one octave as an exact fraction `j / g` (see [`skewed_split`]).
