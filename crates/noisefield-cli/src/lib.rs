@@ -14,6 +14,7 @@ pub mod fill;
 pub mod gallery;
 pub mod plot;
 pub mod recipe_args;
+pub mod recipe_file;
 pub mod render;
 pub mod solid;
 
