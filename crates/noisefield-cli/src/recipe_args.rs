@@ -188,51 +188,6 @@ fn obj<'a>(
     }
 }
 
-/// A TOML value as JSON, refusing what JSON recipes cannot hold: NaN and infinity, dates and
-/// times. `path` is the key's dotted path, for the message.
-fn toml_to_json(v: toml::Value, path: &str) -> Result<Value, String> {
-    Ok(match v {
-        toml::Value::String(s) => Value::String(s),
-        toml::Value::Integer(i) => Value::from(i),
-        toml::Value::Float(f) => match serde_json::Number::from_f64(f) {
-            Some(n) => Value::Number(n),
-            None => {
-                return Err(format!(
-                    "recipe key `{path}` is {f}; NaN and infinity are not allowed in a recipe \
-                     (allowed finite numbers)"
-                ));
-            }
-        },
-        toml::Value::Boolean(b) => Value::Bool(b),
-        toml::Value::Datetime(d) => {
-            return Err(format!(
-                "recipe key `{path}` is the date-time {d}; allowed numbers, strings, arrays and \
-                 tables"
-            ));
-        }
-        toml::Value::Array(a) => Value::Array(
-            a.into_iter()
-                .enumerate()
-                .map(|(i, x)| toml_to_json(x, &format!("{path}[{i}]")))
-                .collect::<Result<_, _>>()?,
-        ),
-        toml::Value::Table(t) => Value::Object(toml_table(t, path)?),
-    })
-}
-
-fn toml_table(t: toml::Table, path: &str) -> Result<Map<String, Value>, String> {
-    let mut m = Map::new();
-    for (k, x) in t {
-        let p = if path.is_empty() {
-            k.clone()
-        } else {
-            format!("{path}.{k}")
-        };
-        m.insert(k, toml_to_json(x, &p)?);
-    }
-    Ok(m)
-}
-
 /// Read a recipe file into a JSON object: `.toml` as TOML, anything else as JSON.
 pub fn load_file(path: &std::path::Path) -> Result<Map<String, Value>, CliError> {
     let text = std::fs::read_to_string(path).map_err(|e| {
@@ -241,35 +196,9 @@ pub fn load_file(path: &std::path::Path) -> Result<Map<String, Value>, CliError>
             path.display()
         ))
     })?;
-    let is_toml = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
-    let bad = |e: String| CliError::usage(format!("recipe file `{}`: {e}", path.display()));
-    if is_toml {
-        let t: toml::Table = toml::from_str(&text).map_err(|e| {
-            // TOML's integers end at 2^63 - 1; a seed can be larger.
-            let hint = if e.to_string().contains("too large") {
-                " (TOML integers stop at 9223372036854775807 = 2^63 - 1; give a larger seed with \
-                 --seed or in a JSON recipe)"
-            } else {
-                ""
-            };
-            CliError::usage(format!(
-                "recipe file `{}`: not valid TOML: {}{hint}",
-                path.display(),
-                e.to_string().trim_end()
-            ))
-        })?;
-        toml_table(t, "").map_err(bad)
-    } else {
-        // The core's strict parser: duplicate keys and trailing text are refused, as in every
-        // front end, and syntax errors give the line and column of the user's file.
-        noisefield::recipe::parse_object(&text).map_err(|e| match e {
-            noisefield::Error::Recipe { key, message } if key.is_empty() => bad(message),
-            e => bad(e.to_string()),
-        })
-    }
+    // The same parser the fuzz targets reach (`recipe_file::parse`).
+    crate::recipe_file::parse(&text, crate::recipe_file::Syntax::of_path(path))
+        .map_err(|e| CliError::usage(format!("recipe file `{}`: {e}", path.display())))
 }
 
 fn random_seed() -> u64 {

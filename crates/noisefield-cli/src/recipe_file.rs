@@ -37,8 +37,16 @@ pub fn parse(text: &str, syntax: Syntax) -> Result<Map<String, Value>, String> {
             e => e.to_string(),
         }),
         Syntax::Toml => {
-            let t: toml::Table =
-                toml::from_str(text).map_err(|e| format!("not valid TOML: {e}"))?;
+            let t: toml::Table = toml::from_str(text).map_err(|e| {
+                // TOML's integers end at 2^63 - 1; a seed can be larger.
+                let hint = if e.to_string().contains("too large") {
+                    " (TOML integers stop at 9223372036854775807 = 2^63 - 1; give a larger seed \
+                     with --seed or in a JSON recipe)"
+                } else {
+                    ""
+                };
+                format!("not valid TOML: {}{hint}", e.to_string().trim_end())
+            })?;
             toml_table(t, "")
         }
     }
