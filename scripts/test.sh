@@ -16,7 +16,7 @@ echo "== spec vectors are up to date (noisefield-vectors --check)"
 # The binary `cargo test --workspace` just built: `cargo run -p noisefield` would resolve the
 # dependencies' features for the core alone and compile the core a second time.
 "${CARGO_TARGET_DIR:-target}/debug/noisefield-vectors" --check spec/vectors
-echo "== fuzz smoke: each fuzz target 30 s on nightly (scripts/fuzz.sh; docs/FUZZING.md)"
+echo "== fuzz smoke: each fuzz target a fixed number of runs on nightly (scripts/fuzz.sh; docs/FUZZING.md)"
 bash scripts/fuzz.sh
 if [ -f python/test.sh ]; then
   echo "== python"
