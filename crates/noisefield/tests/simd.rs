@@ -597,6 +597,14 @@ fn backend_names_and_detection() {
     assert_eq!(Backend::Scalar.lanes(), 1);
     assert_eq!(Backend::Avx512.name(), "avx512");
     assert_eq!(Backend::Avx512.lanes(), 16);
+    assert_eq!(Backend::Simd128.name(), "simd128");
+    assert_eq!(Backend::Simd128.lanes(), 4);
+    // Only a wasm32 build with the simd128 target feature runs the WebAssembly SIMD backend
+    // (js/ replays the vectors on it and compares it with the scalar build).
+    assert_eq!(
+        Backend::Simd128.is_available(),
+        cfg!(all(target_arch = "wasm32", target_feature = "simd128"))
+    );
     for b in Backend::ALL {
         assert_eq!(b.name().parse::<Backend>(), Ok(b));
     }

@@ -24,6 +24,14 @@
 //!   that lower their clock for 512-bit work). (The one deviation from the AVX2 rules: rustc's
 //!   `avx512f` feature implies `fma`, so FMA cannot be left disabled; Rust never marks float
 //!   operations contractable, so LLVM still does not fuse `a * b + c`.)
+//! * [`Backend::Simd128`]: four samples per lane value (`v128`), WebAssembly builds compiled
+//!   with `-C target-feature=+simd128`. WebAssembly cannot detect features at run time: a
+//!   module with SIMD instructions does not load on an engine without them, so the simd128
+//!   build is a `.wasm` of its own, chosen by the JavaScript loader (`js/`), and inside it
+//!   [`Backend::detect`] picks this backend. The same exactness rules (its module,
+//!   `simd/wasm.rs`, has the instruction table: `f32x4.pmin(b, a)` is `a < b ? a : b`, no
+//!   relaxed SIMD, and WebAssembly has no fused multiply-add); the JavaScript package replays
+//!   every vector and compares grids of every kind with the scalar `.wasm` on it.
 //!
 //! # How a driver uses it
 //!
@@ -84,9 +92,9 @@
 //!
 //! # Not done yet
 //!
-//! NEON (aarch64) and WASM SIMD128 backends do not exist yet; those targets run [`Scalar`]. (The
-//! driver does batch: `field.rs` fills points and grids through [`Backend::run`], `L::N` samples
-//! at a time.)
+//! A NEON (aarch64) backend does not exist yet; that target runs [`Scalar`], as do wasm32
+//! builds without `simd128`. (The driver does batch: `field.rs` fills points and grids through
+//! [`Backend::run`], `L::N` samples at a time.)
 
 use crate::lanes::{Lane, Scalar};
 use std::sync::OnceLock;
@@ -99,6 +107,8 @@ mod shape;
 // workspace's rust-version.
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx512;
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+pub(crate) mod wasm;
 
 /// Generic code to run on a lane type chosen at run time (see the module documentation).
 ///
@@ -123,6 +133,9 @@ pub enum Backend {
     /// Sixteen samples per lane value with AVX-512F (x86_64 only); left out when
     /// `NOISEFIELD_AVX512=0` ([`AVX512_ENV`]).
     Avx512,
+    /// Four samples per lane value with WebAssembly SIMD (wasm32 builds with the `simd128`
+    /// target feature only).
+    Simd128,
 }
 
 /// The environment variable that forces [`Backend::detect`] to [`Backend::Scalar`].
@@ -135,7 +148,12 @@ pub const AVX512_ENV: &str = "NOISEFIELD_AVX512";
 
 impl Backend {
     /// Every backend, best last.
-    pub const ALL: [Backend; 3] = [Backend::Scalar, Backend::Avx2, Backend::Avx512];
+    pub const ALL: [Backend; 4] = [
+        Backend::Scalar,
+        Backend::Avx2,
+        Backend::Avx512,
+        Backend::Simd128,
+    ];
 
     /// The best backend this CPU offers, or [`Backend::Scalar`] when `NOISEFIELD_FORCE_SCALAR`
     /// is set (to anything but `""` or `"0"`). Computed once per process (the environment is
@@ -186,25 +204,29 @@ impl Backend {
             }
             #[cfg(not(target_arch = "x86_64"))]
             Backend::Avx2 | Backend::Avx512 => false,
+            // Known when the module is compiled: an engine without SIMD does not load it.
+            Backend::Simd128 => cfg!(all(target_arch = "wasm32", target_feature = "simd128")),
         }
     }
 
     /// A short name for `noisefield info` and benchmark labels: `"scalar"`, `"avx2"`,
-    /// `"avx512"`.
+    /// `"avx512"`, `"simd128"`.
     pub fn name(self) -> &'static str {
         match self {
             Backend::Scalar => "scalar",
             Backend::Avx2 => "avx2",
             Backend::Avx512 => "avx512",
+            Backend::Simd128 => "simd128",
         }
     }
 
-    /// Samples per lane value (`Lane::N` of the backend's lane type): 1, 8 or 16.
+    /// Samples per lane value (`Lane::N` of the backend's lane type): 1, 8, 16 or 4.
     pub fn lanes(self) -> usize {
         match self {
             Backend::Scalar => Scalar::N,
             Backend::Avx2 => 8,
             Backend::Avx512 => 16,
+            Backend::Simd128 => 4,
         }
     }
 
@@ -244,6 +266,19 @@ impl Backend {
                 #[cfg(not(target_arch = "x86_64"))]
                 unreachable!("AVX-512 is never available off x86_64")
             }
+            Backend::Simd128 => {
+                assert!(
+                    self.is_available(),
+                    "noisefield: the simd128 backend was asked for outside a WebAssembly build \
+                     with the simd128 target feature"
+                );
+                #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+                {
+                    wasm::run(f)
+                }
+                #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+                unreachable!("simd128 is only available in wasm32 builds with simd128")
+            }
         }
     }
 }
@@ -251,7 +286,7 @@ impl Backend {
 impl core::str::FromStr for Backend {
     type Err = String;
     /// Parse a backend name as printed by [`Backend::name`] (`"scalar"`, `"avx2"`,
-    /// `"avx512"`), for command-line flags. Does not check availability
+    /// `"avx512"`, `"simd128"`), for command-line flags. Does not check availability
     /// ([`Backend::is_available`]).
     fn from_str(s: &str) -> Result<Backend, String> {
         Backend::ALL
