@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Run every test of the project: Rust (core + CLI), the spec vectors' --check, Python.
+# Run every test of the project: Rust (core + CLI), the spec vectors' --check, Python, JavaScript.
 # Usage: bash scripts/test.sh        (from the repository root)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,6 +22,8 @@ if [ -f python/test.sh ]; then
   echo "== python"
   bash python/test.sh
 fi
+echo "== js"
+bash js/test.sh
 echo "== docs: every command in README.md and docs/*.md runs as written (scripts/doc_commands.py)"
 # `noisefield` there is the debug CLI that `cargo test --workspace` built above; python3 is the
 # virtual environment's, where python/test.sh installed the package.
