@@ -31,14 +31,16 @@ function answer(post, m) {
 
 const isNode = typeof process !== 'undefined' && !!process.versions && !!process.versions.node;
 
+// No top-level await: bundlers build workers as classic scripts (Vite's default is iife).
 if (isNode) {
   // A computed specifier, so that browser bundles do not try to resolve Node's modules.
   const name = 'node:worker_threads';
-  const { parentPort, workerData } = await import(/* @vite-ignore */ /* webpackIgnore: true */ name);
-  const ready = setup(workerData.module);
-  parentPort.on('message', async (m) => {
-    await ready;
-    answer((msg, transfer) => parentPort.postMessage(msg, transfer), m);
+  import(/* @vite-ignore */ /* webpackIgnore: true */ name).then(({ parentPort, workerData }) => {
+    const ready = setup(workerData.module);
+    parentPort.on('message', async (m) => {
+      await ready;
+      answer((msg, transfer) => parentPort.postMessage(msg, transfer), m);
+    });
   });
 } else {
   let ready = null;
