@@ -20,11 +20,10 @@ use crate::error::Error;
 use crate::fractal::{self, FractalPlan};
 use crate::grid::Grid;
 use crate::hash::{Hasher, LatticeHash, PrimeHash, SplitMix64, Stream, TableHash};
-use crate::kinds::simplex::{self, CellCache};
-use crate::kinds::sines::{self, SinesPlan};
-use crate::kinds::{Batch, Kernel, KernelFn, KernelPlan, LayerSpec, Octave};
+use crate::kinds::simplex::CellCache;
+use crate::kinds::{Batch, Kernel, KernelFn, KernelPlan, LayerSpec, Octave, Traits};
 use crate::lanes::{Lane, LaneJob, Scalar, clamp};
-use crate::recipe::{FractalKind, HashMode, Kind, OutputRange, Recipe};
+use crate::recipe::{FractalKind, HashMode, OutputRange, Recipe};
 use crate::simd::{Backend, LaneFn};
 use std::sync::Arc;
 
@@ -39,6 +38,8 @@ pub use crate::lattice::MAX_LATTICE;
 #[derive(Clone, Debug)]
 struct Layer {
     kernel: KernelPlan,
+    /// The kernel's constants.
+    traits: Traits,
     octaves: Vec<Octave>,
     fractal: FractalPlan,
     /// Range of the kernel's output.
@@ -141,10 +142,10 @@ impl Field {
                 .map_or(Ok(()), |w| w.check_stretch(self.dims));
         }
         let r = &self.recipe;
-        let why = if matches!(r.kind, Kind::Cellular) {
-            "the cellular kind has no analytic gradient".to_string()
-        } else if r.compat.is_some() {
+        let why = if r.compat.is_some() {
             "compat recipes reproduce reference values only, without gradients".to_string()
+        } else if !self.main.traits.gradient {
+            format!("the {} kind has no analytic gradient", r.kind.name())
         } else {
             format!(
                 "the {} fractal has no analytic gradient (fbm, billow and turbulence have)",
@@ -405,10 +406,52 @@ impl Field {
         }
     }
 
+    /// One octave of the main layer at `L::N` points, on the lane type `L` of the backend that
+    /// runs the caller ([`Backend::run`] with a [`LaneFn`]): the kind's kernel through the one
+    /// dispatch every fill uses, without the fractal sum, the range mapping or the warp. The
+    /// kernel-level view of a field, for comparing backends kernel by kernel
+    /// (`tests/simd.rs`) and timing kernels (`examples/bench_kernels.rs`).
+    ///
+    /// `x[a]` holds axis `a`'s input coordinates, one per lane. Returns the value in the kind's
+    /// native range (signed or unit, whatever the recipe's `range`), the gradient in input
+    /// units when `GRAD` (NaN for kinds without one), and the lanes outside the domain (NaN
+    /// or beyond 2^52 cells), whose values are unspecified. Cost: one octave of the kernel.
+    ///
+    /// ```
+    /// use noisefield::lanes::{Lane, Scalar};
+    /// let f = noisefield::Field::from_json(r#"{"kind": "value", "dims": 2, "wavelength": 1}"#).unwrap();
+    /// let x = [[0.0f64], [0.0f64]]; // the lattice point (0, 0); `Scalar` has one lane
+    /// let (v, _, outside) = f.octave_lanes::<Scalar, 2, false>(0, &x).unwrap();
+    /// assert!(!outside[0] && (-1.0..=1.0).contains(&v));
+    /// ```
+    #[allow(clippy::type_complexity)]
+    pub fn octave_lanes<L: Lane, const D: usize, const GRAD: bool>(
+        &self,
+        octave: usize,
+        x: &[L::Scratch<f64>; D],
+    ) -> Result<(L::F, [L::F; D], L::Scratch<bool>), Error> {
+        if D != self.dims {
+            return Err(Error::argument(
+                "x",
+                format!("has {D} axes; this field is {}D", self.dims),
+            ));
+        }
+        let octaves = self.main.octaves.len();
+        let Some(o) = self.main.octaves.get(octave) else {
+            return Err(Error::argument(
+                "octave",
+                format!("is {octave}; this field has octaves 0 to {}", octaves - 1),
+            ));
+        };
+        let mut nan = L::scratch(false);
+        let (v, g) = eval_octave::<L, D, GRAD>(&self.main.kernel, o, x, &mut nan, None);
+        Ok((v, g, nan))
+    }
+
     /// One [`CellCache`] per octave of the main layer where its kernel uses them (simplex) on a
     /// SIMD backend; none for the scalar reference, which always hashes.
     fn cell_caches<L: Lane, const D: usize>(&self) -> Vec<CellCache<L, D>> {
-        if L::N > 1 && matches!(self.main.kernel, KernelPlan::Simplex(_)) {
+        if L::N > 1 && self.main.traits.batch_cache {
             vec![CellCache::new(); self.main.octaves.len()]
         } else {
             Vec::new()
@@ -600,14 +643,7 @@ fn check_len(name: &str, got: usize, want: usize) -> Result<(), Error> {
 }
 
 fn layer_has_gradient(l: &Layer) -> bool {
-    struct HasGradient;
-    impl KernelFn for HasGradient {
-        type Output = bool;
-        fn call<K: Kernel>(self, _: &K) -> bool {
-            K::GRADIENT
-        }
-    }
-    l.kernel.with(HasGradient) && l.fractal.has_gradient()
+    l.traits.gradient && l.fractal.has_gradient()
 }
 
 /// Run `body` with a const `D` equal to the runtime `dims` (1 to 4).
@@ -643,21 +679,11 @@ use dispatch;
 pub const MAX_OCTAVE_FREQUENCY: f64 = 4_294_967_296.0;
 
 fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
-    let d = s.dims;
-    let tiling = s.period.is_some();
-    let kernel = KernelPlan::compile(s)?;
-    let (kind_native, clamped) = {
-        struct Range;
-        impl KernelFn for Range {
-            type Output = (OutputRange, bool);
-            fn call<K: Kernel>(self, _: &K) -> (OutputRange, bool) {
-                (K::NATIVE, K::CLAMPED)
-            }
-        }
-        kernel.with(Range)
-    };
+    let mut kernel = KernelPlan::compile(s)?;
+    let traits = kernel.traits();
+    let kind_native = traits.native;
     let mut fplan = FractalPlan::new(s.fractal.as_ref(), kind_native, s.key)?;
-    fplan.unbounded = !clamped;
+    fplan.unbounded = !traits.clamped;
     let lac = s.fractal.as_ref().map_or(2.0, |f| f.lacunarity);
     let seed_offset = s.fractal.as_ref().map_or(1, |f| f.seed_offset);
     let jitter = s.fractal.as_ref().map_or(0.0, |f| f.jitter);
@@ -734,49 +760,22 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
                 period[a] = q as u64;
             }
         }
-        let sines = if matches!(kernel, KernelPlan::Sines(_)) {
-            let opt = s.sines.cloned().unwrap_or_default();
-            if let Some(a) = period[..d]
-                .iter()
-                .position(|&p| p > sines::Q_DEFAULT as u64)
-            {
-                return Err(Error::recipe(
-                    format!("{}period[{a}]", s.key),
-                    format!(
-                        "gives octave {i} a period of {} cells; the sines kind tiles with periods \
-                         up to 65536 cells",
-                        period[a]
-                    ),
-                ));
-            }
-            let per = s.period.as_ref().map(|_| &period[..d]);
-            Some(Arc::new(SinesPlan::new(d, seed, &opt, per)))
-        } else {
-            None
-        };
-        let (sk, canon) = match (&kernel, tiling) {
-            (KernelPlan::Simplex(_), false) => (simplex::Skew::regular(d), None),
-            (KernelPlan::Simplex(_), true) => {
-                let (j, g) = simplex::tiling_skew(&period[..d]);
-                (simplex::Skew::tiling(j, g), Some((j, g)))
-            }
-            _ => (simplex::Skew { j: 0, g: 1, c: 0.0 }, None),
-        };
         octaves.push(Octave {
+            index: i,
+            seed,
             freq: f,
             freq32: f as f32,
             amp,
             hasher,
             period,
-            sines,
-            sk,
-            canon,
         });
         freq *= lac;
         lacpow *= lac;
     }
+    kernel.prepare(s, &octaves)?;
     Ok(Layer {
         kernel,
+        traits,
         octaves,
         fractal: fplan,
         kind_native,

@@ -15,8 +15,9 @@
 //! ```
 //!
 //! The layout follows the architecture (see `docs/ARCHITECTURE.md`):
-//! [`recipe`] describes a field; [`field`] compiles it and drives the kernels; [`kinds`] holds
-//! one module per kind behind one trait, listed once in its registry; [`fractal`]
+//! [`recipe`] describes a field, in the names of [`choices`] and the keys of [`params`];
+//! [`field`] compiles it and drives the kernels; [`kinds`] holds one module per kind behind one
+//! trait, listed once in the registry ([`choices`]); [`fractal`]
 //! sums octaves; [`hash`] and [`interp`] are the lecture's building blocks; [`lanes`] is the
 //! abstraction every kernel is written over; [`detmath`] holds the project's own sine, exp2
 //! and log2. The crate does no I/O and starts no threads.
@@ -26,6 +27,7 @@
 #![allow(clippy::assign_op_pattern)]
 #![warn(missing_docs)]
 
+pub mod choices;
 pub mod detmath;
 pub mod error;
 pub mod field;
@@ -36,7 +38,6 @@ pub mod interp;
 pub mod kinds;
 pub mod lanes;
 pub mod lattice;
-#[macro_use]
 pub mod params;
 pub mod recipe;
 pub mod simd;

@@ -17,41 +17,11 @@
 //! assert_eq!(e.unwrap_err().to_string(), "recipe key `fractal.octaves` is 40; allowed 1 to 32");
 //! ```
 
-use crate::error::Error;
-use crate::recipe::{
+use crate::choices::{
     CellularReturn, Compat, FractalKind, HashMode, Interp, Kind, Metric, OutputRange,
 };
+use crate::error::Error;
 use serde_json::{Map, Value, json};
-
-/// Declares a recipe enum whose choices are named once: the variants with their recipe names,
-/// `ALL`, `NAMES` and `name()`, and serde by those names.
-macro_rules! choices {
-    (
-        $(#[$meta:meta])*
-        pub enum $name:ident {
-            $( $(#[$vmeta:meta])* $variant:ident = $text:literal, )*
-        }
-    ) => {
-        $(#[$meta])*
-        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-        pub enum $name {
-            $( $(#[$vmeta])* #[serde(rename = $text)] $variant, )*
-        }
-
-        impl $name {
-            /// Every choice, in declaration order.
-            pub const ALL: [Self; [$(Self::$variant),*].len()] = [$(Self::$variant),*];
-            /// Every choice's recipe name, in declaration order.
-            pub const NAMES: [&'static str; Self::ALL.len()] = [$($text),*];
-            /// The recipe name.
-            pub const fn name(self) -> &'static str {
-                match self {
-                    $( Self::$variant => $text, )*
-                }
-            }
-        }
-    };
-}
 
 /// What a key holds.
 #[derive(Clone, Copy, Debug, PartialEq)]

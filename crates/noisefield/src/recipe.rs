@@ -6,23 +6,12 @@
 //! unknown keys, wrong types and out-of-range values with the key's path, the value and what is
 //! allowed. Nothing here panics on bad input.
 
+pub use crate::choices::{
+    CellularReturn, Compat, FractalKind, HashMode, Interp, Kind, Metric, OutputRange,
+};
 use crate::error::Error;
 use crate::params::{self, describe};
 use serde::{Deserialize, Serialize};
-
-pub use crate::kinds::Kind;
-
-choices! {
-    /// How lattice cells are turned into random numbers (see [`crate::hash`]).
-    #[derive(Default)]
-    pub enum HashMode {
-        /// 64-bit integer hash of the full cell; aperiodic. The default.
-        #[default]
-        Prime = "prime",
-        /// The lecture's `hashTable` + `noiseTable`; periodic with the table size.
-        Table = "table",
-    }
-}
 
 /// Options of the table hash (used when `hash = "table"`).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -41,52 +30,6 @@ pub struct TableOptions {
     /// Explicit lattice values in [0, 1]; when given, `noise_size` is its length.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_table: Option<Vec<f32>>,
-}
-
-choices! {
-    /// Interpolation between lattice points (see [`crate::interp`]).
-    #[derive(Default)]
-    pub enum Interp {
-        /// Straight lines: C0, spiky.
-        Lerp = "lerp",
-        /// The lecture's S-curve 3t^2 - 2t^3: C1, zero slope at lattice points.
-        Smerp = "smerp",
-        /// Perlin's 6t^5 - 15t^4 + 10t^3: C2. The default.
-        #[default]
-        Quintic = "quintic",
-        /// (1 - cos(pi t)) / 2 with the project's own cosine: C1.
-        Cosine = "cosine",
-    }
-}
-
-choices! {
-    /// The output range every kind guarantees.
-    #[derive(Default)]
-    pub enum OutputRange {
-        /// [-1, 1]. The default.
-        #[default]
-        Signed = "signed",
-        /// [0, 1], the lecture's.
-        Unit = "unit",
-    }
-}
-
-choices! {
-    /// Fractal sums of octaves (see [`crate::fractal`]).
-    #[derive(Default)]
-    pub enum FractalKind {
-        /// Fractal Brownian motion, the lecture's pink noise: sum of gain^i * noise(lacunarity^i x).
-        #[default]
-        Fbm = "fbm",
-        /// Ridged multifractal: sharp crests from (1 - |noise|)^2 with octave feedback.
-        Ridged = "ridged",
-        /// fBm of 2|noise| - 1: puffy, billowing shapes.
-        Billow = "billow",
-        /// Perlin's turbulence: fBm of |noise|.
-        Turbulence = "turbulence",
-        /// Musgrave's hybrid multifractal: rough peaks, smooth valleys.
-        Hybrid = "hybrid",
-    }
 }
 
 /// The fractal part of a recipe.
@@ -206,36 +149,6 @@ impl Default for CellularOptions {
     }
 }
 
-choices! {
-    /// Distance metric of the cellular kind.
-    #[derive(Default)]
-    pub enum Metric {
-        /// Straight-line distance.
-        #[default]
-        Euclidean = "euclidean",
-        /// Sum of absolute differences: diamond-shaped cells.
-        Manhattan = "manhattan",
-        /// Largest absolute difference: square-ish cells.
-        Chebyshev = "chebyshev",
-    }
-}
-
-choices! {
-    /// What the cellular kind returns.
-    #[derive(Default)]
-    pub enum CellularReturn {
-        /// Distance to the nearest feature point.
-        #[default]
-        F1 = "f1",
-        /// Distance to the second nearest.
-        F2 = "f2",
-        /// F2 - F1: cell borders.
-        F2MinusF1 = "f2-f1",
-        /// The random value of the nearest feature point's cell: flat Voronoi cells.
-        Cell = "cell",
-    }
-}
-
 /// Options of the sines kind.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -268,16 +181,6 @@ impl Default for SinesOptions {
             per_octave: default_per_octave(),
             exponent: default_exponent(),
         }
-    }
-}
-
-choices! {
-    /// Reference implementations a recipe can reproduce instead of the project's own definition.
-    pub enum Compat {
-        /// Ken Perlin's Improved Noise (2002) reference: 3D perlin only.
-        Perlin2002 = "perlin2002",
-        /// Stefan Gustavson's "Simplex noise demystified" (2005) reference: 2D and 3D simplex only.
-        Gustavson2005 = "gustavson2005",
     }
 }
 

@@ -1,12 +1,14 @@
 //! Every SIMD backend the CPU has gives the same bits as the scalar reference.
 //!
-//! For each kernel (white; value and perlin with each curve; simplex; cellular with each metric
-//! and return; sines, aperiodic and tiling), in 1D to 4D, with the prime hash and seeded table
-//! hashes of several sizes (powers of two, not, small enough for register lookups and large
-//! enough for hardware gathers), random split points are built for 16 lanes (the widest backend): fractions in
-//! [0, 1) (with 0, 1/2 and the largest float below 1 mixed in) and the hash words of random
-//! 64-bit cells. The backend evaluates all 16 lanes at once; `Scalar` evaluates them one by one;
-//! every output bit (value, and gradient where the kernel has one) must agree.
+//! For each kernel, one octave through the registry's dispatch ([`Field::octave_lanes`]): every
+//! registered kind in 1D to 4D, with the prime hash and seeded table hashes of several sizes
+//! (powers of two, not, small enough for register lookups and large enough for hardware
+//! gathers), every interpolation curve, cellular metric and return (the choices come from the
+//! parameter table), tiling, and the compat kernels. Random lattice coordinates are built for
+//! 16 lanes (the widest backend): cells near 0, anywhere and near 2^52, fractions with 0, 1/2
+//! and the largest float below 1 mixed in, and lanes outside the domain. The backend evaluates
+//! all 16 lanes `N` at a time; `Scalar` one by one; every output bit (value, and gradient where
+//! the kind has one) and the lanes marked outside the domain must agree.
 //!
 //! Lane primitives (arithmetic with NaN, zeros and infinities, min/max argument order, floor,
 //! compare, select, unsigned compare and remainder, table lookups of every size),
@@ -15,32 +17,20 @@
 //! On a CPU with no SIMD backend the tests print a notice and pass (there is nothing to compare).
 
 use noisefield::detmath;
-use noisefield::hash::{Cell, LatticeHash, PrimeHash, SplitMix64, TableHash};
+use noisefield::hash::SplitMix64;
 use noisefield::interp;
-use noisefield::kinds::cellular::{self, CellularPlan};
-use noisefield::kinds::perlin;
-use noisefield::kinds::simplex::{self, Corners, SimplexPlan};
-use noisefield::kinds::sines::{self, SinesPlan};
-use noisefield::kinds::value;
-use noisefield::kinds::white;
 use noisefield::lanes::Lane;
-use noisefield::lattice::{Axis, Gradients, corner_hashes};
+use noisefield::params::{self, Type};
 use noisefield::simd::{Backend, LaneFn};
-use noisefield::{CellularReturn, Interp, Metric, SinesOptions};
+use noisefield::{Compat, Field, Interp, Kind, Recipe};
+use serde_json::{Value, json};
 
 /// Lanes per batch: the widest backend (AVX2).
 const W: usize = 16;
-/// Batches of 8 random points per configuration.
+/// Batches of `W` random points per configuration.
 const ROUNDS: usize = 64;
 
 const INTERPS: [Interp; 4] = [Interp::Lerp, Interp::Smerp, Interp::Quintic, Interp::Cosine];
-const METRICS: [Metric; 3] = [Metric::Euclidean, Metric::Manhattan, Metric::Chebyshev];
-const RETURNS: [CellularReturn; 4] = [
-    CellularReturn::F1,
-    CellularReturn::F2,
-    CellularReturn::F2MinusF1,
-    CellularReturn::Cell,
-];
 
 /// The SIMD backends to compare with the reference, or `None` (with a notice) if there are none.
 fn simd_backends(test: &str) -> Option<Vec<Backend>> {
@@ -56,165 +46,59 @@ fn simd_backends(test: &str) -> Option<Vec<Backend>> {
     }
 }
 
-/// Split points of `W` lanes in `D` dimensions, as the driver would hand them to a kernel.
-#[derive(Clone)]
-struct Pts<const D: usize> {
-    frac: [[f32; W]; D],
-    /// `[axis][offset + 1][lane]`
-    lo: [[[u32; W]; 3]; D],
-    hi: [[[u32; W]; 3]; D],
-}
-
-/// How the random cells become hash words.
-#[derive(Clone, Copy, Debug)]
-enum Words {
-    /// Low and high words of a random 64-bit cell (near 0, or anywhere).
-    Prime,
-    /// `cell mod m` with a zero high word.
-    Table(u32),
-    /// Cells already wrapped into `[0, period[a])` (a tiling sines field).
-    Period([u32; 4]),
-}
-
-fn frac(rng: &mut SplitMix64) -> f32 {
-    match rng.below(16) {
-        0 => 0.0,
-        1 => 0.5,
-        2 => 1.0 - f32::EPSILON / 2.0, // the largest float below 1
-        3 => f32::from_bits(1),        // the smallest subnormal
-        _ => (rng.next_u64() >> 40) as f32 * (1.0 / 16_777_216.0),
-    }
-}
-
-fn points<const D: usize>(rng: &mut SplitMix64, w: Words) -> Pts<D> {
-    let mut p = Pts::<D> {
-        frac: [[0.0; W]; D],
-        lo: [[[0; W]; 3]; D],
-        hi: [[[0; W]; 3]; D],
-    };
-    for a in 0..D {
-        for l in 0..W {
-            p.frac[a][l] = frac(rng);
-            let c: i64 = match rng.below(3) {
-                0 => rng.below(64) as i64 - 32,
-                1 => (rng.next_u64() >> 12) as i64 - (1 << 51),
-                _ => rng.next_u64() as i64,
+/// Random lattice coordinates for `W` lanes: cells near 0, anywhere within 2^51 and near the
+/// domain's edge at 2^52, fractions with 0, 1/2, the largest float below 1 and tiny values
+/// mixed in, and now and then a lane outside the domain (NaN, infinite, past 2^52 cells).
+fn coords<const D: usize>(rng: &mut SplitMix64) -> [[f64; W]; D] {
+    let mut x = [[0.0f64; W]; D];
+    for xa in x.iter_mut() {
+        for v in xa.iter_mut() {
+            let frac = match rng.below(8) {
+                0 => 1e-300,
+                _ => f64::from(frac(rng)),
             };
-            for o in 0..3 {
-                let co = c.wrapping_add(o as i64 - 1);
-                let (lo, hi) = match w {
-                    Words::Prime => (co as u32, (co >> 32) as u32),
-                    Words::Table(m) => (co.rem_euclid(m as i64) as u32, 0),
-                    Words::Period(q) => (co.rem_euclid(q[a] as i64) as u32, 0),
-                };
-                p.lo[a][o][l] = lo;
-                p.hi[a][o][l] = hi;
-            }
+            let cell = match rng.below(8) {
+                0..=3 => rng.below(64) as f64 - 32.0,
+                4 | 5 => ((rng.next_u64() >> 13) as i64 - (1 << 50)) as f64,
+                6 => {
+                    (4_503_599_627_370_496.0 - rng.below(64) as f64)
+                        * [1.0, -1.0][rng.below(2) as usize]
+                }
+                _ => [f64::NAN, f64::INFINITY, 9.1e15, -1e300, -0.0][rng.below(5) as usize],
+            };
+            *v = cell + frac;
         }
     }
-    p
+    x
 }
 
-#[inline(always)]
-fn axes<L: Lane, const D: usize>(p: &Pts<D>, i: usize) -> [Axis<L>; D] {
-    core::array::from_fn(|a| Axis {
-        frac: L::load(&p.frac[a][i..]),
-        cells: core::array::from_fn(|o| Cell {
-            lo: L::load_u(&p.lo[a][o][i..]),
-            hi: L::load_u(&p.hi[a][o][i..]),
-        }),
-    })
+/// One octave of `field` at the `W` points, `L::N` lanes at a time: value and gradient bits
+/// per lane, and which lanes were outside the domain.
+struct Eval<'a, const D: usize, const GRAD: bool> {
+    field: &'a Field,
+    x: &'a [[f64; W]; D],
 }
 
-/// A kernel with its compiled constants.
-enum Kernel {
-    White,
-    Value(Interp),
-    Perlin(Interp, Gradients, f32),
-    Simplex(SimplexPlan, f32, Gradients),
-    Cellular(CellularPlan),
-    Sines(SinesPlan),
-}
+type Out<const D: usize> = ([f32; W], [[f32; W]; D], [bool; W]);
 
-impl Kernel {
-    fn name(&self) -> String {
-        match self {
-            Kernel::White => "white".into(),
-            Kernel::Value(i) => format!("value/{i:?}"),
-            Kernel::Perlin(i, ..) => format!("perlin/{i:?}"),
-            Kernel::Simplex(..) => "simplex".into(),
-            Kernel::Cellular(c) => format!("cellular/{:?}/{:?}", c.metric, c.returns),
-            Kernel::Sines(s) => format!("sines/q={:?}", s.q),
-        }
-    }
-}
-
-/// Outputs of one batch: value and gradient bits per lane.
-type Out<const D: usize> = ([f32; W], [[f32; W]; D]);
-
-/// Evaluate `kernel` at the `W` points, `L::N` lanes at a time.
-struct Eval<'a, H, const D: usize, const GRAD: bool> {
-    kernel: &'a Kernel,
-    h: &'a H,
-    p: &'a Pts<D>,
-}
-
-impl<H: LatticeHash, const D: usize, const GRAD: bool> LaneFn for Eval<'_, H, D, GRAD> {
+impl<const D: usize, const GRAD: bool> LaneFn for Eval<'_, D, GRAD> {
     type Output = Out<D>;
     #[inline(always)]
     fn call<L: Lane>(self) -> Out<D> {
-        let mut val = [0.0f32; W];
-        let mut grad = [[0.0f32; W]; D];
+        let (mut val, mut grad, mut outside) = ([0.0f32; W], [[0.0f32; W]; D], [false; W]);
         for i in (0..W).step_by(L::N) {
-            let p = axes::<L, D>(self.p, i);
-            let zero = [L::splat(0.0); D];
-            let (v, g) = match self.kernel {
-                Kernel::White => (white::eval::<L, H, D>(self.h, &p), zero),
-                Kernel::Value(c) => value::eval::<L, H, D, GRAD>(*c, self.h, &p),
-                Kernel::Perlin(c, grads, scale) => {
-                    perlin::eval::<L, H, D, GRAD>(*c, grads, *scale, self.h, &p)
-                }
-                Kernel::Simplex(sp, skew, grads) => {
-                    let corners = corner_hashes::<L, H, D>(self.h, &p);
-                    let r = simplex::eval::<L, H, D, GRAD>(
-                        sp,
-                        *skew,
-                        grads,
-                        self.h,
-                        Corners::Hashes(&corners),
-                        &p,
-                    );
-                    // The same kernel from the corners' gradients (what a driver caches) must
-                    // give the same bits.
-                    let mut cg = [[L::splat(0.0); D]; 16];
-                    for (g, &c) in cg.iter_mut().zip(corners.iter()).take(1 << D) {
-                        *g = grads.pick::<L, D>(self.h.bits::<L>(c));
-                    }
-                    let q = simplex::eval::<L, H, D, GRAD>(
-                        sp,
-                        *skew,
-                        grads,
-                        self.h,
-                        Corners::Gradients(&cg),
-                        &p,
-                    );
-                    let (mut a, mut b) = ([0.0f32; 16], [0.0f32; 16]);
-                    L::store(r.0, &mut a);
-                    L::store(q.0, &mut b);
-                    for i in 0..L::N {
-                        assert_eq!(a[i].to_bits(), b[i].to_bits(), "corner gradients");
-                    }
-                    r
-                }
-                Kernel::Cellular(cp) => (cellular::eval::<L, H, D>(cp, self.h, &p), zero),
-                Kernel::Sines(sp) => sines::eval::<L, D, GRAD>(sp, &p),
-            };
+            let mut x = [L::scratch(0.0f64); D];
+            for (xa, all) in x.iter_mut().zip(self.x) {
+                xa.as_mut().copy_from_slice(&all[i..i + L::N]);
+            }
+            let (v, g, nan) = self.field.octave_lanes::<L, D, GRAD>(0, &x).unwrap();
             L::store(v, &mut val[i..]);
             for a in 0..D {
                 L::store(g[a], &mut grad[a][i..]);
             }
+            outside[i..i + L::N].copy_from_slice(nan.as_ref());
         }
-        (val, grad)
+        (val, grad, outside)
     }
 }
 
@@ -222,51 +106,62 @@ fn same_bits(a: &[f32], b: &[f32]) -> bool {
     a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
-/// Compare every backend with the scalar reference on `ROUNDS` batches; returns batches checked.
-fn check<H: LatticeHash, const D: usize>(
-    backends: &[Backend],
-    kernel: &Kernel,
-    h: &H,
-    hash_name: &str,
-    words: Words,
-    rng: &mut SplitMix64,
-) -> usize {
+/// A fraction in [0, 1), with 0, 1/2, the largest float below 1 and the smallest subnormal
+/// mixed in.
+fn frac(rng: &mut SplitMix64) -> f32 {
+    match rng.below(16) {
+        0 => 0.0,
+        1 => 0.5,
+        2 => 1.0 - f32::EPSILON / 2.0,
+        3 => f32::from_bits(1),
+        _ => (rng.next_u64() >> 40) as f32 * (1.0 / 16_777_216.0),
+    }
+}
+
+/// The bits of `a` and `b` agree on every lane inside the domain.
+fn same_bits_inside(a: &[f32], b: &[f32], outside: &[bool]) -> bool {
+    a.iter()
+        .zip(b)
+        .zip(outside)
+        .all(|((x, y), &out)| out || x.to_bits() == y.to_bits())
+}
+
+/// One octave at `x` on backend `b`, with the gradient where the field has one: (values and
+/// gradients, lanes outside), after checking that the value is the same with and without it.
+fn eval<const D: usize>(b: Backend, field: &Field, x: &[[f64; W]; D], recipe: &Value) -> Out<D> {
+    let value = b.run(Eval::<D, false> { field, x });
+    if !field.has_gradient() {
+        return value;
+    }
+    let with_gradient = b.run(Eval::<D, true> { field, x });
+    assert!(
+        same_bits_inside(&with_gradient.0, &value.0, &value.2) && with_gradient.2 == value.2,
+        "value differs with and without gradient on {b}: {recipe}, coordinates {x:?}"
+    );
+    with_gradient
+}
+
+/// Compare every backend with the scalar reference on `ROUNDS` batches of one octave of
+/// `recipe` (whose octave 0 has frequency 1, so the coordinates are lattice coordinates).
+fn check<const D: usize>(backends: &[Backend], recipe: &Value, rng: &mut SplitMix64) -> usize {
+    let field = Field::from_json(&recipe.to_string()).unwrap();
     for _ in 0..ROUNDS {
-        let p = points::<D>(rng, words);
-        let want = Backend::Scalar.run(Eval::<H, D, true> { kernel, h, p: &p });
-        let want_v = Backend::Scalar.run(Eval::<H, D, false> { kernel, h, p: &p });
-        assert!(
-            same_bits(&want.0, &want_v.0),
-            "scalar value differs with and without gradient"
-        );
+        let x = coords::<D>(rng);
+        let want = eval::<D>(Backend::Scalar, &field, &x, recipe);
         for &b in backends {
-            let got = b.run(Eval::<H, D, true> { kernel, h, p: &p });
-            let got_v = b.run(Eval::<H, D, false> { kernel, h, p: &p });
-            let ctx = || {
-                format!(
-                    "{} {D}D {hash_name} on {b}: fractions {:?}, cell words {:?}",
-                    kernel.name(),
-                    p.frac,
-                    p.lo
-                )
-            };
+            let got = eval::<D>(b, &field, &x, recipe);
+            let ctx = || format!("{recipe} on {b}: coordinates {x:?}");
+            assert_eq!(got.2, want.2, "lanes outside the domain; {}", ctx());
             assert!(
-                same_bits(&got.0, &want.0),
+                same_bits_inside(&got.0, &want.0, &want.2),
                 "value: {:?} vs scalar {:?}; {}",
                 got.0,
                 want.0,
                 ctx()
             );
-            assert!(
-                same_bits(&got_v.0, &want.0),
-                "value (no gradient): {:?} vs scalar {:?}; {}",
-                got_v.0,
-                want.0,
-                ctx()
-            );
             for a in 0..D {
                 assert!(
-                    same_bits(&got.1[a], &want.1[a]),
+                    same_bits_inside(&got.1[a], &want.1[a], &want.2),
                     "gradient axis {a}: {:?} vs scalar {:?}; {}",
                     got.1[a],
                     want.1[a],
@@ -278,67 +173,112 @@ fn check<H: LatticeHash, const D: usize>(
     ROUNDS
 }
 
-/// The lattice kernels of dimension `d` (all but sines).
-fn lattice_kernels(d: usize) -> Vec<Kernel> {
-    let mut k = vec![Kernel::White];
-    for i in INTERPS {
-        k.push(Kernel::Value(i));
-        k.push(Kernel::Perlin(i, Gradients::new(d), perlin::scale(d, i)));
-    }
-    let (f, g) = simplex::skew(d);
-    k.push(Kernel::Simplex(
-        SimplexPlan {
-            g: g as f32,
-            scale: simplex::scale(d),
-        },
-        f as f32,
-        Gradients::new(d),
-    ));
-    for m in METRICS {
-        for r in RETURNS {
-            for jitter in [1.0, 0.45] {
-                k.push(Kernel::Cellular(CellularPlan::new(d, m, r, jitter)));
+/// Table hashes `(m, n)`: the default 256/256, register-sized (odd, 8, 16, 32), gather-sized.
+const TABLES: [(u32, u32); 6] = [(256, 256), (7, 5), (8, 16), (16, 9), (32, 3), (1000, 777)];
+
+/// The recipe keys whose every choice is a different kernel: each is tried with every kind
+/// (a kind that does not read one repeats its base case).
+const KERNEL_CHOICES: [&str; 3] = ["interp", "cellular.metric", "cellular.return"];
+
+/// Every kernel configuration of dimension `d`, from the registry and the parameter table:
+/// each registered kind with the prime hash and with seeded table hashes of several sizes;
+/// every choice of [`KERNEL_CHOICES`] that the recipe accepts for the kind; cellular with a
+/// jitter below 1; sines tiling; the compat kernels of this dimension. Octave 0 has frequency
+/// 1 in every one.
+fn configs(d: usize, rng: &mut SplitMix64) -> Vec<Value> {
+    let mut v = Vec::new();
+    for kind in Kind::ALL.map(Kind::name) {
+        let base = json!({"kind": kind, "dims": d, "wavelength": 1, "seed": rng.next_u64() >> 1});
+        v.push(base.clone());
+        for (m, n) in TABLES {
+            let mut r = base.clone();
+            r["hash"] = json!("table");
+            r["table"] = json!({"size": m, "noise_size": n});
+            r["seed"] = json!(rng.next_u64() >> 1);
+            v.push(r);
+        }
+        for key in KERNEL_CHOICES {
+            let param = params::param(key).unwrap();
+            let Type::Choice(names) = param.ty else {
+                panic!("{key} is a choice key");
+            };
+            for name in names {
+                let mut r = base.clone();
+                match key.split_once('.') {
+                    Some((object, child)) => r[object][child] = json!(name),
+                    None => r[key] = json!(name),
+                }
+                if Recipe::from_json(&r.to_string()).is_ok() {
+                    v.push(r);
+                }
             }
         }
     }
-    k
+    v.push(json!({"kind": "cellular", "dims": d, "wavelength": 1, "cellular": {"jitter": 0.45}}));
+    v.push(json!({"kind": "cellular", "dims": d, "wavelength": 1,
+                  "cellular": {"jitter": 0.45, "return": "cell", "metric": "chebyshev"}}));
+    v.push(
+        json!({"kind": "sines", "dims": d, "wavelength": 1, "seed": 99,
+                  "sines": {"waves": 12, "per_octave": 2}}),
+    );
+    v.push(
+        json!({"kind": "sines", "dims": d, "wavelength": 1, "seed": 98,
+                  "sines": {"waves": 12, "per_octave": 2},
+                  "period": &[5, 12, 65536, 999][..d]}),
+    );
+    for kind in Kind::ALL.map(Kind::name) {
+        v.push(json!({"kind": kind, "dims": d, "wavelength": 1, "period": &[3, 8, 5, 2][..d]}));
+    }
+    for compat in Compat::NAMES {
+        let kind = if compat == "perlin2002" {
+            "perlin"
+        } else {
+            "simplex"
+        };
+        let r = json!({"kind": kind, "dims": d, "compat": compat, "frequency": 1});
+        if Recipe::from_json(&r.to_string()).is_ok() {
+            v.push(r);
+        }
+    }
+    v
 }
-
-/// Table hashes `(m, n)`: the default 256/256, register-sized (odd, 8, 16, 32), gather-sized.
-const TABLES: [(usize, usize); 6] = [(256, 256), (7, 5), (8, 16), (16, 9), (32, 3), (1000, 777)];
 
 fn all_kernels<const D: usize>(backends: &[Backend]) -> usize {
     let mut rng = SplitMix64::new(0x51_4d_44 + D as u64);
     let mut batches = 0;
-    for kernel in lattice_kernels(D) {
-        let prime = PrimeHash::new(rng.next_u64());
-        batches += check::<_, D>(backends, &kernel, &prime, "prime", Words::Prime, &mut rng);
-        for (m, n) in TABLES {
-            let t = TableHash::from_seed(rng.next_u64(), m, n).unwrap();
-            let name = format!("table {m}/{n}");
-            batches += check::<_, D>(
-                backends,
-                &kernel,
-                &t,
-                &name,
-                Words::Table(m as u32),
-                &mut rng,
+    for recipe in configs(D, &mut rng) {
+        batches += check::<D>(backends, &recipe, &mut rng);
+    }
+    batches
+}
+
+#[test]
+fn every_registered_kind_is_compared() {
+    let mut rng = SplitMix64::new(1);
+    for d in 1..=4 {
+        let configs = configs(d, &mut rng);
+        for kind in Kind::ALL {
+            assert!(
+                configs.iter().filter(|r| r["kind"] == kind.name()).count() > TABLES.len(),
+                "{} {d}D",
+                kind.name()
             );
         }
+        // Every interpolation curve and every cellular metric and return.
+        for key in KERNEL_CHOICES {
+            let Type::Choice(names) = params::param(key).unwrap().ty else {
+                unreachable!()
+            };
+            let (object, child) = key.split_once('.').unwrap_or(("", key));
+            for name in names {
+                assert!(configs.iter().any(|r| if object.is_empty() {
+                    r[child] == *name
+                } else {
+                    r[object][child] == *name
+                }));
+            }
+        }
     }
-    let opt = SinesOptions {
-        waves: 12,
-        per_octave: 2,
-        exponent: 1.0,
-    };
-    let prime = PrimeHash::new(1);
-    let free = Kernel::Sines(SinesPlan::new(D, 99, &opt, None));
-    batches += check::<_, D>(backends, &free, &prime, "-", Words::Prime, &mut rng);
-    let period = [5u64, 12, 65536, 999];
-    let tiled = Kernel::Sines(SinesPlan::new(D, 98, &opt, Some(&period[..D])));
-    let q = [5, 12, 65536, 999];
-    batches += check::<_, D>(backends, &tiled, &prime, "-", Words::Period(q), &mut rng);
-    batches
 }
 
 #[test]
@@ -373,19 +313,17 @@ fn kernels_4d_match_scalar() {
 #[test]
 fn comparison_detects_a_difference() {
     let mut rng = SplitMix64::new(5);
-    let p = points::<2>(&mut rng, Words::Prime);
-    let k = Kernel::Value(Interp::Quintic);
-    let a = Backend::Scalar.run(Eval::<_, 2, false> {
-        kernel: &k,
-        h: &PrimeHash::new(1),
-        p: &p,
-    });
-    let b = Backend::Scalar.run(Eval::<_, 2, false> {
-        kernel: &k,
-        h: &PrimeHash::new(2),
-        p: &p,
-    });
-    assert!(!same_bits(&a.0, &b.0));
+    let x = coords::<2>(&mut rng);
+    let field = |seed: u64| {
+        Field::from_json(
+            &json!({"kind": "value", "dims": 2, "wavelength": 1, "seed": seed}).to_string(),
+        )
+        .unwrap()
+    };
+    let (f1, f2) = (field(1), field(2));
+    let a = Backend::Scalar.run(Eval::<2, false> { field: &f1, x: &x });
+    let b = Backend::Scalar.run(Eval::<2, false> { field: &f2, x: &x });
+    assert!(!same_bits_inside(&a.0, &b.0, &a.2));
 }
 
 /// Interesting floats: zeros, infinities, NaN, subnormals, the extremes, and random values.

@@ -57,12 +57,11 @@ use crate::fractal::Acc;
 use crate::grid::Grid;
 use crate::hash::{Cell, Hasher, LatticeHash};
 use crate::interp;
-use crate::kinds::KernelPlan;
-use crate::kinds::Octave;
 use crate::kinds::cellular::{self, Nearest};
 use crate::kinds::perlin::{self, Perlin};
-use crate::kinds::simplex::{self, Corners, Simplex, SimplexPlan};
+use crate::kinds::simplex::{self, Corners, Simplex, SimplexOctave, SimplexPlan};
 use crate::kinds::value::{self, Value};
+use crate::kinds::{Octave, RowForm};
 use crate::lanes::clamp;
 use crate::lanes::{Lane, LaneJob, Scalar};
 use crate::lattice::Gradients;
@@ -110,6 +109,8 @@ enum Plan<L: Lane> {
 /// [`simplex::skewed_split`] computes from axis 0 alone (see [`simplex_batch`]).
 struct SimplexX<L: Lane> {
     batches: Vec<SimplexXBatch<L>>,
+    /// The octave's skew.
+    octave: SimplexOctave,
     /// Whether batches mostly lie in one or two skewed cells, so that the corner gradients
     /// are worth keeping from batch to batch ([`RowCache`]); else every batch hashes.
     cached: bool,
@@ -170,23 +171,15 @@ struct Tables {
 /// most 22 cells, within a 32-entry window (4 `vpermps`).
 const MAX_CELLS_PER_SAMPLE: f64 = 3.0;
 
-/// Whether a layer's kernel has a row form.
-fn has_rows(k: &KernelPlan) -> bool {
-    matches!(
-        k,
-        KernelPlan::Value(_)
-            | KernelPlan::Perlin(_)
-            | KernelPlan::Cellular(_)
-            | KernelPlan::Simplex(_)
-    )
-}
-
 /// Fill `out` with the grid by row tables. Returns `false`, having written nothing, when no
 /// octave can use them (the caller then fills per point).
 #[inline(always)]
 pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f32]) -> bool {
     let l = &f.main;
-    if f.warp.is_some() || !has_rows(&l.kernel) {
+    let Some(form) = l.kernel.row_form() else {
+        return false;
+    };
+    if f.warp.is_some() {
         return false;
     }
     let shape = grid.shape();
@@ -198,7 +191,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     let plans: Vec<Plan<L>> = l
         .octaves
         .iter()
-        .map(|o| x_axis::<L>(&l.kernel, o, &xs, grid.step()[0]))
+        .map(|o| x_axis::<L>(form, o, &xs, grid.step()[0]))
         .collect();
     if plans.iter().all(|p| matches!(p, Plan::General)) {
         return false;
@@ -229,7 +222,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
             ok &= match p {
                 Plan::Fast(xa) => match &o.hasher {
                     Hasher::Prime(h) => L::outline(BuildJob::<L, _, D> {
-                        kernel: &l.kernel,
+                        form,
                         o,
                         h,
                         x: &x,
@@ -237,7 +230,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                         t,
                     }),
                     Hasher::Table(h) => L::outline(BuildJob::<L, _, D> {
-                        kernel: &l.kernel,
+                        form,
                         o,
                         h: h.as_ref(),
                         x: &x,
@@ -245,7 +238,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                         t,
                     }),
                 },
-                Plan::Simplex(_) => simplex_row::<D>(o, &x, t),
+                Plan::Simplex(sx) => simplex_row::<D>(o, &sx.octave.sk, &x, t),
                 Plan::General => true,
             };
         }
@@ -257,7 +250,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
         if single && !general {
             let sink = &mut ToRow { fin, row };
             run_octave::<L, D, _>(
-                l,
+                form,
                 &l.octaves[0],
                 &plans[0],
                 &tables[0],
@@ -282,7 +275,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                         amp: o.amp,
                         accs: &mut accs,
                     };
-                    run_octave::<L, D, _>(l, o, p, t, cache, &mut sink);
+                    run_octave::<L, D, _>(form, o, p, t, cache, &mut sink);
                 }
                 Plan::General => {
                     for (b, (acc, nan)) in accs.iter_mut().zip(nans.iter_mut()).enumerate() {
@@ -310,9 +303,9 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
 
 /// Split the x coordinates of one octave for the whole fill, or `General` when the octave has
 /// more than one cell per sample or a coordinate does not split.
-fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
-    if let KernelPlan::Simplex(_) = kernel {
-        return simplex_x::<L>(o, xs, step);
+fn x_axis<L: Lane>(form: RowForm, o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
+    if let RowForm::Simplex(simplex) = form {
+        return simplex_x::<L>(o, simplex.octaves[o.index], xs, step);
     }
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !((step * o.freq).abs() <= MAX_CELLS_PER_SAMPLE) {
@@ -334,18 +327,17 @@ fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Pl
     }
     let lowest = *cells.iter().min().expect("a non-empty row");
     let highest = *cells.iter().max().expect("a non-empty row");
-    let (first, lines) = match kernel {
+    let (first, lines) = match form {
         // x-lines lowest ..= highest + 1.
-        KernelPlan::Value(_) | KernelPlan::Perlin(_) => (lowest, highest - lowest + 2),
+        RowForm::Value(_) | RowForm::Perlin(_) => (lowest, highest - lowest + 2),
         // neighbour cells lowest - 1 ..= highest + 1.
         _ => (lowest - 1, highest - lowest + 3),
     };
-    let s = match kernel {
-        KernelPlan::Value(Value { interp: c }) | KernelPlan::Perlin(Perlin { interp: c, .. }) => {
-            frac.iter()
-                .map(|&t| interp::curve::<Scalar>(*c, t).0)
-                .collect()
-        }
+    let s = match form {
+        RowForm::Value(Value { interp: c }) | RowForm::Perlin(Perlin { interp: c, .. }) => frac
+            .iter()
+            .map(|&t| interp::curve::<Scalar>(*c, t).0)
+            .collect(),
         // Cellular has no curve; zeros keep the per-batch iteration uniform.
         _ => vec![0.0; frac.len()],
     };
@@ -391,15 +383,15 @@ fn x_axis<L: Lane>(kernel: &KernelPlan, o: &Octave, xs: &[f64], step: f64) -> Pl
 /// the per-point path), for a tiling octave (whose vertices are reduced lane by lane), for a
 /// table hash whose size is not a power of two (reduced lane by lane) and where an x
 /// coordinate does not split.
-fn simplex_x<L: Lane>(o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
+fn simplex_x<L: Lane>(o: &Octave, so: SimplexOctave, xs: &[f64], step: f64) -> Plan<L> {
     let vector_words = match &o.hasher {
         Hasher::Prime(_) => true,
         Hasher::Table(t) => t.size().is_power_of_two(),
     };
-    if L::N == 1 || o.canon.is_some() || o.period.iter().any(|&p| p != 0) || !vector_words {
+    if L::N == 1 || so.canon.is_some() || o.period.iter().any(|&p| p != 0) || !vector_words {
         return Plan::General;
     }
-    debug_assert_eq!(o.sk.g, 1 << simplex::SKEW_BITS);
+    debug_assert_eq!(so.sk.g, 1 << simplex::SKEW_BITS);
     let n0 = xs.len();
     let mut batches = Vec::with_capacity(n0.div_ceil(L::N));
     for b in 0..n0.div_ceil(L::N) {
@@ -413,7 +405,7 @@ fn simplex_x<L: Lane>(o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
             let Some((c, f)) = split(xs[(b * L::N + i).min(n0 - 1)] * o.freq) else {
                 return Plan::General;
             };
-            let (n, t) = skew_parts(&o.sk, c);
+            let (n, t) = skew_parts(&so.sk, c);
             f0.as_mut()[i] = f;
             t0.as_mut()[i] = t;
             let k = c + n;
@@ -435,7 +427,11 @@ fn simplex_x<L: Lane>(o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
     }
     // A batch spans about `N |step frequency|` cells along axis 0 (and fewer on the others).
     let cached = L::N as f64 * (step * o.freq).abs() <= ROW_CACHE_SPAN;
-    Plan::Simplex(SimplexX { batches, cached })
+    Plan::Simplex(SimplexX {
+        batches,
+        cached,
+        octave: so,
+    })
 }
 
 /// Octaves whose batches span more x cells than this hash every batch lane by lane: the
@@ -459,7 +455,7 @@ fn skew_parts(sk: &simplex::Skew, s: i64) -> (i64, u32) {
 #[inline(always)]
 #[allow(clippy::type_complexity)]
 fn outer<L: Lane, const D: usize>(
-    kernel: &KernelPlan,
+    form: RowForm,
     o: &Octave,
     x: &[f64; D],
     wm: Words,
@@ -490,8 +486,8 @@ fn outer<L: Lane, const D: usize>(
                 key[a][2 * (k - 1) + 1] = w.hi;
             }
         }
-        if let KernelPlan::Value(Value { interp: cv })
-        | KernelPlan::Perlin(Perlin { interp: cv, .. }) = kernel
+        if let RowForm::Value(Value { interp: cv }) | RowForm::Perlin(Perlin { interp: cv, .. }) =
+            form
         {
             (s[a], ds[a]) = interp::curve::<L>(*cv, p[a].frac);
         }
@@ -521,7 +517,7 @@ const PAD: usize = 4 * 16 + 2;
 /// and each kind's octave over a row are jobs ([`Lane::outline`]): one call per octave and row,
 /// nothing per batch.
 struct BuildJob<'a, L: Lane, H, const D: usize> {
-    kernel: &'a KernelPlan,
+    form: RowForm<'a>,
     o: &'a Octave,
     h: &'a H,
     x: &'a [f64; D],
@@ -533,7 +529,7 @@ impl<L: Lane, H: LatticeHash, const D: usize> LaneJob<L> for BuildJob<'_, L, H, 
     type Output = bool;
     #[inline(always)]
     fn call(self) -> bool {
-        build::<L, H, D>(self.kernel, self.o, self.h, self.x, self.xa, self.t)
+        build::<L, H, D>(self.form, self.o, self.h, self.x, self.xa, self.t)
     }
 }
 
@@ -542,7 +538,7 @@ impl<L: Lane, H: LatticeHash, const D: usize> LaneJob<L> for BuildJob<'_, L, H, 
 /// for a sample in that cell). `false` when an outer coordinate does not split.
 #[inline(always)]
 fn build<L: Lane, H: LatticeHash, const D: usize>(
-    kernel: &KernelPlan,
+    form: RowForm,
     o: &Octave,
     h: &H,
     x: &[f64; D],
@@ -553,19 +549,19 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
         Hasher::Table(th) => Words::Table(th.size()),
         Hasher::Prime(_) => Words::Prime,
     };
-    let Some((p, s, ds, key)) = outer::<L, D>(kernel, o, x, wm) else {
+    let Some((p, s, ds, key)) = outer::<L, D>(form, o, x, wm) else {
         return false;
     };
     let len = xa.lines + PAD;
-    match kernel {
-        KernelPlan::Value(_) | KernelPlan::Perlin(_) => {
+    match form {
+        RowForm::Value(_) | RowForm::Perlin(_) => {
             // The x-line corners' lattice values (value) or gradients (perlin) depend only on
             // the cells: they are kept from row to row while the outer cells stay the same
             // (about 100 rows at a wavelength of 100 samples), and only the blends over the
             // outer fractions are redone. Per x-line batch `kb`, corner `m` and (perlin) axis
             // `a`, one lane vector at `((kb * M + m) * A + a) * N`.
             let corners = 1usize << (D - 1);
-            let comps = if matches!(kernel, KernelPlan::Perlin(_)) {
+            let comps = if matches!(form, RowForm::Perlin(_)) {
                 D
             } else {
                 1
@@ -589,14 +585,14 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
                         hs[m] = h.step::<L>(pre[m], w);
                     }
                     let at = &mut t.corner[kb * per..(kb + 1) * per];
-                    match kernel {
-                        KernelPlan::Value(_) => {
+                    match form {
+                        RowForm::Value(_) => {
                             let v = value::line_values::<L, H, D>(h, &hs);
                             for m in 0..corners {
                                 L::store(v[m], &mut at[m * L::N..]);
                             }
                         }
-                        KernelPlan::Perlin(Perlin { grads, .. }) => {
+                        RowForm::Perlin(Perlin { grads, .. }) => {
                             let g = perlin::line_gradients::<L, H, D>(grads, h, &hs);
                             for m in 0..corners {
                                 for a in 0..D {
@@ -613,15 +609,15 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
             t.b.resize(len, 0.0);
             for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
                 let at = &t.corner[kb * per..(kb + 1) * per];
-                match kernel {
-                    KernelPlan::Value(_) => {
+                match form {
+                    RowForm::Value(_) => {
                         let mut v = [L::splat(0.0); 8];
                         for m in 0..corners {
                             v[m] = L::load(&at[m * L::N..]);
                         }
                         L::store(value::line_with::<L, D>(&v, &s), &mut t.a[k..]);
                     }
-                    KernelPlan::Perlin(_) => {
+                    RowForm::Perlin(_) => {
                         let mut g = [[L::splat(0.0); D]; 8];
                         for m in 0..corners {
                             for a in 0..D {
@@ -636,7 +632,7 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
                 }
             }
         }
-        KernelPlan::Cellular(cp) => {
+        RowForm::Cellular(cp) => {
             let combos = 3usize.pow(D as u32 - 1);
             t.stride = len;
             for buf in [&mut t.t, &mut t.o, &mut t.v] {
@@ -666,14 +662,19 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
                 }
             }
         }
-        _ => unreachable!("only kernels with a row form get row tables"),
+        RowForm::Simplex(_) => unreachable!("simplex rows have no row tables"),
     }
     true
 }
 
 /// A simplex octave's row: the outer axes' part of the skewed split into `t.simplex`;
 /// `false` (the row goes per point) when an outer coordinate does not split.
-fn simplex_row<const D: usize>(o: &Octave, x: &[f64; D], t: &mut Tables) -> bool {
+fn simplex_row<const D: usize>(
+    o: &Octave,
+    sk: &simplex::Skew,
+    x: &[f64; D],
+    t: &mut Tables,
+) -> bool {
     let mut c = [0i64; 4];
     let mut row = SimplexRow::default();
     for a in 1..D {
@@ -684,7 +685,7 @@ fn simplex_row<const D: usize>(o: &Octave, x: &[f64; D], t: &mut Tables) -> bool
         (c[a], row.f[a]) = (ca, fa);
         row.sigma += fa;
     }
-    let (n, tt) = skew_parts(&o.sk, c.iter().sum());
+    let (n, tt) = skew_parts(sk, c.iter().sum());
     row.t = tt;
     for (a, (base, &ca)) in row.base.iter_mut().zip(c.iter()).take(D).enumerate() {
         let b = if a == 0 { n } else { ca + n };
@@ -849,7 +850,7 @@ fn look<L: Lane, const S: usize>(table: &[f32], win: Option<(u32, u32)>, lane: L
 /// One octave of a row by its plan (`Fast` or `Simplex`), each batch's value into `sink`.
 #[inline(always)]
 fn run_octave<L: Lane, const D: usize, S: Sink<L>>(
-    l: &super::Layer,
+    form: RowForm,
     o: &Octave,
     plan: &Plan<L>,
     t: &Tables,
@@ -857,32 +858,32 @@ fn run_octave<L: Lane, const D: usize, S: Sink<L>>(
     sink: &mut S,
 ) {
     match plan {
-        Plan::Fast(xa) => match &l.kernel {
-            KernelPlan::Value(_) => L::outline(RowsJob::<L, D, S, ValueRows> {
-                l,
+        Plan::Fast(xa) => match form {
+            RowForm::Value(_) => L::outline(RowsJob::<L, D, S, ValueRows> {
+                form,
                 xa,
                 t,
                 sink,
                 kind: core::marker::PhantomData,
             }),
-            KernelPlan::Perlin(_) => L::outline(RowsJob::<L, D, S, PerlinRows> {
-                l,
+            RowForm::Perlin(_) => L::outline(RowsJob::<L, D, S, PerlinRows> {
+                form,
                 xa,
                 t,
                 sink,
                 kind: core::marker::PhantomData,
             }),
-            KernelPlan::Cellular(_) => L::outline(RowsJob::<L, D, S, CellularRows> {
-                l,
+            RowForm::Cellular(_) => L::outline(RowsJob::<L, D, S, CellularRows> {
+                form,
                 xa,
                 t,
                 sink,
                 kind: core::marker::PhantomData,
             }),
-            _ => unreachable!("only kernels with a row form get row tables"),
+            RowForm::Simplex(_) => unreachable!("simplex rows have no row tables"),
         },
         Plan::Simplex(sx) => {
-            let KernelPlan::Simplex(Simplex { sp, grads }) = &l.kernel else {
+            let RowForm::Simplex(Simplex { sp, grads, .. }) = form else {
                 unreachable!("a simplex plan belongs to a simplex layer")
             };
             let row = &t.simplex;
@@ -944,8 +945,8 @@ impl<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>> LaneJob<L>
 trait RowKind {
     /// What a batch reads besides the tables.
     type State;
-    /// The state of a layer of this kind.
-    fn state(l: &super::Layer) -> Self::State;
+    /// The state of a layer of this row form.
+    fn state(form: RowForm) -> Self::State;
     /// One batch's value in the kind's native range, from the row tables (the same
     /// operations, in the same order, as the kernel's per-point `eval` after its x-lines).
     fn batch<L: Lane, const D: usize>(
@@ -958,7 +959,7 @@ trait RowKind {
 
 /// One kind's fast octave over a row as a function of its own (see [`BuildJob`] for why).
 struct RowsJob<'a, L: Lane, const D: usize, S, K> {
-    l: &'a super::Layer,
+    form: RowForm<'a>,
     xa: &'a XAxis<L>,
     t: &'a Tables,
     sink: &'a mut S,
@@ -972,7 +973,7 @@ impl<L: Lane, const D: usize, S: Sink<L>, K: RowKind> LaneJob<L> for RowsJob<'_,
     /// each lookup is one permute.
     #[inline(always)]
     fn call(self) {
-        let state = K::state(self.l);
+        let state = K::state(self.form);
         for (b, xb) in self.xa.batches.iter().enumerate() {
             let v = match xb.win {
                 Some((w, n)) if n as usize == L::N => {
@@ -1003,7 +1004,7 @@ fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
         Hasher::Prime(_) => Words::Prime,
     };
     // Locals, so the loop need not reload them after each store.
-    let (skew32, sp, row) = (o.sk.c, sp.clone(), *row);
+    let (skew32, sp, row) = (sx.octave.sk.c, sp.clone(), *row);
     // A row's cells are told apart by their low words only (see `RowCache`), so nothing is
     // kept from the row before.
     cache.valid = false;
@@ -1294,7 +1295,7 @@ struct CellularRows;
 
 impl RowKind for ValueRows {
     type State = ();
-    fn state(_: &super::Layer) {}
+    fn state(_: RowForm) {}
     #[inline(always)]
     fn batch<L: Lane, const D: usize>(
         _: &(),
@@ -1309,8 +1310,8 @@ impl RowKind for ValueRows {
 impl RowKind for PerlinRows {
     /// The kernel's scale.
     type State = f32;
-    fn state(l: &super::Layer) -> f32 {
-        let KernelPlan::Perlin(Perlin { scale, .. }) = &l.kernel else {
+    fn state(form: RowForm) -> f32 {
+        let RowForm::Perlin(Perlin { scale, .. }) = form else {
             unreachable!("perlin rows belong to a perlin layer")
         };
         *scale
@@ -1330,8 +1331,8 @@ impl RowKind for CellularRows {
     /// A copy of the plan: its metric and return are then loop-invariant locals, and their
     /// branches leave the batch loop.
     type State = cellular::CellularPlan;
-    fn state(l: &super::Layer) -> cellular::CellularPlan {
-        let KernelPlan::Cellular(cp) = &l.kernel else {
+    fn state(form: RowForm) -> cellular::CellularPlan {
+        let RowForm::Cellular(cp) = form else {
             unreachable!("cellular rows belong to a cellular layer")
         };
         cp.clone()

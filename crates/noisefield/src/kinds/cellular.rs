@@ -23,7 +23,7 @@
 use crate::error::Error;
 use crate::hash::LatticeHash;
 use crate::kinds::LayerSpec;
-use crate::kinds::{Batch, Kernel};
+use crate::kinds::{Batch, Kernel, RowForm};
 use crate::lanes::Lane;
 use crate::lattice::Axis;
 use crate::recipe::OutputRange;
@@ -196,6 +196,10 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize>(
 
 impl Kernel for CellularPlan {
     const GRADIENT: bool = false;
+
+    fn row_form(&self) -> Option<RowForm<'_>> {
+        Some(RowForm::Cellular(self))
+    }
 
     fn compile(s: &LayerSpec) -> Result<Self, Error> {
         let c = s.cellular.cloned().unwrap_or_default();

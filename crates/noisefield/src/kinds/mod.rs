@@ -1,15 +1,18 @@
 //! The noise kinds, one module each, behind one trait, listed once in the registry.
 //!
 //! Each kind implements the crate's `Kernel` trait: how it is compiled from its part of the
-//! recipe, its native range, whether it has an analytic gradient, and its evaluation of one
-//! octave over a batch of lanes. The per-point driver ([`crate::field`]) is generic over the
-//! trait: it scales the coordinates to the octave's lattice, calls the kernel, sums the octaves
-//! with the fractal, warps and maps the range, without naming a kind. Two parts still match on
-//! kinds: the grid row form (`field::rows`: value, perlin, cellular and simplex) and the
-//! per-octave data of sines (its waves) and simplex (its skew), made in `field::compile_layer`.
+//! recipe and its data per octave (`Kernel::prepare`), its native range, whether it has an
+//! analytic gradient or a batch cache, its evaluation of one octave over a batch of lanes, and
+//! which grid row form it fits (`Kernel::row_form`, optional). The driver ([`crate::field`])
+//! is generic over the trait: it compiles the octaves, scales the coordinates to each
+//! octave's lattice, calls the kernel, sums the octaves with the fractal, warps and maps the
+//! range, without naming a kind; the grid fast path (`field::rows`) works from the row form,
+//! which names a lattice shape (interpolated values, interpolated gradients, feature points,
+//! the skewed simplex lattice), not a kind.
 //!
 //! Adding a kind: its module here with a `Kernel` impl and its doc section, one line in the
-//! registry below (which also makes it a [`Kind`] of the recipe, with its name), and its vectors
+//! registry ([`crate::choices`], which also makes it a [`Kind`] of the recipe, with its name),
+//! and its vectors
 //! (`noisefield-vectors` generates them for every registered kind; the property and backend
 //! tests iterate [`Kind::ALL`]).
 //!
@@ -27,15 +30,13 @@ pub mod value;
 pub mod value_cubic;
 pub mod white;
 
+pub use crate::choices::Kind;
+use crate::choices::{Compat, HashMode, Interp, OutputRange};
 use crate::error::Error;
 use crate::hash::{Hasher, LatticeHash};
 use crate::lanes::Lane;
 use crate::lattice::{Axis, Words};
-use crate::recipe::{
-    CellularOptions, Compat, Fractal, HashMode, Interp, OutputRange, SinesOptions, TableOptions,
-};
-use serde::{Deserialize, Serialize};
-use std::sync::Arc;
+use crate::recipe::{CellularOptions, Fractal, SinesOptions, TableOptions};
 
 /// The settings a layer is compiled from (the main field and warp components share this path).
 pub(crate) struct LayerSpec<'a> {
@@ -55,10 +56,15 @@ pub(crate) struct LayerSpec<'a> {
     pub(crate) key: &'a str,
 }
 
-/// One octave: its frequency, amplitude, hash and period, and the per-octave data of the kinds
-/// that have some (sines' waves, simplex's skew).
+/// One octave, whatever the kind: its place in the layer, seed, frequency, amplitude, hash and
+/// period. A kind's own data per octave (sines' waves, simplex's skew) is in its kernel, made
+/// by [`Kernel::prepare`] and indexed by `index`.
 #[derive(Clone, Debug)]
 pub(crate) struct Octave {
+    /// The octave's place in its layer, 0 for the coarsest.
+    pub(crate) index: usize,
+    /// The octave's seed: the layer's plus `index * fractal.seed_offset`, wrapping.
+    pub(crate) seed: u64,
     /// Lattice cells per input unit.
     pub(crate) freq: f64,
     pub(crate) freq32: f32,
@@ -66,11 +72,6 @@ pub(crate) struct Octave {
     pub(crate) hasher: Hasher,
     /// Period in lattice cells per axis (0: none).
     pub(crate) period: [u64; 4],
-    pub(crate) sines: Option<Arc<sines::SinesPlan>>,
-    /// Simplex: the skew (F as float32, or the tiling skew j/g) as a fraction.
-    pub(crate) sk: simplex::Skew,
-    /// Simplex on a tiling field: `(j, g)` of the skew, for the exact vertex reduction.
-    pub(crate) canon: Option<(u64, u64)>,
 }
 
 /// One noise kind's compiled form and its per-octave evaluation.
@@ -85,8 +86,25 @@ pub(crate) trait Kernel: Clone + core::fmt::Debug + Send + Sync + 'static {
     /// them, which can pass the range (Improved Noise reaches about 1.036).
     const CLAMPED: bool = true;
 
+    /// Whether the kind keeps a cache per octave and batch stream on SIMD backends
+    /// ([`Batch::cache`]; simplex's corner gradients of the last cell).
+    const BATCH_CACHE: bool = false;
+
     /// Compile the kind's part of a layer (the main field or a warp component).
     fn compile(spec: &LayerSpec) -> Result<Self, Error>;
+
+    /// Derive the kind's data per octave once the layer's octaves are known (their seeds,
+    /// frequencies and periods): sines draws each octave's waves, simplex finds each octave's
+    /// skew. A kind may refuse an octave here (sines' period limit). Most kinds have none.
+    fn prepare(&mut self, _spec: &LayerSpec, _octaves: &[Octave]) -> Result<(), Error> {
+        Ok(())
+    }
+
+    /// The grid row form the kind fits ([`RowForm`]), if any; a kind without one is filled
+    /// per point on grids too.
+    fn row_form(&self) -> Option<RowForm<'_>> {
+        None
+    }
 
     /// The range of one octave's output: [`OutputRange::Unit`] or [`OutputRange::Signed`].
     const NATIVE: OutputRange;
@@ -101,7 +119,7 @@ pub(crate) trait Kernel: Clone + core::fmt::Debug + Send + Sync + 'static {
 
 /// What a kernel receives for one octave and batch.
 pub(crate) struct Batch<'a, L: Lane, H, const D: usize> {
-    /// The octave (frequency, hash, period, per-octave data).
+    /// The octave (index, seed, frequency, hash, period).
     pub o: &'a Octave,
     /// The octave's hash.
     pub h: &'a H,
@@ -135,6 +153,24 @@ impl<L: Lane, H, const D: usize> Batch<'_, L, H, D> {
     }
 }
 
+/// The grid row forms of the driver (`field::rows`): how an octave is computed along a grid
+/// row from tables its samples share. A kernel names the one it fits ([`Kernel::row_form`]);
+/// each form is the row machinery of one lattice shape, which the kernels of that shape reuse.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum RowForm<'a> {
+    /// Interpolated lattice values, axis 0 last: per x-line the outer blend
+    /// ([`value::line`]).
+    Value(&'a value::Value),
+    /// Interpolated lattice gradients, axis 0 last: per x-line `P` and `Q` ([`perlin::line`]).
+    Perlin(&'a perlin::Perlin),
+    /// Feature points in the 3^D neighbour cells, axis 0 last: per outer neighbour and x cell
+    /// the axis-0 jitter, the outer metric and the cell value ([`cellular::feature_outer`]).
+    Cellular(&'a cellular::CellularPlan),
+    /// The skewed simplex lattice: the integer skew split into a part per x sample and a part
+    /// per row ([`simplex::skewed_split`]).
+    Simplex(&'a simplex::Simplex),
+}
+
 /// Generic code run on the kernel of a layer, whatever its kind ([`KernelPlan::with`]).
 pub(crate) trait KernelFn {
     /// What `call` returns.
@@ -143,39 +179,13 @@ pub(crate) trait KernelFn {
     fn call<K: Kernel>(self, kernel: &K) -> Self::Output;
 }
 
-/// The registry: every kind's recipe name, its [`Kind`] variant and its kernel type, and the
-/// reference-compatibility kernels. Generates [`Kind`] (with [`Kind::ALL`] and [`Kind::name`])
-/// and the driver's `KernelPlan` with its one dispatch, [`KernelPlan::with`].
-macro_rules! registry {
+/// Makes the driver's `KernelPlan` (one variant per registered kernel) and its one dispatch,
+/// [`KernelPlan::with`], from the registry ([`crate::choices`]).
+macro_rules! kernel_plans {
     (
         kinds { $( $variant:ident = $name:literal => $kernel:ty, $summary:literal; )* }
         compat { $( $cvariant:ident => $ckernel:ty, )* }
     ) => {
-        /// The noise kinds. Each lives in its own module of [`crate::kinds`] and works in 1D to 4D.
-        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-        pub enum Kind {
-            $( #[doc = $summary] #[serde(rename = $name)] $variant, )*
-        }
-
-        impl Kind {
-            /// Every kind, in registry (and documentation) order.
-            pub const ALL: [Kind; [$(Kind::$variant),*].len()] = [$(Kind::$variant),*];
-            /// Every kind's recipe name, in registry order.
-            pub const NAMES: [&'static str; Self::ALL.len()] = [$($name),*];
-            /// The recipe name.
-            pub const fn name(self) -> &'static str {
-                match self {
-                    $( Kind::$variant => $name, )*
-                }
-            }
-            /// One sentence on what the kind is (the schema's and `--help`'s description).
-            pub const fn summary(self) -> &'static str {
-                match self {
-                    $( Kind::$variant => $summary, )*
-                }
-            }
-        }
-
         /// A layer's compiled kernel: one variant per registered kernel.
         #[derive(Clone, Debug)]
         pub(crate) enum KernelPlan {
@@ -186,7 +196,6 @@ macro_rules! registry {
         impl KernelPlan {
             /// Compile the kernel a layer's settings name.
             pub(crate) fn compile(spec: &LayerSpec) -> Result<KernelPlan, Error> {
-                use crate::recipe::Compat;
                 Ok(match (spec.compat, spec.kind) {
                     $( (Some(Compat::$cvariant), _) => KernelPlan::$cvariant(<$ckernel>::compile(spec)?), )*
                     $( (None, Kind::$variant) => KernelPlan::$variant(<$kernel>::compile(spec)?), )*
@@ -201,30 +210,57 @@ macro_rules! registry {
                     $( KernelPlan::$cvariant(k) => f.call(k), )*
                 }
             }
+
+            /// [`Kernel::row_form`] of the kernel.
+            pub(crate) fn row_form(&self) -> Option<RowForm<'_>> {
+                match self {
+                    $( KernelPlan::$variant(k) => k.row_form(), )*
+                    $( KernelPlan::$cvariant(k) => k.row_form(), )*
+                }
+            }
+
+            /// [`Kernel::prepare`] of the kernel.
+            pub(crate) fn prepare(&mut self, spec: &LayerSpec, octaves: &[Octave]) -> Result<(), Error> {
+                match self {
+                    $( KernelPlan::$variant(k) => k.prepare(spec, octaves), )*
+                    $( KernelPlan::$cvariant(k) => k.prepare(spec, octaves), )*
+                }
+            }
         }
     };
 }
 
-registry! {
-    kinds {
-        White = "white" => white::White,
-            "The lattice value of the cell containing the point: white noise on the lattice.";
-        Value = "value" => value::Value,
-            "Lattice (value) noise: random values at lattice points, interpolated.";
-        ValueCubic = "value-cubic" => value_cubic::ValueCubic,
-            "Cubic value noise: lattice values through Catmull-Rom splines over 4 points per axis.";
-        Perlin = "perlin" => perlin::Perlin,
-            "Gradient noise: random gradients at lattice points, interpolated dot products.";
-        Simplex = "simplex" => simplex::Simplex,
-            "Simplex noise: radial kernels on the simplices of a skewed lattice.";
-        Cellular = "cellular" => cellular::CellularPlan,
-            "Worley noise: distances to random feature points, one per cell.";
-        Sines = "sines" => sines::Sines,
-            "A sum of sine waves with random directions and phases, amplitude proportional to wavelength^exponent.";
-    }
-    compat {
-        Perlin2002 => compat::Perlin2002,
-        Gustavson2005 => compat::Gustavson2005,
+crate::choices::registry!(kernel_plans);
+
+/// The kernel's constants and row form, read once per layer.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Traits {
+    /// [`Kernel::NATIVE`].
+    pub(crate) native: OutputRange,
+    /// [`Kernel::CLAMPED`].
+    pub(crate) clamped: bool,
+    /// [`Kernel::GRADIENT`].
+    pub(crate) gradient: bool,
+    /// [`Kernel::BATCH_CACHE`].
+    pub(crate) batch_cache: bool,
+}
+
+impl KernelPlan {
+    /// The kernel's constants.
+    pub(crate) fn traits(&self) -> Traits {
+        struct Get;
+        impl KernelFn for Get {
+            type Output = Traits;
+            fn call<K: Kernel>(self, _: &K) -> Traits {
+                Traits {
+                    native: K::NATIVE,
+                    clamped: K::CLAMPED,
+                    gradient: K::GRADIENT,
+                    batch_cache: K::BATCH_CACHE,
+                }
+            }
+        }
+        self.with(Get)
     }
 }
 

@@ -17,7 +17,7 @@ use crate::error::Error;
 use crate::hash::LatticeHash;
 use crate::interp;
 use crate::kinds::LayerSpec;
-use crate::kinds::{Batch, Kernel};
+use crate::kinds::{Batch, Kernel, RowForm};
 use crate::lanes::Lane;
 use crate::lattice::{Axis, Gradients, blend_outer, blend_x, corner_hashes, x_lines};
 use crate::recipe::Interp;
@@ -212,6 +212,10 @@ pub struct Perlin {
 
 impl Kernel for Perlin {
     const GRADIENT: bool = true;
+
+    fn row_form(&self) -> Option<RowForm<'_>> {
+        Some(RowForm::Perlin(self))
+    }
 
     fn compile(s: &LayerSpec) -> Result<Self, Error> {
         Ok(Perlin {

@@ -22,8 +22,7 @@ use crate::detmath::{self, sin_turns};
 use crate::error::Error;
 use crate::hash::LatticeHash;
 use crate::hash::{SplitMix64, Stream};
-use crate::kinds::LayerSpec;
-use crate::kinds::{Batch, Kernel};
+use crate::kinds::{Batch, Kernel, LayerSpec, Octave};
 use crate::lanes::Lane;
 use crate::lattice::Axis;
 use crate::recipe::OutputRange;
@@ -153,17 +152,42 @@ pub fn eval<L: Lane, const D: usize, const GRAD: bool>(
     (value, grad)
 }
 
-/// The sines kind's compiled form; its waves are drawn per octave (the octave's seed), into
-/// the octave's plan.
-#[derive(Clone, Copy, Debug)]
-pub struct Sines;
+/// The sines kind's compiled form: the waves of each octave, drawn from the octave's seed.
+#[derive(Clone, Debug, Default)]
+pub struct Sines {
+    /// Per octave (`Octave::index`), its waves.
+    pub octaves: Vec<SinesPlan>,
+}
 
 impl Kernel for Sines {
     const GRADIENT: bool = true;
     const HASHED: bool = false;
 
     fn compile(_: &LayerSpec) -> Result<Self, Error> {
-        Ok(Sines)
+        Ok(Sines::default())
+    }
+
+    /// Each octave's waves; a tiling octave's phase grid is its period, so periods past
+    /// [`Q_DEFAULT`] cells (a fine octave of a tiling fractal) are refused.
+    fn prepare(&mut self, spec: &LayerSpec, octaves: &[Octave]) -> Result<(), Error> {
+        let d = spec.dims;
+        let opt = spec.sines.cloned().unwrap_or_default();
+        self.octaves.clear();
+        for o in octaves {
+            if let Some(a) = o.period[..d].iter().position(|&p| p > Q_DEFAULT as u64) {
+                return Err(Error::recipe(
+                    format!("{}period[{a}]", spec.key),
+                    format!(
+                        "gives octave {} a period of {} cells; the sines kind tiles with periods \
+                         up to 65536 cells",
+                        o.index, o.period[a]
+                    ),
+                ));
+            }
+            let period = spec.period.as_ref().map(|_| &o.period[..d]);
+            self.octaves.push(SinesPlan::new(d, o.seed, &opt, period));
+        }
+        Ok(())
     }
 
     const NATIVE: OutputRange = OutputRange::Signed;
@@ -175,7 +199,6 @@ impl Kernel for Sines {
         mut b: Batch<'_, L, H, D>,
     ) -> (L::F, [L::F; D]) {
         let p = b.split_with(b.u, 1, crate::lattice::Words::Prime);
-        let plan = b.o.sines.as_ref().expect("a sines octave has its plan");
-        eval::<L, D, GRAD>(plan, &p)
+        eval::<L, D, GRAD>(&self.octaves[b.o.index], &p)
     }
 }

@@ -19,7 +19,7 @@ use crate::error::Error;
 use crate::hash::LatticeHash;
 use crate::interp;
 use crate::kinds::LayerSpec;
-use crate::kinds::{Batch, Kernel};
+use crate::kinds::{Batch, Kernel, RowForm};
 use crate::lanes::Lane;
 use crate::lattice::{Axis, blend, blend_outer, corner_hashes};
 use crate::recipe::Interp;
@@ -81,6 +81,10 @@ pub struct Value {
 
 impl Kernel for Value {
     const GRADIENT: bool = true;
+
+    fn row_form(&self) -> Option<RowForm<'_>> {
+        Some(RowForm::Value(self))
+    }
 
     fn compile(s: &LayerSpec) -> Result<Self, Error> {
         Ok(Value { interp: s.interp })

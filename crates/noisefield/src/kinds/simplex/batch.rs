@@ -2,27 +2,41 @@
 //! cell cache of SIMD backends and the exact vertex reduction of tiling octaves. The kernel
 //! itself, per split point, is [`super::eval`].
 
-use super::{Corners, SimplexPlan};
+use super::{Corners, SimplexPlan, Skew};
 use crate::error::Error;
 use crate::hash::{Cell, LatticeHash};
-use crate::kinds::{Batch, Kernel, words_mode};
-use crate::kinds::{LayerSpec, Octave};
+use crate::kinds::{Batch, Kernel, LayerSpec, Octave, RowForm, words_mode};
 use crate::lanes::{Lane, Scalar};
 use crate::lattice::{Axis, Gradients, Words, corner_hashes, neighbour_words, words};
 use crate::recipe::OutputRange;
 use std::sync::Arc;
 
-/// A compiled simplex layer: the unskew and scale of its dimension and its gradient set.
+/// A compiled simplex layer: the unskew and scale of its dimension, its gradient set and each
+/// octave's skew.
 #[derive(Clone, Debug)]
 pub struct Simplex {
     /// Unskew factor and scale.
     pub sp: SimplexPlan,
     /// The gradient set of the dimension.
     pub grads: Arc<Gradients>,
+    /// Per octave (`Octave::index`), its skew.
+    pub octaves: Vec<SimplexOctave>,
+}
+
+/// One simplex octave's skew.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimplexOctave {
+    /// The skew: `F` as float32 over 2^25 ([`Skew::regular`]), or a tiling octave's `j / g`.
+    pub sk: Skew,
+    /// On a tiling field, `(j, g)` of the skew, for the exact vertex reduction; tiling is told
+    /// by this, never by the skew's denominator, which a tiling octave with a period gcd of
+    /// 2^25 shares with the untiled skew.
+    pub canon: Option<(u64, u64)>,
 }
 
 impl Kernel for Simplex {
     const GRADIENT: bool = true;
+    const BATCH_CACHE: bool = true;
 
     fn compile(s: &LayerSpec) -> Result<Self, Error> {
         Ok(Simplex {
@@ -31,7 +45,35 @@ impl Kernel for Simplex {
                 scale: super::scale(s.dims),
             },
             grads: Arc::new(Gradients::new(s.dims)),
+            octaves: Vec::new(),
         })
+    }
+
+    /// Each octave's skew: the float32 `F` untiled, the octave's periods' skew when tiling
+    /// ([`super::tiling_skew`]).
+    fn prepare(&mut self, spec: &LayerSpec, octaves: &[Octave]) -> Result<(), Error> {
+        let d = spec.dims;
+        self.octaves = octaves
+            .iter()
+            .map(|o| match spec.period {
+                None => SimplexOctave {
+                    sk: Skew::regular(d),
+                    canon: None,
+                },
+                Some(_) => {
+                    let (j, g) = super::tiling_skew(&o.period[..d]);
+                    SimplexOctave {
+                        sk: Skew::tiling(j, g),
+                        canon: Some((j, g)),
+                    }
+                }
+            })
+            .collect();
+        Ok(())
+    }
+
+    fn row_form(&self) -> Option<RowForm<'_>> {
+        Some(RowForm::Simplex(self))
     }
 
     const NATIVE: OutputRange = OutputRange::Signed;
@@ -51,11 +93,12 @@ impl Kernel for Simplex {
             cache,
         } = b;
         let w = words_mode(o);
+        let so = &self.octaves[o.index];
         let mut ks = [L::scratch(0i64); D];
-        let p = simplex_split::<L, D>(o, us, w, nan, &mut ks);
+        let p = simplex_split::<L, D>(so, us, w, nan, &mut ks);
         // Initialised only on the paths that hash (a cache hit needs no scratch).
         let hashes: [L::U; 16];
-        let corners = match o.canon {
+        let corners = match so.canon {
             None => match cache {
                 Some(c) => c.corners::<H>(h, &self.grads, &p),
                 // The scalar reference hashes all the cell's corners and selects among
@@ -68,16 +111,32 @@ impl Kernel for Simplex {
                 None => Corners::Lattice(uniform_hi::<L, D>(&p)),
             },
             Some((j, g)) => {
+                // The reduction is a function of the skewed cell alone, so on SIMD backends a
+                // lane in the cell of the lane before it, or of the last batch (the cache),
+                // takes that cell's hashes; the scalar reference reduces every lane.
+                let mut memo = cache.as_ref().and_then(|c| c.tiled);
                 let mut c = [L::scratch(0u32); 16];
                 for i in 0..L::N {
                     let mut k = [0i64; D];
                     for a in 0..D {
                         k[a] = ks[a].as_ref()[i];
                     }
-                    let ci = canonical_corner_hashes::<H, D>(h, &k, j, g, &o.period, w);
+                    let ci = match memo {
+                        Some((mk, mh)) if mk == k => mh,
+                        _ => {
+                            let ci = canonical_corner_hashes::<H, D>(h, &k, j, g, &o.period, w);
+                            if L::N > 1 {
+                                memo = Some((k, ci));
+                            }
+                            ci
+                        }
+                    };
                     for k in 0..(1 << D) {
                         c[k].as_mut()[i] = ci[k];
                     }
+                }
+                if let Some(cache) = cache {
+                    cache.tiled = memo;
                 }
                 let mut lanes = [L::splat_u(0); 16];
                 for (l, ck) in lanes.iter_mut().zip(c.iter()) {
@@ -87,7 +146,7 @@ impl Kernel for Simplex {
                 Corners::Hashes(&hashes)
             }
         };
-        super::eval::<L, H, D, GRAD>(&self.sp, o.sk.c, &self.grads, h, corners, &p)
+        super::eval::<L, H, D, GRAD>(&self.sp, so.sk.c, &self.grads, h, corners, &p)
     }
 }
 
@@ -121,6 +180,10 @@ pub(crate) struct CellCache<L: Lane, const D: usize> {
     grads: [[L::F; D]; 16],
     /// Per lane, the gradients of the old or the new cell, for a batch over both.
     mixed: [[L::F; D]; 16],
+    /// A tiling octave's last skewed cell and its corners' hashes, reduced modulo the period
+    /// lattice ([`canonical_corner_hashes`]): the lanes of a coherent batch and the batches
+    /// after it mostly lie in that cell and need no reduction of their own.
+    tiled: Option<([i64; D], [u32; 16])>,
 }
 
 impl<L: Lane, const D: usize> CellCache<L, D> {
@@ -136,6 +199,7 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
             key: [[L::splat_u(0); 2]; D],
             grads: [[L::splat(0.0); D]; 16],
             mixed: [[L::splat(0.0); D]; 16],
+            tiled: None,
         }
     }
 
@@ -270,7 +334,7 @@ pub(crate) fn uniform_hi<L: Lane, const D: usize>(p: &[Axis<L>; D]) -> Option<[u
 /// in `nan`.
 #[inline(always)]
 pub(crate) fn simplex_split<L: Lane, const D: usize>(
-    o: &Octave,
+    so: &SimplexOctave,
     us: &[L::Scratch<f64>; D],
     wm: Words,
     nan: &mut L::Scratch<bool>,
@@ -281,12 +345,11 @@ pub(crate) fn simplex_split<L: Lane, const D: usize>(
         Words::Table(m) => m.is_power_of_two(),
     };
     // The all-lanes split serves untiled octaves only: a tiling octave needs each lane's skewed
-    // cell for the exact vertex reduction. Tiling is told by `canon`, never by the skew's
-    // denominator, which a tiling octave with a period gcd of 2^25 shares with the untiled one.
+    // cell for the exact vertex reduction.
     if L::N > 1
-        && o.canon.is_none()
+        && so.canon.is_none()
         && vector_words
-        && let Some(p) = simplex_split_lanes::<L, D>(o, us, wm)
+        && let Some(p) = simplex_split_lanes::<L, D>(&so.sk, us, wm)
     {
         return p;
     }
@@ -298,7 +361,7 @@ pub(crate) fn simplex_split<L: Lane, const D: usize>(
         for a in 0..D {
             u[a] = us[a].as_ref()[i];
         }
-        let Some((k, fv)) = super::skewed_split::<D>(&u, &o.sk) else {
+        let Some((k, fv)) = super::skewed_split::<D>(&u, &so.sk) else {
             // The lane's value is discarded (NaN), but its words still reach the cell cache,
             // which keys on the offset-0 words and takes the +1 words from the same lane: the
             // lane is given cell 0's words on both offsets, as a lane split into cell 0 has,
@@ -349,11 +412,11 @@ const SIMPLEX_LANES_MAX: f64 = 1_125_899_906_842_624.0; // 2^50
 /// lane is not finite or beyond [`SIMPLEX_LANES_MAX`] (the caller splits lane by lane).
 #[inline(always)]
 fn simplex_split_lanes<L: Lane, const D: usize>(
-    o: &Octave,
+    sk: &Skew,
     us: &[L::Scratch<f64>; D],
     wm: Words,
 ) -> Option<[Axis<L>; D]> {
-    debug_assert_eq!(o.sk.g, 1 << super::SKEW_BITS, "an untiled octave's skew");
+    debug_assert_eq!(sk.g, 1 << super::SKEW_BITS, "an untiled octave's skew");
     let mut total = L::scratch(0.0f64);
     for ua in us.iter() {
         for (t, &u) in total.as_mut().iter_mut().zip(ua.as_ref()) {
@@ -382,7 +445,7 @@ fn simplex_split_lanes<L: Lane, const D: usize>(
         }
     }
     // 2. The skew of the cell sum, n and r.
-    let j = o.sk.j as f64;
+    let j = sk.j as f64;
     const TWO25: f64 = (1u64 << super::SKEW_BITS) as f64;
     let mut nf = L::scratch(0.0f64);
     let mut rf = L::scratch(0.0f32);
@@ -410,7 +473,7 @@ fn simplex_split_lanes<L: Lane, const D: usize>(
         sigma = sigma + fa;
     }
     sigma = sigma + f[0];
-    let cs = L::splat(o.sk.c) * sigma;
+    let cs = L::splat(sk.c) * sigma;
     let mut p = [Axis::<L>::zero(); D];
     for a in 0..D {
         let w = (f[a] + r) + cs;

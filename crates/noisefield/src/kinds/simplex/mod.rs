@@ -38,7 +38,7 @@
 mod batch;
 
 pub(crate) use batch::CellCache;
-pub use batch::Simplex;
+pub use batch::{Simplex, SimplexOctave};
 
 use crate::hash::{Cell, LatticeHash};
 use crate::lanes::Lane;
