@@ -1,5 +1,6 @@
 // Bad recipes and bad arguments throw TypeError / RangeError / SyntaxError with the core's
 // messages (key, value, allowed range), never a WebAssembly trap.
+import { readFileSync } from 'node:fs';
 import { describe, expect, test } from 'vitest';
 import { Field, colorize, encodePng, info, init, normalMap } from '../src/index.js';
 
@@ -104,6 +105,15 @@ describe('arguments', () => {
     throwsWith(() => normalMap(new Float32Array(5), { dims: 2 }), RangeError, 'multiple of dims');
     throwsWith(() => encodePng(new Uint8ClampedArray(7), 1, 2), RangeError, 'need 8');
   });
+});
+
+test('the TypeScript keywords of new Field({...}) are the table keys', () => {
+  // src/index.d.ts lists them for the types; the table is the one source, so they must agree.
+  const dts = readFileSync(new URL('../src/index.d.ts', import.meta.url), 'utf8');
+  const body = dts.slice(dts.indexOf('export interface FieldParams {'), dts.indexOf('export interface ModuleOption'));
+  const typed = [...body.matchAll(/^  (\w+)\?:/gm)].map((m) => m[1]).sort();
+  const i = info();
+  expect(typed).toEqual([...i.recipeKeys, ...i.fractalKeys].sort());
 });
 
 test('the keys come from the core parameter table', () => {
