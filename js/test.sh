@@ -10,6 +10,15 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$SECONDS
 
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  echo "js/test.sh: Node 20+ with npm is needed for the JavaScript tests (node and npm are not on PATH)" >&2
+  exit 1
+fi
+if [ "$(node -p 'process.versions.node.split(".")[0]')" -lt 20 ]; then
+  echo "js/test.sh: Node 20+ is needed; this is Node $(node --version)" >&2
+  exit 1
+fi
+
 if ! rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then
   echo "js/test.sh: rustup target add wasm32-unknown-unknown"
   rustup target add wasm32-unknown-unknown
