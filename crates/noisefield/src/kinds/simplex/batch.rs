@@ -495,7 +495,7 @@ fn simplex_split_lanes<L: Lane, const D: usize>(
 }
 
 /// Corner hashes of the tiling simplex cell `base`: each corner reduced modulo the period
-/// lattice first ([`super::canonical_cell`]), then hashed innermost axis first.
+/// lattice first ([`super::canonical_corners`]), then hashed innermost axis first.
 fn canonical_corner_hashes<H: LatticeHash, const D: usize>(
     h: &H,
     base: &[i64; D],
@@ -505,9 +505,8 @@ fn canonical_corner_hashes<H: LatticeHash, const D: usize>(
     w: Words,
 ) -> [u32; 16] {
     let mut out = [0u32; 16];
-    for (c, o) in out.iter_mut().enumerate().take(1 << D) {
-        let k: [i64; D] = core::array::from_fn(|a| base[a] + ((c >> a) & 1) as i64);
-        let r = super::canonical_cell(&k, j, g, &period[..D]);
+    let corners = super::canonical_corners::<D>(base, j, g, &period[..D]);
+    for (o, r) in out.iter_mut().zip(&corners).take(1 << D) {
         let mut s = h.start::<Scalar>();
         for a in (0..D).rev() {
             s = h.step::<Scalar>(s, words(r[a], 0, w));

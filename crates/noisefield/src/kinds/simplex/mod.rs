@@ -106,6 +106,74 @@ pub fn canonical_cell<const D: usize>(k: &[i64; D], j: u64, g: u64, p: &[u64]) -
     core::array::from_fn(|a| (whole[a] + q + (r * den + rest[a] * g + jr) / (den * g)) as i64)
 }
 
+/// [`canonical_cell`] of the `2^D` corners `k + e` of a skewed cell (corner `c` has
+/// `e_a = (c >> a) & 1`), the same integers at a fraction of the cost.
+///
+/// The corners' wrapped numerators follow from the base corner's: `N_a(k + e) = N_a(k) +
+/// e_a den - j |e|`, which lies within `den` of `[0, P_a den)` (as `D j < den <= P_a den`), so one
+/// conditional add or subtract of `P_a den` wraps it; the base corner's is the one 128-bit
+/// remainder per axis. Where `max(P) den < 2^60` every later term (`j sum(A)`, the parts'
+/// numerator, `den g`) is below 2^62 and the quotients are 64-bit divisions; beyond it (octave
+/// periods past about 2^29 cells) each corner goes through [`canonical_cell`].
+pub fn canonical_corners<const D: usize>(
+    k: &[i64; D],
+    j: u64,
+    g: u64,
+    p: &[u64],
+) -> [[i64; D]; 16] {
+    let mut out = [[0i64; D]; 16];
+    let den = g as u128 + D as u128 * j as u128;
+    let pmax = p[..D].iter().copied().max().unwrap_or(1) as u128;
+    if pmax * den >= 1 << 60 {
+        for (c, o) in out.iter_mut().enumerate().take(1 << D) {
+            let kc: [i64; D] = core::array::from_fn(|a| k[a] + ((c >> a) & 1) as i64);
+            *o = canonical_cell(&kc, j, g, p);
+        }
+        return out;
+    }
+    let (j, g, den) = (j as i64, g as i64, den as i64);
+    let s: i128 = k.iter().map(|&x| x as i128).sum();
+    let mut base = [0i64; D];
+    let mut modulus = [0i64; D];
+    for a in 0..D {
+        modulus[a] = p[a] as i64 * den;
+        // `k_a den - j S` in 64 bits where it fits (cells near the origin), else in 128.
+        let n = i64::try_from(s)
+            .ok()
+            .and_then(|s| k[a].checked_mul(den)?.checked_sub(j.checked_mul(s)?));
+        base[a] = match n {
+            Some(n) => n.rem_euclid(modulus[a]),
+            None => {
+                (k[a] as i128 * den as i128 - j as i128 * s).rem_euclid(modulus[a] as i128) as i64
+            }
+        };
+    }
+    for (c, o) in out.iter_mut().enumerate().take(1 << D) {
+        let step = j * (c as u32).count_ones() as i64;
+        let (mut whole_sum, mut rest_sum) = (0i64, 0i64);
+        let mut whole = [0i64; D];
+        let mut rest = [0i64; D];
+        for a in 0..D {
+            let mut n = base[a] + ((c >> a) & 1) as i64 * den - step;
+            if n < 0 {
+                n += modulus[a];
+            } else if n >= modulus[a] {
+                n -= modulus[a];
+            }
+            (whole[a], rest[a]) = (n / den, n % den);
+            whole_sum += whole[a];
+            rest_sum += rest[a];
+        }
+        let js = j * whole_sum;
+        let (q, r) = (js / g, js % g);
+        let jr = j * rest_sum;
+        for a in 0..D {
+            o[a] = whole[a] + q + (r * den + rest[a] * g + jr) / (den * g);
+        }
+    }
+    out
+}
+
 /// The skew of one octave as an exact fraction `j / g` (see [`skewed_split`]).
 ///
 /// Without tiling it is the skew `F` rounded to float32, which for every D = 1..4 lies in
@@ -159,6 +227,11 @@ impl Skew {
                 (js >> SKEW_BITS) as i64,
                 (t >> (SKEW_BITS - 24)) as f32 * R24,
             )
+        } else if let (Some(js), true) = ((self.j as i64).checked_mul(s), self.g < 1 << 39) {
+            // The same integers in 64 bits where they fit (`t << 24` does for g < 2^39).
+            let g = self.g as i64;
+            let t = js.rem_euclid(g);
+            (js.div_euclid(g), ((t << 24) / g) as f32 * R24)
         } else {
             let g = self.g as i128;
             let t = js.rem_euclid(g);
@@ -573,6 +646,44 @@ fn all_stepped<L: Lane, const D: usize>(stepped: &[L::M; D], c: usize) -> L::M {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::hash::SplitMix64;
+
+    /// The corners' fast reduction gives `canonical_cell`'s integers: small and large periods
+    /// (on both sides of the 64-bit path's bound), cells near 0 and near 2^52, every dimension.
+    #[test]
+    fn canonical_corners_are_canonical_cells() {
+        fn check<const D: usize>(rng: &mut SplitMix64) {
+            for round in 0..4000 {
+                let p: [u64; D] = core::array::from_fn(|_| match round % 4 {
+                    0 => 1 + rng.below(12),
+                    1 => 1 + rng.below(1 << 16),
+                    2 => (1 << 29) + rng.below(1 << 29),
+                    _ => 1 + (rng.next_u64() >> 12),
+                });
+                let p = if round % 8 == 0 { [p[0]; D] } else { p };
+                let (j, g) = tiling_skew(&p);
+                let k: [i64; D] = core::array::from_fn(|_| match rng.below(3) {
+                    0 => rng.below(64) as i64 - 32,
+                    1 => (rng.next_u64() >> 12) as i64 - (1 << 51),
+                    _ => (rng.next_u64() >> 40) as i64,
+                });
+                let fast = canonical_corners::<D>(&k, j, g, &p);
+                for (c, f) in fast.iter().enumerate().take(1 << D) {
+                    let kc: [i64; D] = core::array::from_fn(|a| k[a] + ((c >> a) & 1) as i64);
+                    assert_eq!(
+                        *f,
+                        canonical_cell(&kc, j, g, &p),
+                        "corner {c} of {k:?}, P {p:?}"
+                    );
+                }
+            }
+        }
+        let mut rng = SplitMix64::new(0xca_70);
+        check::<1>(&mut rng);
+        check::<2>(&mut rng);
+        check::<3>(&mut rng);
+        check::<4>(&mut rng);
+    }
 
     #[test]
     fn canonical_cells_are_periodic_representatives() {
