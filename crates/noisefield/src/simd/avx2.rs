@@ -188,24 +188,22 @@ impl Lane for Avx2 {
     fn splat_u(x: u32) -> U32x8 {
         U32x8(unsafe { _mm256_set1_epi32(x as i32) })
     }
-    #[inline(always)]
-    fn div(a: F32x8, b: F32x8) -> F32x8 {
-        F32x8(unsafe { _mm256_div_ps(a.0, b.0) })
-    }
-    #[inline(always)]
-    fn sqrt(a: F32x8) -> F32x8 {
-        F32x8(unsafe { _mm256_sqrt_ps(a.0) })
-    }
-    /// `vminps a, b` is `a < b ? a : b` per lane (b on NaN and on equal zeros): the documented
-    /// semantics, argument order included.
-    #[inline(always)]
-    fn min(a: F32x8, b: F32x8) -> F32x8 {
-        F32x8(unsafe { _mm256_min_ps(a.0, b.0) })
-    }
-    /// `vmaxps a, b` is `a > b ? a : b` per lane.
-    #[inline(always)]
-    fn max(a: F32x8, b: F32x8) -> F32x8 {
-        F32x8(unsafe { _mm256_max_ps(a.0, b.0) })
+    crate::simd::shape::one_intrinsic! {
+        fn div(a: F32x8, b: F32x8) -> F32x8 = _mm256_div_ps;
+        fn sqrt(a: F32x8) -> F32x8 = _mm256_sqrt_ps;
+        /// `vminps a, b` is `a < b ? a : b` per lane (b on NaN and on equal zeros): the documented
+        /// semantics, argument order included.
+        fn min(a: F32x8, b: F32x8) -> F32x8 = _mm256_min_ps;
+        /// `vmaxps a, b` is `a > b ? a : b` per lane.
+        fn max(a: F32x8, b: F32x8) -> F32x8 = _mm256_max_ps;
+        fn add_u(a: U32x8, b: U32x8) -> U32x8 = _mm256_add_epi32;
+        fn sub_u(a: U32x8, b: U32x8) -> U32x8 = _mm256_sub_epi32;
+        fn mul_u(a: U32x8, b: U32x8) -> U32x8 = _mm256_mullo_epi32;
+        /// Exact for every lane below 2^24 (the trait's contract; `vcvtdq2ps` reads the lane as
+        /// signed, so values of 2^31 and above would differ from the scalar conversion).
+        fn u_to_f(a: U32x8) -> F32x8 = _mm256_cvtepi32_ps;
+        fn f_to_u(a: F32x8) -> U32x8 = _mm256_cvttps_epi32;
+        fn mulhi_u(a: U32x8, b: U32x8) -> U32x8 = mulhi_u32;
     }
     #[inline(always)]
     fn abs(a: F32x8) -> F32x8 {
@@ -232,18 +230,6 @@ impl Lane for Avx2 {
     #[inline(always)]
     fn floor(a: F32x8) -> F32x8 {
         F32x8(unsafe { _mm256_round_ps::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(a.0) })
-    }
-    #[inline(always)]
-    fn add_u(a: U32x8, b: U32x8) -> U32x8 {
-        U32x8(unsafe { _mm256_add_epi32(a.0, b.0) })
-    }
-    #[inline(always)]
-    fn sub_u(a: U32x8, b: U32x8) -> U32x8 {
-        U32x8(unsafe { _mm256_sub_epi32(a.0, b.0) })
-    }
-    #[inline(always)]
-    fn mul_u(a: U32x8, b: U32x8) -> U32x8 {
-        U32x8(unsafe { _mm256_mullo_epi32(a.0, b.0) })
     }
     /// `a << n`; `n` below 32 (constants in every kernel, folded to `vpslld imm`).
     #[inline(always)]
@@ -272,20 +258,6 @@ impl Lane for Avx2 {
     #[inline(always)]
     fn all(m: M32x8) -> bool {
         unsafe { _mm256_movemask_ps(m.0) == 0xff }
-    }
-    /// Exact for every lane below 2^24 (the trait's contract; `vcvtdq2ps` reads the lane as
-    /// signed, so values of 2^31 and above would differ from the scalar conversion).
-    #[inline(always)]
-    fn u_to_f(a: U32x8) -> F32x8 {
-        F32x8(unsafe { _mm256_cvtepi32_ps(a.0) })
-    }
-    #[inline(always)]
-    fn f_to_u(a: F32x8) -> U32x8 {
-        U32x8(unsafe { _mm256_cvttps_epi32(a.0) })
-    }
-    #[inline(always)]
-    fn mulhi_u(a: U32x8, b: U32x8) -> U32x8 {
-        U32x8(unsafe { mulhi_u32(a.0, b.0) })
     }
     #[inline(always)]
     fn gather_u(table: &[u32], idx: U32x8) -> U32x8 {

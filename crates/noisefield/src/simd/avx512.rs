@@ -188,25 +188,23 @@ impl Lane for Avx512 {
     fn splat_u(x: u32) -> U32x16 {
         U32x16(unsafe { _mm512_set1_epi32(x as i32) })
     }
-    #[inline(always)]
-    fn div(a: F32x16, b: F32x16) -> F32x16 {
-        F32x16(unsafe { _mm512_div_ps(a.0, b.0) })
-    }
-    #[inline(always)]
-    fn sqrt(a: F32x16) -> F32x16 {
-        F32x16(unsafe { _mm512_sqrt_ps(a.0) })
-    }
-    /// `vminps a, b` is `a < b ? a : b` per lane (b when either is NaN and on equal zeros): the
-    /// documented semantics, argument order included. (`_mm512_min_ps` is LLVM's
-    /// `x86.avx512.min.ps.512`, which keeps the operand order; it is not `minnum`.)
-    #[inline(always)]
-    fn min(a: F32x16, b: F32x16) -> F32x16 {
-        F32x16(unsafe { _mm512_min_ps(a.0, b.0) })
-    }
-    /// `vmaxps a, b` is `a > b ? a : b` per lane.
-    #[inline(always)]
-    fn max(a: F32x16, b: F32x16) -> F32x16 {
-        F32x16(unsafe { _mm512_max_ps(a.0, b.0) })
+    crate::simd::shape::one_intrinsic! {
+        fn div(a: F32x16, b: F32x16) -> F32x16 = _mm512_div_ps;
+        fn sqrt(a: F32x16) -> F32x16 = _mm512_sqrt_ps;
+        /// `vminps a, b` is `a < b ? a : b` per lane (b when either is NaN and on equal zeros): the
+        /// documented semantics, argument order included. (`_mm512_min_ps` is LLVM's
+        /// `x86.avx512.min.ps.512`, which keeps the operand order; it is not `minnum`.)
+        fn min(a: F32x16, b: F32x16) -> F32x16 = _mm512_min_ps;
+        /// `vmaxps a, b` is `a > b ? a : b` per lane.
+        fn max(a: F32x16, b: F32x16) -> F32x16 = _mm512_max_ps;
+        fn add_u(a: U32x16, b: U32x16) -> U32x16 = _mm512_add_epi32;
+        fn sub_u(a: U32x16, b: U32x16) -> U32x16 = _mm512_sub_epi32;
+        fn mul_u(a: U32x16, b: U32x16) -> U32x16 = _mm512_mullo_epi32;
+        /// `vcvtudq2ps`: the unsigned conversion, rounded to nearest even, so equal to the scalar
+        /// `a as f32` for every `u32` (the trait only asks for exactness below 2^24).
+        fn u_to_f(a: U32x16) -> F32x16 = _mm512_cvtepu32_ps;
+        fn f_to_u(a: F32x16) -> U32x16 = _mm512_cvttps_epi32;
+        fn mulhi_u(a: U32x16, b: U32x16) -> U32x16 = mulhi_u32;
     }
     /// Clears the sign bit with an integer and-not (`vandnps zmm` would need AVX-512DQ).
     #[inline(always)]
@@ -239,18 +237,6 @@ impl Lane for Avx512 {
         F32x16(unsafe {
             _mm512_roundscale_ps::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(a.0)
         })
-    }
-    #[inline(always)]
-    fn add_u(a: U32x16, b: U32x16) -> U32x16 {
-        U32x16(unsafe { _mm512_add_epi32(a.0, b.0) })
-    }
-    #[inline(always)]
-    fn sub_u(a: U32x16, b: U32x16) -> U32x16 {
-        U32x16(unsafe { _mm512_sub_epi32(a.0, b.0) })
-    }
-    #[inline(always)]
-    fn mul_u(a: U32x16, b: U32x16) -> U32x16 {
-        U32x16(unsafe { _mm512_mullo_epi32(a.0, b.0) })
     }
     /// `a << n`; `n` below 32 (constants in every kernel, folded to `vpslld imm`).
     #[inline(always)]
@@ -286,20 +272,6 @@ impl Lane for Avx512 {
     #[inline(always)]
     fn all(m: M16) -> bool {
         m.0 == 0xffff
-    }
-    /// `vcvtudq2ps`: the unsigned conversion, rounded to nearest even, so equal to the scalar
-    /// `a as f32` for every `u32` (the trait only asks for exactness below 2^24).
-    #[inline(always)]
-    fn u_to_f(a: U32x16) -> F32x16 {
-        F32x16(unsafe { _mm512_cvtepu32_ps(a.0) })
-    }
-    #[inline(always)]
-    fn f_to_u(a: F32x16) -> U32x16 {
-        U32x16(unsafe { _mm512_cvttps_epi32(a.0) })
-    }
-    #[inline(always)]
-    fn mulhi_u(a: U32x16, b: U32x16) -> U32x16 {
-        U32x16(unsafe { mulhi_u32(a.0, b.0) })
     }
     #[inline(always)]
     fn gather_u(table: &[u32], idx: U32x16) -> U32x16 {

@@ -63,3 +63,23 @@ macro_rules! lane_operators {
     };
 }
 pub(crate) use lane_operators;
+
+/// Lane methods that are one intrinsic on their arguments' wrapped registers, as a table: each
+/// line `fn name(a: Type, ...) -> Wrapper = intrinsic;` (with its doc comment, if any) becomes
+/// the `#[inline(always)]` method `Wrapper(intrinsic(a.0, ...))`. Used inside the backends'
+/// `impl Lane` blocks; methods with immediates, masks of another type or more than one
+/// instruction are written out beside it.
+macro_rules! one_intrinsic {
+    ($( $(#[$meta:meta])* fn $name:ident($($arg:ident: $ty:ty),*) -> $out:ident = $intrinsic:path; )*) => {
+        $(
+            $(#[$meta])*
+            #[inline(always)]
+            fn $name($($arg: $ty),*) -> $out {
+                // SAFETY: the lane types are only created inside `run`, which requires the
+                // backend's target feature.
+                $out(unsafe { $intrinsic($($arg.0),*) })
+            }
+        )*
+    };
+}
+pub(crate) use one_intrinsic;
