@@ -358,13 +358,7 @@ impl Field {
         let mut g = L::scratch([0.0f32; D]);
         let mut cache = self.cell_caches::<L, D>();
         for r in 0..rows {
-            // Decompose the row index into the outer axes' sample indices.
-            let mut x = [0.0f64; D];
-            let mut rest = r;
-            for a in 1..D {
-                x[a] = grid.coord(a, rest % shape[a]);
-                rest /= shape[a];
-            }
+            let x = grid.row_coords::<D>(r);
             let row = &mut out[r * n0..(r + 1) * n0];
             if !GRAD {
                 self.fill_row::<L, D>(&xs, x, row, &mut cache);

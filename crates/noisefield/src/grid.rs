@@ -136,6 +136,18 @@ impl Grid {
         self.origin[a] + (self.start[a] + i as u64) as f64 * self.step[a]
     }
 
+    /// The outer coordinates (axes 1..D) of row `r` (rows counted in output order, axis 1
+    /// fastest); axis 0's entry is 0.
+    pub(crate) fn row_coords<const D: usize>(&self, r: usize) -> [f64; D] {
+        let mut x = [0.0f64; D];
+        let mut rest = r;
+        for (a, xa) in x.iter_mut().enumerate().skip(1) {
+            *xa = self.coord(a, rest % self.shape[a]);
+            rest /= self.shape[a];
+        }
+        x
+    }
+
     fn checked_len(&self) -> Result<usize, Error> {
         let mut n: u64 = 1;
         for &s in &self.shape {

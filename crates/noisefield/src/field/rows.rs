@@ -210,12 +210,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     let mut accs: Vec<Acc<L, D>> = Vec::with_capacity(batches);
     let mut nans: Vec<L::Scratch<bool>> = Vec::with_capacity(batches);
     for r in 0..rows {
-        let mut x = [0.0f64; D];
-        let mut rest = r;
-        for a in 1..D {
-            x[a] = grid.coord(a, rest % shape[a]);
-            rest /= shape[a];
-        }
+        let x = grid.row_coords::<D>(r);
         let row = &mut out[r * n0..(r + 1) * n0];
         let mut ok = true;
         for ((o, p), t) in l.octaves.iter().zip(&plans).zip(tables.iter_mut()) {
