@@ -6,8 +6,8 @@
 //!    each `w_a` an fBm field in [-1, 1] with its own seed.
 //! 2. **Octaves** i = 0..octaves: `u = x * frequency_i` (f64); each axis split into an integer
 //!    cell and a float32 fraction, the cell wrapped by `period_i` when tiling (`split`,
-//!    `words`; simplex skews the split cells exactly, [`simplex::skewed_split`]); then the
-//!    kind's kernel.
+//!    `words`; simplex skews the split cells exactly,
+//!    [`crate::kinds::simplex::skewed_split`]); then the kind's kernel.
 //! 3. **Fractal** combination of the octave values (see [`crate::fractal`]).
 //! 4. **Range**: from the layer's native range to the recipe's `range`, then a clamp that only
 //!    ever removes the last rounding.
