@@ -6,6 +6,8 @@ use noisefield::simd::Backend;
 use noisefield::{Field, Grid};
 use serde_json::{Value, json};
 
+mod common;
+
 fn recipes() -> Vec<Value> {
     let mut v = Vec::new();
     for kind in noisefield::Kind::ALL.map(noisefield::Kind::name) {
@@ -164,7 +166,6 @@ fn split_edges_match_the_scalar_reference() {
         .copied()
         .filter(|v| v.abs() < two51 - 3.0)
         .collect();
-    let backends = Backend::available();
     let mut rng: u64 = 0x5eed;
     let mut next = || {
         rng = rng
@@ -203,21 +204,9 @@ fn split_edges_match_the_scalar_reference() {
                         pts.push(v);
                     }
                 }
-                let mut want = vec![0.0f32; n];
-                f.fill_points_with(Backend::Scalar, &pts, &mut want)
-                    .unwrap();
-                for &b in &backends[1..] {
-                    let mut got = vec![0.0f32; n];
-                    f.fill_points_with(b, &pts, &mut got).unwrap();
-                    for i in 0..n {
-                        assert_eq!(
-                            got[i].to_bits(),
-                            want[i].to_bits(),
-                            "{b} {r} point {i}: {:?}",
-                            &pts[i * dims..(i + 1) * dims]
-                        );
-                    }
-                }
+                common::points_match_scalar(&f, &pts, |b, i| {
+                    format!("{b} {r} point {i}: {:?}", &pts[i * dims..(i + 1) * dims])
+                });
             }
         }
     }

@@ -6,6 +6,8 @@ use noisefield::kinds::simplex::{canonical_cell, tiling_skew};
 use noisefield::{Field, Grid};
 use serde_json::json;
 
+mod common;
+
 fn field(v: serde_json::Value) -> Field {
     Field::from_json(&v.to_string()).unwrap_or_else(|e| panic!("{v}: {e}"))
 }
@@ -117,7 +119,6 @@ fn canonical_cells_are_the_wrapped_vertices_up_to_2_to_the_52() {
 /// subnormal frequency with eleven infinite points before an ordinary one.
 #[test]
 fn simplex_points_after_a_batch_outside_the_domain_match_the_scalar_reference() {
-    use noisefield::simd::Backend;
     for dims in 1..=4usize {
         for extra in [json!({}), json!({"hash": "table", "table": {"size": 16}})] {
             let mut r = json!({"kind": "simplex", "dims": dims, "frequency": 1});
@@ -130,23 +131,12 @@ fn simplex_points_after_a_batch_outside_the_domain_match_the_scalar_reference() 
                     for (before, after) in [(16, 16), (11, 1), (8, 3)] {
                         let mut pts = vec![outside; before * dims];
                         pts.extend(vec![inside; after * dims]);
-                        let n = before + after;
-                        let mut want = vec![0.0f32; n];
-                        f.fill_points_with(Backend::Scalar, &pts, &mut want)
-                            .unwrap();
+                        let want = common::points_match_scalar(&f, &pts, |b, i| {
+                            format!(
+                                "{b} {r}: {before} x {outside} then {after} x {inside}, point {i}"
+                            )
+                        });
                         assert!(want[before..].iter().all(|v| v.is_finite()));
-                        for &b in &Backend::available()[1..] {
-                            let mut got = vec![0.0f32; n];
-                            f.fill_points_with(b, &pts, &mut got).unwrap();
-                            for i in 0..n {
-                                assert_eq!(
-                                    got[i].to_bits(),
-                                    want[i].to_bits(),
-                                    "{b} {r}: {before} x {outside} then {after} x {inside}, \
-                                     point {i}"
-                                );
-                            }
-                        }
                     }
                 }
             }
