@@ -2,9 +2,14 @@
 # The JavaScript package's tests (docs/JAVASCRIPT.md): installs what it needs, builds both
 # WebAssembly modules, checks the types and runs vitest.
 #   * rustup's wasm32-unknown-unknown target (added where missing);
-#   * the npm packages of package-lock.json (`npm ci`: vitest, typescript), from the registry;
+#   * the npm packages of package-lock.json (`npm ci`: vitest, typescript, playwright-core),
+#     from the registry;
 #   * the debug CLI (target/debug/noisefield, which `cargo test --workspace` builds in
-#     scripts/test.sh; built here where missing), whose .npy and PNG files the tests compare with.
+#     scripts/test.sh; built here where missing), whose .npy and PNG files the tests compare with;
+#   * in CI (CI=true), Debian's `chromium` for the browser test (test/browser.test.js, skipped
+#     elsewhere when it is missing), `wabt` and `binutils` (c++filt) for js/wasm-order.mjs
+#     (without them the package is 13% larger, and test/package.test.js checks its size limit
+#     only where wabt is there or in CI), by apt-get where missing (through sudo where not root).
 # Usage: bash js/test.sh      (from anywhere; scripts/test.sh calls it)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,6 +28,25 @@ if ! rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknow
   echo "js/test.sh: rustup target add wasm32-unknown-unknown"
   rustup target add wasm32-unknown-unknown
 fi
+if [ "${CI:-}" = true ]; then
+  need=()
+  command -v chromium >/dev/null 2>&1 || need+=(chromium)
+  command -v wat2wasm >/dev/null 2>&1 || need+=(wabt)
+  command -v c++filt >/dev/null 2>&1 || need+=(binutils)
+  if [ ${#need[@]} -gt 0 ]; then
+    # Through sudo where not root (as scripts/test-aarch64.sh); `env` so that sudo keeps the
+    # variable. The package lists are fetched only when the install fails without them.
+    sudo=()
+    [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+    apt=("${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=600)
+    echo "js/test.sh: apt-get install ${need[*]}"
+    t=$SECONDS
+    "${apt[@]}" install -y -qq --no-install-recommends "${need[@]}" >/dev/null ||
+      { "${apt[@]}" update -qq >/dev/null &&
+        "${apt[@]}" install -y -qq --no-install-recommends "${need[@]}" >/dev/null; }
+    echo "js/test.sh: installed in $((SECONDS - t)) s"
+  fi
+fi
 cli="${NOISEFIELD_BIN:-${CARGO_TARGET_DIR:-target}/debug/noisefield}"
 if [ ! -x "$cli" ]; then
   echo "js/test.sh: cargo build -p noisefield-cli (the CLI the tests compare with)"
@@ -36,7 +60,8 @@ bash js/build.sh
 cd js
 if [ ! -d node_modules ] || [ package-lock.json -nt node_modules/.package-lock.json ]; then
   echo "js/test.sh: npm ci"
-  npm ci --no-audit --no-fund --loglevel=error
+  # playwright-core (the browser test's driver) downloads no browser; it drives Debian's chromium.
+  PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error
 fi
 echo "js/test.sh: tsc --noEmit --strict (src/index.d.ts, test/types.ts)"
 npx --no-install tsc --noEmit -p tsconfig.json

@@ -36,11 +36,24 @@
 #![warn(missing_docs)]
 
 use noisefield::params::{self, Type};
+use noisefield::simd::Backend;
 use noisefield::{Error, Field, Grid};
 use noisefield_image::color::{self, Gradient};
 use serde_json::Value;
 use std::alloc::Layout;
 use std::cell::RefCell;
+
+/// The lane backend every fill of this module runs: [`Backend::Simd128`] in the simd128 build,
+/// [`Backend::Scalar`] in the scalar one. It is what [`Backend::detect`] returns in each (a
+/// WebAssembly module has no environment to force the scalar path with), given as a constant
+/// so that the linker sees that only one lane type is ever run: with the `wasm-release`
+/// profile's whole-program optimisation, the simd128 build then has no copy of the kernels for
+/// the scalar lanes, which was a third of its code. The bits are the same either way.
+pub const BACKEND: Backend = if cfg!(all(target_arch = "wasm32", target_feature = "simd128")) {
+    Backend::Simd128
+} else {
+    Backend::Scalar
+};
 
 /// The JavaScript error class of a failure, as [`nf_error_kind`] returns it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -264,7 +277,7 @@ pub const INFO_COLOR: u32 = 3;
 pub extern "C" fn nf_info(what: u32) -> usize {
     let text = match what {
         INFO_VERSION => noisefield::VERSION.to_string(),
-        INFO_BACKEND => noisefield::simd::Backend::detect().name().to_string(),
+        INFO_BACKEND => BACKEND.name().to_string(),
         INFO_PARAMS => params_json(),
         INFO_COLOR => serde_json::json!({
             "presets": color::PRESETS,
@@ -461,11 +474,11 @@ pub unsafe extern "C" fn nf_fill_grid(
         Err(e) => return e,
     };
     let r = if grad_len == 0 {
-        field.fill_grid(&grid, out)
+        field.fill_grid_with(BACKEND, &grid, out)
     } else {
         // SAFETY: the caller's contract.
         let grad = unsafe { slice_mut(grad, grad_len) };
-        field.fill_grid_gradient(&grid, out, grad)
+        field.fill_grid_gradient_with(BACKEND, &grid, out, grad)
     };
     match r {
         Ok(()) => 0,
@@ -492,11 +505,11 @@ pub unsafe extern "C" fn nf_fill_points(
     // SAFETY: the caller's contract.
     let (field, points, out) = unsafe { (&*f, slice(points, points_len), slice_mut(out, out_len)) };
     let r = if grad_len == 0 {
-        field.fill_points(points, out)
+        field.fill_points_with(BACKEND, points, out)
     } else {
         // SAFETY: the caller's contract.
         let grad = unsafe { slice_mut(grad, grad_len) };
-        field.fill_points_gradient(points, out, grad)
+        field.fill_points_gradient_with(BACKEND, points, out, grad)
     };
     match r {
         Ok(()) => 0,
