@@ -441,7 +441,10 @@ fn primitives_match_scalar() {
             2 => 1 << rng.below(32),
             _ => rng.next_u64() as u32 | 1,
         };
-        let len = [1, 2, 5, 8, 9, 12, 16, 17, 31, 32, 33, 100, 256][round % 13];
+        // 4 to 32 in steps of 4: NEON's register tables (`tbl`, and `tbx` past 16 entries).
+        let len = [
+            1, 2, 4, 5, 8, 9, 12, 16, 17, 20, 24, 28, 31, 32, 33, 100, 256,
+        ][round % 17];
         let table: Vec<u32> = (0..len).map(|_| rng.next_u64() as u32).collect();
         let ftable: Vec<f32> = table.iter().map(|&x| f32::from_bits(x)).collect();
         let prims = || Prims {
@@ -537,6 +540,14 @@ fn backend_names_and_detection() {
     assert_eq!(Backend::Avx512.lanes(), 16);
     assert_eq!(Backend::Simd128.name(), "simd128");
     assert_eq!(Backend::Simd128.lanes(), 4);
+    assert_eq!(Backend::Neon.name(), "neon");
+    assert_eq!(Backend::Neon.lanes(), 4);
+    // NEON is part of AArch64: every aarch64 build compares it with the scalar reference
+    // (scripts/test-aarch64.sh runs these tests there under QEMU).
+    assert_eq!(Backend::Neon.is_available(), cfg!(target_arch = "aarch64"));
+    if cfg!(target_arch = "aarch64") {
+        assert_eq!(Backend::best_available(), Backend::Neon);
+    }
     // Only a wasm32 build with the simd128 target feature runs the WebAssembly SIMD backend
     // (js/ replays the vectors on it and compares it with the scalar build).
     assert_eq!(

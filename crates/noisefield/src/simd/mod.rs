@@ -32,6 +32,13 @@
 //!   `simd/wasm.rs`, has the instruction table: `f32x4.pmin(b, a)` is `a < b ? a : b`, no
 //!   relaxed SIMD, and WebAssembly has no fused multiply-add); the JavaScript package replays
 //!   every vector and compares grids of every kind with the scalar `.wasm` on it.
+//! * [`Backend::Neon`]: four samples per lane value (`float32x4_t` / `uint32x4_t`), aarch64.
+//!   NEON is part of the AArch64 base architecture, so it needs no run-time check and
+//!   [`Backend::detect`] picks it on every aarch64 build. The same exactness rules (its module,
+//!   `simd/neon.rs`, has the instruction table: `min`/`max` are a compare and `bsl`, not
+//!   `fmin`/`fmax`; `frintm` floors; `fcvtzu`/`ucvtf` convert like `as u32` / `as f32`; no
+//!   `fmla`, no `frecpe`/`frsqrte`); `scripts/test-aarch64.sh` runs the backend tests for
+//!   `aarch64-unknown-linux-gnu` under QEMU user mode in the test command.
 //!
 //! # How a driver uses it
 //!
@@ -65,11 +72,12 @@
 //! ```
 //!
 //! [`Backend::detect`] is computed once per process: the best of [`Backend::available`]
-//! (AVX-512 when opted in and present, else AVX2 when the CPU has it), unless the environment
-//! variable `NOISEFIELD_FORCE_SCALAR` is set to anything but `0` or the empty string (CI sets it
-//! to run the reference path). [`Backend::run`] on AVX2 enters a function compiled with
-//! `#[target_feature(enable = "avx2")]` and calls `f.call::<Avx2>()` from there (AVX-512 the
-//! same with `avx512f`). Because the lane methods are `#[inline(always)]` wrappers around
+//! (AVX-512 when opted in and present, else AVX2 when the CPU has it; NEON on aarch64), unless
+//! the environment variable `NOISEFIELD_FORCE_SCALAR` is set to anything but `0` or the empty
+//! string (CI sets it to run the reference path). [`Backend::run`] on AVX2 enters a function
+//! compiled with `#[target_feature(enable = "avx2")]` and calls `f.call::<Avx2>()` from there
+//! (AVX-512 the same with `avx512f`; NEON needs no such context, it is enabled for the whole
+//! aarch64 build). Because the lane methods are `#[inline(always)]` wrappers around
 //! intrinsics, they only become single instructions once they are inlined into that function;
 //! so **`LaneFn::call` must be `#[inline(always)]`**, and so must every function it calls that
 //! touches lane values (all the kernels, hashes, curves and `detmath::sin_turns` are). A
@@ -92,8 +100,8 @@
 //!
 //! # Not done yet
 //!
-//! A NEON (aarch64) backend does not exist yet; that target runs [`Scalar`], as do wasm32
-//! builds without `simd128`. (The driver does batch: `field.rs` fills points and grids through
+//! wasm32 builds without `simd128` run [`Scalar`] only, as does any other target (32-bit Arm
+//! included). (The driver does batch: `field.rs` fills points and grids through
 //! [`Backend::run`], `L::N` samples at a time.)
 
 use crate::lanes::{Lane, Scalar};
@@ -107,6 +115,8 @@ mod shape;
 // workspace's rust-version.
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx512;
+#[cfg(all(target_arch = "aarch64", target_feature = "neon"))]
+pub(crate) mod neon;
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
 pub(crate) mod wasm;
 
@@ -136,6 +146,8 @@ pub enum Backend {
     /// Four samples per lane value with WebAssembly SIMD (wasm32 builds with the `simd128`
     /// target feature only).
     Simd128,
+    /// Four samples per lane value with NEON (aarch64 only, where it is always present).
+    Neon,
 }
 
 /// The environment variable that forces [`Backend::detect`] to [`Backend::Scalar`].
@@ -148,11 +160,12 @@ pub const AVX512_ENV: &str = "NOISEFIELD_AVX512";
 
 impl Backend {
     /// Every backend, best last.
-    pub const ALL: [Backend; 4] = [
+    pub const ALL: [Backend; 5] = [
         Backend::Scalar,
         Backend::Avx2,
         Backend::Avx512,
         Backend::Simd128,
+        Backend::Neon,
     ];
 
     /// The best backend this CPU offers, or [`Backend::Scalar`] when `NOISEFIELD_FORCE_SCALAR`
@@ -206,27 +219,31 @@ impl Backend {
             Backend::Avx2 | Backend::Avx512 => false,
             // Known when the module is compiled: an engine without SIMD does not load it.
             Backend::Simd128 => cfg!(all(target_arch = "wasm32", target_feature = "simd128")),
+            // Part of the AArch64 base architecture, enabled by every aarch64 OS target.
+            Backend::Neon => cfg!(all(target_arch = "aarch64", target_feature = "neon")),
         }
     }
 
     /// A short name for `noisefield info` and benchmark labels: `"scalar"`, `"avx2"`,
-    /// `"avx512"`, `"simd128"`.
+    /// `"avx512"`, `"simd128"`, `"neon"`.
     pub fn name(self) -> &'static str {
         match self {
             Backend::Scalar => "scalar",
             Backend::Avx2 => "avx2",
             Backend::Avx512 => "avx512",
             Backend::Simd128 => "simd128",
+            Backend::Neon => "neon",
         }
     }
 
-    /// Samples per lane value (`Lane::N` of the backend's lane type): 1, 8, 16 or 4.
+    /// Samples per lane value (`Lane::N` of the backend's lane type): 1, 8, 16, 4 or 4.
     pub fn lanes(self) -> usize {
         match self {
             Backend::Scalar => Scalar::N,
             Backend::Avx2 => 8,
             Backend::Avx512 => 16,
             Backend::Simd128 => 4,
+            Backend::Neon => 4,
         }
     }
 
@@ -279,6 +296,18 @@ impl Backend {
                 #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
                 unreachable!("simd128 is only available in wasm32 builds with simd128")
             }
+            Backend::Neon => {
+                assert!(
+                    self.is_available(),
+                    "noisefield: the NEON backend was asked for outside an aarch64 build"
+                );
+                #[cfg(all(target_arch = "aarch64", target_feature = "neon"))]
+                {
+                    neon::run(f)
+                }
+                #[cfg(not(all(target_arch = "aarch64", target_feature = "neon")))]
+                unreachable!("NEON is only available in aarch64 builds")
+            }
         }
     }
 }
@@ -286,7 +315,7 @@ impl Backend {
 impl core::str::FromStr for Backend {
     type Err = String;
     /// Parse a backend name as printed by [`Backend::name`] (`"scalar"`, `"avx2"`,
-    /// `"avx512"`, `"simd128"`), for command-line flags. Does not check availability
+    /// `"avx512"`, `"simd128"`, `"neon"`), for command-line flags. Does not check availability
     /// ([`Backend::is_available`]).
     fn from_str(s: &str) -> Result<Backend, String> {
         Backend::ALL

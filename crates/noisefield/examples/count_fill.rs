@@ -1,0 +1,64 @@
+//! Instruction-count harness for whole grid fills: fill one workload's grid `REPS` times through
+//! `Field::fill_grid_with(BACKEND, ...)`, so that an instruction counter that sees the whole
+//! process (callgrind on x86_64, QEMU's per-instruction exec log on aarch64) gives
+//! instructions per sample as `(count(REPS = 2) - count(REPS = 1)) / samples`: the set-up
+//! (parsing, tables, the output buffer, the first fill's one-time work) cancels out. Used by
+//! `bench/arm_counts.sh` (docs/PERFORMANCE.md, "ARM (NEON), instruction counts").
+//!
+//! `cargo run --release -p noisefield --example count_fill -- WORKLOAD BACKEND REPS`
+//! with WORKLOAD one of `value2d perlin2d simplex2d cellular2d fbm8-simplex2d simplex3d`
+//! (`list` prints them with their sample counts), BACKEND a name of `Backend::name`.
+//! The grids are small (256 x 256, and 64 x 64 x 16 for 3D) so that QEMU's log stays short; the
+//! recipes are bench/peers.sh's (frequency 0.01, seed 1; fBm: 8 octaves, lacunarity 2, gain 0.5).
+
+use noisefield::simd::Backend;
+use noisefield::{Field, Grid};
+
+/// `(name, recipe, grid shape)` of every workload.
+fn workloads() -> Vec<(&'static str, String, Vec<usize>)> {
+    let one = |kind: &str, dims: u32| {
+        format!(r#"{{"kind": "{kind}", "dims": {dims}, "seed": 1, "frequency": 0.01}}"#)
+    };
+    let fbm = r#"{"kind": "simplex", "dims": 2, "seed": 1, "frequency": 0.01,
+                  "fractal": {"type": "fbm", "octaves": 8, "lacunarity": 2, "gain": 0.5}}"#;
+    let (n2, n3) = (vec![256, 256], vec![64, 64, 16]);
+    vec![
+        ("value2d", one("value", 2), n2.clone()),
+        ("perlin2d", one("perlin", 2), n2.clone()),
+        ("simplex2d", one("simplex", 2), n2.clone()),
+        ("cellular2d", one("cellular", 2), n2.clone()),
+        ("fbm8-simplex2d", fbm.to_string(), n2),
+        ("simplex3d", one("simplex", 3), n3),
+    ]
+}
+
+fn main() {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    if a.first().is_none_or(|w| w == "list") {
+        for (name, _, shape) in workloads() {
+            println!("{name} {}", shape.iter().product::<usize>());
+        }
+        return;
+    }
+    let (name, recipe, shape) = workloads()
+        .into_iter()
+        .find(|w| w.0 == a[0])
+        .unwrap_or_else(|| panic!("unknown workload {:?} (try `list`)", a[0]));
+    let backend: Backend = a.get(1).map_or("scalar", |s| s.as_str()).parse().unwrap();
+    assert!(backend.is_available(), "{backend} is not available here");
+    let reps: usize = a.get(2).map_or(1, |s| s.parse().expect("REPS"));
+    let field = Field::from_json(&recipe).expect("recipe");
+    let grid = Grid::new(&shape).expect("grid");
+    let mut out = vec![0.0f32; grid.len()];
+    for _ in 0..reps {
+        field
+            .fill_grid_with(backend, &grid, &mut out)
+            .expect("fill");
+    }
+    // Once, after the fills, so that it cancels out of the difference of two counts.
+    let sum: f64 = out.iter().map(|&v| f64::from(v)).sum();
+    println!(
+        "{name} {backend} reps={reps} samples={} checksum {sum}",
+        grid.len()
+    );
+}
