@@ -214,8 +214,8 @@ fn split_edges_match_the_scalar_reference() {
 
 /// Simplex octaves on SIMD backends reuse the corner gradients of the last cell that a whole
 /// batch fell in (`CellCache`). Long rows at long wavelengths (most batches hit), short ones
-/// (most miss), fractals (one cache per octave), table hashes (whose cell words repeat), warps
-/// and far origins must all give the scalar reference's bits, on grids and point arrays.
+/// (most miss), fractals (one cache per octave), table hashes (whose cell words repeat), warps,
+/// tiling and far origins must all give the scalar reference's bits, on grids and point arrays.
 #[test]
 fn simplex_cell_reuse_matches_the_scalar_reference() {
     let backends = Backend::available();
@@ -227,10 +227,25 @@ fn simplex_cell_reuse_matches_the_scalar_reference() {
             (json!({"hash": "table", "table": {"size": 16}}), 30.0),
             (json!({"hash": "table", "table": {"size": 6}}), 7.0),
             (json!({"warp": {"amplitude": 3, "octaves": 2}}), 50.0),
+            // Tiling octaves (`"period": p` stands for p on every axis): the cache keys on the
+            // unreduced skewed cell and reduces the cell it keeps.
+            (json!({"period": 7}), 60.0),
+            (json!({"period": 5}), 2.5),
+            (
+                json!({"period": 3, "fractal": {"type": "fbm", "octaves": 4}}),
+                40.0,
+            ),
+            (
+                json!({"period": 4, "hash": "table", "table": {"size": 6}}),
+                30.0,
+            ),
         ] {
             let mut r = json!({"kind": "simplex", "dims": dims, "seed": 9, "wavelength": wl});
             for (k, v) in extra.as_object().unwrap() {
-                r[k] = v.clone();
+                r[k] = match (k.as_str(), v.as_u64()) {
+                    ("period", Some(p)) => json!(vec![p; dims]),
+                    _ => v.clone(),
+                };
             }
             let f = Field::from_json(&r.to_string()).unwrap();
             // The second origin puts the skewed lattice coordinates (about sqrt(D + 1) times

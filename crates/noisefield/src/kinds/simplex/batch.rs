@@ -2,7 +2,7 @@
 //! cell cache of SIMD backends and the exact vertex reduction of tiling octaves. The kernel
 //! itself, per split point, is [`super::eval`].
 
-use super::{Corners, SimplexPlan, Skew};
+use super::{Corners, PeriodBox, SimplexPlan, Skew, floor_div};
 use crate::error::Error;
 use crate::hash::{Cell, LatticeHash};
 use crate::kinds::{Batch, Kernel, LayerSpec, Octave, RowForm, words_mode};
@@ -32,6 +32,10 @@ pub struct SimplexOctave {
     /// by this, never by the skew's denominator, which a tiling octave with a period gcd of
     /// 2^25 shares with the untiled skew.
     pub canon: Option<(u64, u64)>,
+    /// On a tiling field, the octave's period lattice for translating whole batches of cells
+    /// to their representatives ([`PeriodBox::translate`]); `None` untiled or where the
+    /// periods are too large for it.
+    pub wrap: Option<PeriodBox>,
 }
 
 impl Kernel for Simplex {
@@ -59,12 +63,14 @@ impl Kernel for Simplex {
                 None => SimplexOctave {
                     sk: Skew::regular(d),
                     canon: None,
+                    wrap: None,
                 },
                 Some(_) => {
                     let (j, g) = super::tiling_skew(&o.period[..d]);
                     SimplexOctave {
                         sk: Skew::tiling(j, g),
                         canon: Some((j, g)),
+                        wrap: PeriodBox::new(j, g, &o.period[..d]),
                     }
                 }
             })
@@ -95,12 +101,37 @@ impl Kernel for Simplex {
         let w = words_mode(o);
         let so = &self.octaves[o.index];
         let mut ks = [L::scratch(0i64); D];
-        let p = simplex_split::<L, D>(so, us, w, nan, &mut ks);
+        let (p, reduced) = simplex_split::<L, D>(so, us, w, nan, &mut ks);
         // Initialised only on the paths that hash (a cache hit needs no scratch).
         let hashes: [L::U; 16];
         let corners = match so.canon {
-            None => match cache {
-                Some(c) => c.corners::<H>(h, &self.grads, &p),
+            // A tiling octave whose batch the split could not translate to its reduced cells
+            // (a cell on the edge of the period box) reduces each corner on all lanes at once
+            // ([`box_corner_hashes`]); the scalar reference, and cells beyond the box's exact
+            // range, corner by corner in integers ([`canonical_corner_hashes`]).
+            Some((j, g)) if !reduced => {
+                hashes = match box_corner_hashes::<L, H, D>(h, so, &ks, w) {
+                    Some(hs) => hs,
+                    None => {
+                        let tiling = Tiling {
+                            ks: &ks,
+                            j,
+                            g,
+                            period: &o.period,
+                            words: w,
+                        };
+                        tiled_lane_hashes::<L, H, D>(h, &tiling, cache)
+                    }
+                };
+                Corners::Hashes(&hashes)
+            }
+            // Untiled, or tiled and translated: the split's cell words name the (reduced)
+            // cells, whose corners are hashed as untiled ones.
+            _ => match cache {
+                Some(c) => match c.corners::<H>(h, &self.grads, &p) {
+                    Some(g) => Corners::Gradients(g),
+                    None => Corners::Lattice(uniform_hi::<L, D>(&p)),
+                },
                 // The scalar reference hashes all the cell's corners and selects among
                 // them: a second route to the same states that the SIMD backends (the
                 // vertices' corners only) are tested against.
@@ -110,41 +141,6 @@ impl Kernel for Simplex {
                 }
                 None => Corners::Lattice(uniform_hi::<L, D>(&p)),
             },
-            Some((j, g)) => {
-                // The reduction is a function of the skewed cell alone, so on SIMD backends a
-                // lane in the cell of the lane before it, or of the last batch (the cache),
-                // takes that cell's hashes; the scalar reference reduces every lane.
-                let mut memo = cache.as_ref().and_then(|c| c.tiled);
-                let mut c = [L::scratch(0u32); 16];
-                for i in 0..L::N {
-                    let mut k = [0i64; D];
-                    for a in 0..D {
-                        k[a] = ks[a].as_ref()[i];
-                    }
-                    let ci = match memo {
-                        Some((mk, mh)) if mk == k => mh,
-                        _ => {
-                            let ci = canonical_corner_hashes::<H, D>(h, &k, j, g, &o.period, w);
-                            if L::N > 1 {
-                                memo = Some((k, ci));
-                            }
-                            ci
-                        }
-                    };
-                    for k in 0..(1 << D) {
-                        c[k].as_mut()[i] = ci[k];
-                    }
-                }
-                if let Some(cache) = cache {
-                    cache.tiled = memo;
-                }
-                let mut lanes = [L::splat_u(0); 16];
-                for (l, ck) in lanes.iter_mut().zip(c.iter()) {
-                    *l = L::load_u(ck.as_ref());
-                }
-                hashes = lanes;
-                Corners::Hashes(&hashes)
-            }
         };
         super::eval::<L, H, D, GRAD>(&self.sp, so.sk.c, &self.grads, h, corners, &p)
     }
@@ -161,9 +157,10 @@ impl Kernel for Simplex {
 /// the new cell (a row crossing one cell boundary), each lane takes its cell's gradients by a
 /// select, so that batch needs no per-lane hashing either. Only a batch over three or more
 /// cells hashes its own vertices' corners lane by lane ([`super::vertex_hashes`]). A lane is in a cell when its cell words
-/// (offset 0) on every axis equal the cell's; that fixes the +1 cells' words too, because the
-/// cache is only used for octaves that do not tile (for table hashes `(c + 1) mod m` follows
-/// from `c mod m`). The cached gradients are the very numbers the hashing would give, so the
+/// (offset 0) on every axis equal the cell's; that fixes the +1 cells' words too (for table
+/// hashes `(c + 1) mod m` follows from `c mod m`). A tiling octave's batches come here only
+/// when the split translated them to their reduced cells ([`PeriodBox::translate`]), whose
+/// words then key the cache as an untiled cell's do. The cached gradients are the very numbers the hashing would give, so the
 /// output does not depend on the cache. Octaves whose batches rarely share cells (fine octaves
 /// of a fractal) stop trying after [`CellCache::TRIAL`] batches. Used on SIMD backends only,
 /// so the scalar reference always hashes.
@@ -180,9 +177,9 @@ pub(crate) struct CellCache<L: Lane, const D: usize> {
     grads: [[L::F; D]; 16],
     /// Per lane, the gradients of the old or the new cell, for a batch over both.
     mixed: [[L::F; D]; 16],
-    /// A tiling octave's last skewed cell and its corners' hashes, reduced modulo the period
-    /// lattice ([`canonical_corner_hashes`]): the lanes of a coherent batch and the batches
-    /// after it mostly lie in that cell and need no reduction of their own.
+    /// A tiling octave's last skewed cell reduced corner by corner and its corners' hashes
+    /// ([`tiled_lane_hashes`]): the lanes of a batch on the edge of the period box mostly lie
+    /// in one or two cells, and the next such batch often in the same.
     tiled: Option<([i64; D], [u32; 16])>,
 }
 
@@ -215,17 +212,18 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
         m
     }
 
-    /// The corners of the batch `p` (see the type's documentation). (No closure: it would be
-    /// compiled outside the backend's target-feature context.)
+    /// The corner gradients of every lane of the batch `p` where the cache has them (see the
+    /// type's documentation); `None` where the batch must hash (or, `tiling`, reduce) lane by
+    /// lane. (No closure: it would be compiled outside the backend's target-feature context.)
     #[inline(always)]
     pub(crate) fn corners<'a, H: LatticeHash>(
         &'a mut self,
         h: &H,
         grads: &Gradients,
         p: &[Axis<L>; D],
-    ) -> Corners<'a, L, D> {
+    ) -> Option<&'a [[L::F; D]; 16]> {
         if self.tries >= Self::TRIAL && self.hits < Self::TRIAL / 4 {
-            return Corners::Lattice(uniform_hi::<L, D>(p));
+            return None;
         }
         let mut words = [[L::splat_u(0); 2]; D];
         for (w, pa) in words.iter_mut().zip(p.iter()) {
@@ -236,7 +234,7 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
         let in_old = Self::lanes_in(&words, &self.key);
         if self.valid && L::all(in_old) {
             self.hits += counting as u32;
-            return Corners::Gradients(&self.grads);
+            return Some(&self.grads);
         }
         // The last lane's cell becomes the cached one: where a batch crosses a cell boundary,
         // the next batch of a row (in either direction of travel) usually lies wholly in the
@@ -276,7 +274,7 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
         if L::all(in_new) {
             self.hits += counting as u32;
             self.grads[..1 << D].copy_from_slice(&fresh[..1 << D]);
-            return Corners::Gradients(&self.grads);
+            return Some(&self.grads);
         }
         // Lanes in the old or the new cell (no `or` of masks among the lane operations: a
         // select of flags).
@@ -300,10 +298,10 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
                 }
             }
             self.grads[..1 << D].copy_from_slice(&fresh[..1 << D]);
-            return Corners::Gradients(&self.mixed);
+            return Some(&self.mixed);
         }
         self.grads[..1 << D].copy_from_slice(&fresh[..1 << D]);
-        Corners::Lattice(uniform_hi::<L, D>(p))
+        None
     }
 }
 
@@ -327,11 +325,73 @@ pub(crate) fn uniform_hi<L: Lane, const D: usize>(p: &[Axis<L>; D]) -> Option<[u
     Some(hi)
 }
 
+/// What a tiling octave's vertex reduction needs: the batch's skewed cells (from
+/// [`simplex_split`]), the skew `j / g`, the octave's periods and its hash words.
+pub(crate) struct Tiling<'a, L: Lane, const D: usize> {
+    ks: &'a [L::Scratch<i64>; D],
+    j: u64,
+    g: u64,
+    period: &'a [u64; 4],
+    words: Words,
+}
+
+impl<L: Lane, const D: usize> Tiling<'_, L, D> {
+    /// Lane `i`'s skewed cell.
+    #[inline(always)]
+    fn cell(&self, i: usize) -> [i64; D] {
+        let mut k = [0i64; D];
+        for (ka, ks) in k.iter_mut().zip(self.ks.iter()) {
+            *ka = ks.as_ref()[i];
+        }
+        k
+    }
+}
+
+/// A tiling octave's corner hashes, lane by lane: each lane's cell reduced modulo the period
+/// lattice ([`canonical_corner_hashes`]). The reduction is a function of the skewed cell alone,
+/// so with a `cache` (SIMD backends) a lane in the cell of the lane before it, or of the last
+/// batch, takes that cell's hashes; the scalar reference reduces every lane.
+#[inline(always)]
+fn tiled_lane_hashes<L: Lane, H: LatticeHash, const D: usize>(
+    h: &H,
+    t: &Tiling<'_, L, D>,
+    cache: Option<&mut CellCache<L, D>>,
+) -> [L::U; 16] {
+    let mut memo = cache.as_ref().and_then(|c| c.tiled);
+    let mut c = [L::scratch(0u32); 16];
+    for i in 0..L::N {
+        let k = t.cell(i);
+        let ci = match memo {
+            Some((mk, mh)) if mk == k => mh,
+            _ => {
+                let ci = canonical_corner_hashes::<H, D>(h, &k, t.j, t.g, t.period, t.words);
+                if L::N > 1 {
+                    memo = Some((k, ci));
+                }
+                ci
+            }
+        };
+        for (ck, &x) in c.iter_mut().zip(ci.iter()).take(1 << D) {
+            ck.as_mut()[i] = x;
+        }
+    }
+    if let Some(cache) = cache {
+        cache.tiled = memo;
+    }
+    let mut lanes = [L::splat_u(0); 16];
+    for (l, ck) in lanes.iter_mut().zip(c.iter()) {
+        *l = L::load_u(ck.as_ref());
+    }
+    lanes
+}
+
 /// A simplex octave's split of a batch, lane by lane ([`super::skewed_split`]): per axis the
 /// skewed fraction and the words of the skewed cell (offset 0) and the next (+1), which is all
-/// the simplex kernel reads, and the skewed cells themselves (for a tiling octave's exact
-/// reduction, into `ks`, on the lane-by-lane path only). A lane that does not split is marked
-/// in `nan`.
+/// the simplex kernel reads, and, for a tiling octave's exact reduction, the skewed cells
+/// themselves (into `ks`). A lane that does not split is marked in `nan`. The flag is `true`
+/// where a tiling octave's cells were translated to their representatives on all lanes
+/// ([`PeriodBox::translate`]), so that the words are those of the reduced cells; `false` for
+/// an untiled octave and where the tiling octave's corners must be reduced one by one.
 #[inline(always)]
 pub(crate) fn simplex_split<L: Lane, const D: usize>(
     so: &SimplexOctave,
@@ -339,17 +399,14 @@ pub(crate) fn simplex_split<L: Lane, const D: usize>(
     wm: Words,
     nan: &mut L::Scratch<bool>,
     ks: &mut [L::Scratch<i64>; D],
-) -> [Axis<L>; D] {
+) -> ([Axis<L>; D], bool) {
     let vector_words = match wm {
         Words::Prime => true,
         Words::Table(m) => m.is_power_of_two(),
     };
-    // The all-lanes split serves untiled octaves only: a tiling octave needs each lane's skewed
-    // cell for the exact vertex reduction.
     if L::N > 1
-        && so.canon.is_none()
         && vector_words
-        && let Some(p) = simplex_split_lanes::<L, D>(&so.sk, us, wm)
+        && let Some(p) = simplex_split_lanes::<L, D>(so, us, wm, ks)
     {
         return p;
     }
@@ -396,7 +453,7 @@ pub(crate) fn simplex_split<L: Lane, const D: usize>(
             };
         }
     }
-    p
+    (p, false)
 }
 
 /// Below this bound on `|u_0| + ... + |u_{D-1}|` a batch's skewed split runs on all lanes at
@@ -404,19 +461,34 @@ pub(crate) fn simplex_split<L: Lane, const D: usize>(
 /// skewed cell `|k_a| < (1 + F) 2^50 + 3` is inside [`Lane::split`]'s range.
 const SIMPLEX_LANES_MAX: f64 = 1_125_899_906_842_624.0; // 2^50
 
-/// [`super::skewed_split`] on every lane at once, for the untiled skew `j / 2^25`, with the
-/// integers held in f64 (lane-wise loops, which the compiler vectorises), exactly: with
-/// `S = S_hi 2^25 + S_lo` (`S_hi = floor(S 2^-25)`), `j S_lo = q 2^25 + t` gives
-/// `n = j S_hi + q` and the remainder `t`, every product below 2^53. The cell words then come
-/// from [`Lane::split`] of the (whole) skewed cells. `None`, having changed nothing, when a
-/// lane is not finite or beyond [`SIMPLEX_LANES_MAX`] (the caller splits lane by lane).
+/// A tiling octave's skew denominator `g` up to this splits on all lanes
+/// ([`simplex_split_lanes`]): `j S_lo < j g < 2^52` and `t 2^24 + g < 2^53` stay exact in f64.
+const TILING_LANES_MAX_G: u64 = 1 << 26;
+
+/// [`super::skewed_split`] on every lane at once, with the integers held in f64 (lane-wise
+/// loops, which the compiler vectorises), exactly. With `S = S_hi g + S_lo`
+/// (`0 <= S_lo < g`), `j S_lo = q g + t` (`0 <= t < g`) gives `n = j S_hi + q` and the
+/// remainder `t`, every product below 2^53; `r = floor(t 2^24 / g) 2^-24`. For the untiled
+/// skew `g = 2^25` the quotients are shifts (`floor` of a product by `2^-25`, exact); for a
+/// tiling octave's `g` they are products by `1 / g`, floored and corrected by one
+/// ([`super::floor_div`]), so the same integers as [`Skew::of_sum`]'s. The cell words
+/// then come from [`Lane::split`] of the (whole) skewed cells; a tiling octave's cells go to
+/// `ks`, and then, where [`PeriodBox::translate`] can, are translated to their representatives
+/// before the words are formed (the flag, as [`simplex_split`]'s). `None` (the caller splits
+/// lane by lane) when a lane is not finite or beyond [`SIMPLEX_LANES_MAX`], or `g` is beyond
+/// [`TILING_LANES_MAX_G`].
 #[inline(always)]
 fn simplex_split_lanes<L: Lane, const D: usize>(
-    sk: &Skew,
+    so: &SimplexOctave,
     us: &[L::Scratch<f64>; D],
     wm: Words,
-) -> Option<[Axis<L>; D]> {
-    debug_assert_eq!(sk.g, 1 << super::SKEW_BITS, "an untiled octave's skew");
+    ks: &mut [L::Scratch<i64>; D],
+) -> Option<([Axis<L>; D], bool)> {
+    let sk = &so.sk;
+    let regular = sk.g == 1 << super::SKEW_BITS;
+    if !regular && sk.g > TILING_LANES_MAX_G {
+        return None;
+    }
     let mut total = L::scratch(0.0f64);
     for ua in us.iter() {
         for (t, &u) in total.as_mut().iter_mut().zip(ua.as_ref()) {
@@ -449,18 +521,34 @@ fn simplex_split_lanes<L: Lane, const D: usize>(
     const TWO25: f64 = (1u64 << super::SKEW_BITS) as f64;
     let mut nf = L::scratch(0.0f64);
     let mut rf = L::scratch(0.0f32);
-    for i in 0..L::N {
-        let mut s = 0.0f64;
-        for ca in cf.iter() {
-            s += ca.as_ref()[i];
+    if regular {
+        for i in 0..L::N {
+            let mut s = 0.0f64;
+            for ca in cf.iter() {
+                s += ca.as_ref()[i];
+            }
+            let s_hi = (s * (1.0 / TWO25)).floor();
+            let s_lo = s - s_hi * TWO25;
+            let p = j * s_lo;
+            let q = (p * (1.0 / TWO25)).floor();
+            let t = p - q * TWO25;
+            nf.as_mut()[i] = j * s_hi + q;
+            rf.as_mut()[i] = ((t * 0.5).floor() * (1.0 / 16_777_216.0)) as f32;
         }
-        let s_hi = (s * (1.0 / TWO25)).floor();
-        let s_lo = s - s_hi * TWO25;
-        let p = j * s_lo;
-        let q = (p * (1.0 / TWO25)).floor();
-        let t = p - q * TWO25;
-        nf.as_mut()[i] = j * s_hi + q;
-        rf.as_mut()[i] = ((t * 0.5).floor() * (1.0 / 16_777_216.0)) as f32;
+    } else {
+        let g = sk.g as f64;
+        let inv_g = 1.0 / g;
+        for i in 0..L::N {
+            let mut s = 0.0f64;
+            for ca in cf.iter() {
+                s += ca.as_ref()[i];
+            }
+            let (s_hi, s_lo) = floor_div(s, g, inv_g);
+            let (q, t) = floor_div(j * s_lo, g, inv_g);
+            nf.as_mut()[i] = j * s_hi + q;
+            let (e, _) = floor_div(t * 16_777_216.0, g, inv_g);
+            rf.as_mut()[i] = (e * (1.0 / 16_777_216.0)) as f32;
+        }
     }
     // 3. The skewed fractions in f32, as `skewed_split` orders them.
     let r = L::load(rf.as_ref());
@@ -475,6 +563,7 @@ fn simplex_split_lanes<L: Lane, const D: usize>(
     sigma = sigma + f[0];
     let cs = L::splat(sk.c) * sigma;
     let mut p = [Axis::<L>::zero(); D];
+    let mut kf = [L::scratch(0.0f64); D];
     for a in 0..D {
         let w = (f[a] + r) + cs;
         let ofl = L::floor(w);
@@ -482,16 +571,80 @@ fn simplex_split_lanes<L: Lane, const D: usize>(
         let mut os = L::scratch(0.0f32);
         L::store(ofl, os.as_mut());
         // 4. The skewed cell `c_a + n + o_a`, a whole number below 2^51.
-        let mut k = L::scratch(0.0f64);
         for i in 0..L::N {
-            k.as_mut()[i] = cf[a].as_ref()[i] + nf.as_ref()[i] + os.as_ref()[i] as f64;
+            kf[a].as_mut()[i] = cf[a].as_ref()[i] + nf.as_ref()[i] + os.as_ref()[i] as f64;
         }
-        let (_, lo, hi) = L::split(&k)?;
-        let c = neighbour_words::<L>(lo, hi, wm);
-        p[a].cells[1] = c[1];
-        p[a].cells[2] = c[2];
+        if so.canon.is_some() {
+            for (kk, &x) in ks[a].as_mut().iter_mut().zip(kf[a].as_ref()) {
+                *kk = x as i64;
+            }
+        }
     }
-    Some(p)
+    // 5. A tiling octave's cells translated to their representatives where every corner of
+    //    every lane reduces by one translation.
+    let reduced = match &so.wrap {
+        Some(bx) => bx.translate::<L, D>(&mut kf),
+        None => false,
+    };
+    if so.canon.is_some() && !reduced {
+        // The words are not read: the caller reduces each lane's corners from `ks`.
+        return Some((p, false));
+    }
+    for (pa, k) in p.iter_mut().zip(kf.iter()) {
+        let (_, lo, hi) = L::split(k)?;
+        let c = neighbour_words::<L>(lo, hi, wm);
+        pa.cells[1] = c[1];
+        pa.cells[2] = c[2];
+    }
+    Some((p, reduced))
+}
+
+/// A tiling octave's corner hashes on all lanes at once: each lane's cell `ks`, its corners
+/// reduced by [`PeriodBox::corners`] and hashed innermost axis first, as
+/// [`canonical_corner_hashes`] hashes them. `None` on the scalar reference (which reduces in
+/// integers), without a [`PeriodBox`], for a table hash whose size is not a power of two, and
+/// beyond the box's exact range.
+#[inline(always)]
+fn box_corner_hashes<L: Lane, H: LatticeHash, const D: usize>(
+    h: &H,
+    so: &SimplexOctave,
+    ks: &[L::Scratch<i64>; D],
+    w: Words,
+) -> Option<[L::U; 16]> {
+    let bx = so.wrap.as_ref()?;
+    let mask = match w {
+        _ if L::N == 1 => return None,
+        Words::Prime => None,
+        Words::Table(m) if m.is_power_of_two() => Some(L::splat_u(m - 1)),
+        Words::Table(_) => return None,
+    };
+    let mut kf = [L::scratch(0.0f64); D];
+    for (kfa, ka) in kf.iter_mut().zip(ks.iter()) {
+        for (x, &y) in kfa.as_mut().iter_mut().zip(ka.as_ref()) {
+            *x = y as f64;
+        }
+    }
+    let mut corners = [[L::scratch(0.0f64); D]; 16];
+    if !bx.corners::<L, D>(&kf, &mut corners) {
+        return None;
+    }
+    let mut out = [L::splat_u(0); 16];
+    for (o, kc) in out.iter_mut().zip(corners.iter()).take(1 << D) {
+        let mut s = h.start::<L>();
+        for a in (0..D).rev() {
+            let (_, lo, hi) = L::split(&kc[a])?;
+            let cell = match mask {
+                None => Cell { lo, hi },
+                Some(mk) => Cell {
+                    lo: lo & mk,
+                    hi: L::splat_u(0),
+                },
+            };
+            s = h.step::<L>(s, cell);
+        }
+        *o = s;
+    }
+    Some(out)
 }
 
 /// Corner hashes of the tiling simplex cell `base`: each corner reduced modulo the period

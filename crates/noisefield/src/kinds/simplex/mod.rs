@@ -27,6 +27,11 @@
 //! regular one (G), so the field is as smooth as ever. Each vertex `k` is then reduced modulo
 //! the period lattice exactly, in integers ([`canonical_cell`]): `u = M^-1 k` (rational), each
 //! axis wrapped into [0, P_a), mapped back. That makes f(u + P_a e_a) = f(u) to the bit.
+//! The reduction is a translation by a period-lattice vector that is the same for every cell
+//! of one period box ([`PeriodBox`]): SIMD backends find it for a whole batch in f64 lane
+//! arithmetic and hash the translated cell as an untiled one, or, for a cell on the box's
+//! edge, translate each corner on all lanes; the scalar reference reduces every corner in
+//! integers. All give the same cells.
 //!
 //! * Native range: signed [-1, 1], scaled by the reciprocal of the supremum ([`SUP`]).
 //! * Domain: any finite point. Period: none (prime hash); `period` if set.
@@ -112,9 +117,13 @@ pub fn canonical_cell<const D: usize>(k: &[i64; D], j: u64, g: u64, p: &[u64]) -
 /// The corners' wrapped numerators follow from the base corner's: `N_a(k + e) = N_a(k) +
 /// e_a den - j |e|`, which lies within `den` of `[0, P_a den)` (as `D j < den <= P_a den`), so one
 /// conditional add or subtract of `P_a den` wraps it; the base corner's is the one 128-bit
-/// remainder per axis. Where `max(P) den < 2^60` every later term (`j sum(A)`, the parts'
-/// numerator, `den g`) is below 2^62 and the quotients are 64-bit divisions; beyond it (octave
-/// periods past about 2^29 cells) each corner goes through [`canonical_cell`].
+/// remainder per axis. Where `max(P) den < 2^50` and `den g < 2^48` (octave periods up to
+/// about 2^23 cells) every later term (`j sum(A)`, the parts' numerator) is a whole number
+/// below 2^52 and the quotients by the octave's constants `den`, `g` and `den g` are f64
+/// products by their reciprocals, truncated and corrected by one (`floor_div_whole`): integer
+/// divisions cost tens of cycles each, and a corner takes `2D + 2` of them. Where
+/// `max(P) den < 2^60` they are 64-bit divisions; beyond it (octave periods past about 2^29
+/// cells) each corner goes through [`canonical_cell`].
 pub fn canonical_corners<const D: usize>(
     k: &[i64; D],
     j: u64,
@@ -148,6 +157,36 @@ pub fn canonical_corners<const D: usize>(
             }
         };
     }
+    if pmax * (den as u128) < 1 << 50 && den * g < 1 << 48 {
+        let (jf, gf, denf) = (j as f64, g as f64, den as f64);
+        let dg = denf * gf;
+        let (inv_g, inv_den, inv_dg) = (1.0 / gf, 1.0 / denf, 1.0 / dg);
+        for (c, o) in out.iter_mut().enumerate().take(1 << D) {
+            let step = jf * (c as u32).count_ones() as f64;
+            let (mut whole_sum, mut rest_sum) = (0.0f64, 0.0f64);
+            let mut whole = [0.0f64; D];
+            let mut rest = [0.0f64; D];
+            for a in 0..D {
+                let m = modulus[a] as f64;
+                let mut n = base[a] as f64 + ((c >> a) & 1) as f64 * denf - step;
+                if n < 0.0 {
+                    n += m;
+                } else if n >= m {
+                    n -= m;
+                }
+                (whole[a], rest[a]) = floor_div_whole(n, denf, inv_den);
+                whole_sum += whole[a];
+                rest_sum += rest[a];
+            }
+            let (q, r) = floor_div_whole(jf * whole_sum, gf, inv_g);
+            let jr = jf * rest_sum;
+            for a in 0..D {
+                let (x, _) = floor_div_whole((r * denf + rest[a] * gf) + jr, dg, inv_dg);
+                o[a] = (whole[a] + q + x) as i64;
+            }
+        }
+        return out;
+    }
     for (c, o) in out.iter_mut().enumerate().take(1 << D) {
         let step = j * (c as u32).count_ones() as i64;
         let (mut whole_sum, mut rest_sum) = (0i64, 0i64);
@@ -172,6 +211,204 @@ pub fn canonical_corners<const D: usize>(
         }
     }
     out
+}
+
+/// A tiling octave's period lattice in the terms of [`canonical_cell`], in f64, for the
+/// translation of whole batches of cells ([`PeriodBox::translate`]).
+///
+/// [`canonical_cell`] wraps `N_a(k) = k_a den - j S` into `[0, M_a)`, `M_a = P_a den`, by
+/// subtracting `m_a M_a` with `m_a = floor(N_a / M_a)`, and maps back; the result is
+/// `k - T(m)` with `T_a(m) = m_a P_a + j (m_0 P_0 + ... + m_{D-1} P_{D-1}) / g`, a whole number
+/// because `g` divides every `P_b`. The corners `k + e` of the cell have `N_a(k + e) = N_a(k) +
+/// e_a den - j |e|`, between `N_a - (D - 1) j` and `N_a + den - j`; where that range stays inside
+/// one box `[m_a M_a, (m_a + 1) M_a)` on every axis, every corner has the same `m` and the
+/// reduced corners are the corners of the one reduced cell `k - T(m)`: the cell can be hashed
+/// as an untiled one, with no reduction per corner.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PeriodBox {
+    j: f64,
+    g: f64,
+    inv_g: f64,
+    den: f64,
+    period: [f64; 4],
+    modulus: [f64; 4],
+    inv_modulus: [f64; 4],
+    /// The largest `|k_a|` for which every number formed is a whole number below 2^51.
+    cell_max: f64,
+}
+
+impl PeriodBox {
+    /// The box of an octave with skew `j / g` and periods `p` (`D = p.len()` axes), or `None`
+    /// where a modulus `P_a den` reaches 2^48 (octave periods past about 2^21 cells), which
+    /// [`canonical_corners`] then handles corner by corner.
+    pub fn new(j: u64, g: u64, p: &[u64]) -> Option<PeriodBox> {
+        let d = p.len() as u64;
+        let den = g.checked_add(d.checked_mul(j)?)?;
+        let mut period = [0.0; 4];
+        let mut modulus = [0.0; 4];
+        let mut inv_modulus = [0.0; 4];
+        for (a, &pa) in p.iter().enumerate() {
+            let m = pa.checked_mul(den).filter(|&m| m < 1 << 48)?;
+            period[a] = pa as f64;
+            modulus[a] = m as f64;
+            inv_modulus[a] = 1.0 / m as f64;
+        }
+        Some(PeriodBox {
+            j: j as f64,
+            g: g as f64,
+            inv_g: 1.0 / g as f64,
+            den: den as f64,
+            period,
+            modulus,
+            inv_modulus,
+            // |N_a| <= |k| (den + D j) < 2^50, and |j sum(m P)| <= D j (|k| + max P) < 2^51.
+            cell_max: (1u64 << 50) as f64 / (den + d * j) as f64,
+        })
+    }
+
+    /// Translate the cells `k` (per axis, one per lane, whole numbers in f64) to their
+    /// representatives `k - T(m)` ([`canonical_cell`]) where every corner of every lane's cell
+    /// reduces by the same `T` (see the type's documentation). Returns `false`, with `k`
+    /// unchanged, when a lane's cell is not inside one box or beyond the exact range; the
+    /// caller then reduces corner by corner. The loops run lane-wise, which the compiler
+    /// vectorises; every number is a whole number below 2^52, so each result is exact.
+    #[inline(always)]
+    pub fn translate<L: Lane, const D: usize>(&self, k: &mut [L::Scratch<f64>; D]) -> bool {
+        let mut ok = true;
+        let mut sum = L::scratch(0.0f64);
+        for ka in k.iter() {
+            for (s, &x) in sum.as_mut().iter_mut().zip(ka.as_ref()) {
+                ok &= x.abs() < self.cell_max; // false for NaN
+                *s += x;
+            }
+        }
+        if !ok {
+            return false;
+        }
+        let low = (D as f64 - 1.0) * self.j;
+        let high = self.den - self.j;
+        let mut m = [L::scratch(0.0f64); D];
+        let mut shift = L::scratch(0.0f64);
+        for a in 0..D {
+            let (mm, inv, pa) = (self.modulus[a], self.inv_modulus[a], self.period[a]);
+            for i in 0..L::N {
+                let n = k[a].as_ref()[i] * self.den - self.j * sum.as_ref()[i];
+                let (q, r) = floor_div(n, mm, inv);
+                ok &= r >= low && r + high < mm;
+                m[a].as_mut()[i] = q;
+                shift.as_mut()[i] += q * pa;
+            }
+        }
+        if !ok {
+            return false;
+        }
+        for t in shift.as_mut().iter_mut() {
+            *t = floor_div(self.j * *t, self.g, self.inv_g).0;
+        }
+        for (a, ka) in k.iter_mut().enumerate() {
+            let pa = self.period[a];
+            for i in 0..L::N {
+                ka.as_mut()[i] -= m[a].as_ref()[i] * pa + shift.as_ref()[i];
+            }
+        }
+        true
+    }
+
+    /// The representatives ([`canonical_cell`]) of the `2^D` corners `k + e` of every lane's
+    /// cell (corner `c` has `e_a = (c >> a) & 1`) into `out[c]`, each corner with its own
+    /// translation: `N_a(k + e)` leaves the base corner's box by at most one box on either side
+    /// (`D j < den <= M_a`), so its `m_a` is the base corner's, or one more or less by a
+    /// comparison. `false`, with `out` unset, beyond the exact range (see
+    /// [`PeriodBox::translate`]). Lane-wise loops, which vectorise; exact as `translate`.
+    #[inline(always)]
+    pub fn corners<L: Lane, const D: usize>(
+        &self,
+        k: &[L::Scratch<f64>; D],
+        out: &mut [[L::Scratch<f64>; D]; 16],
+    ) -> bool {
+        let mut ok = true;
+        let mut sum = L::scratch(0.0f64);
+        for ka in k.iter() {
+            for (s, &x) in sum.as_mut().iter_mut().zip(ka.as_ref()) {
+                ok &= x.abs() < self.cell_max; // false for NaN
+                *s += x;
+            }
+        }
+        if !ok {
+            return false;
+        }
+        let mut m = [L::scratch(0.0f64); D];
+        let mut rest = [L::scratch(0.0f64); D];
+        for a in 0..D {
+            for i in 0..L::N {
+                let n = k[a].as_ref()[i] * self.den - self.j * sum.as_ref()[i];
+                let (q, r) = floor_div(n, self.modulus[a], self.inv_modulus[a]);
+                m[a].as_mut()[i] = q;
+                rest[a].as_mut()[i] = r;
+            }
+        }
+        for (c, oc) in out.iter_mut().enumerate().take(1 << D) {
+            let step = self.j * (c as u32).count_ones() as f64;
+            let mut mc = [L::scratch(0.0f64); D];
+            let mut shift = L::scratch(0.0f64);
+            for a in 0..D {
+                let (mm, pa) = (self.modulus[a], self.period[a]);
+                let e = ((c >> a) & 1) as f64;
+                let lift = e * self.den - step;
+                for i in 0..L::N {
+                    let n = rest[a].as_ref()[i] + lift;
+                    let down = if n < 0.0 { 1.0 } else { 0.0 };
+                    let up = if n >= mm { 1.0 } else { 0.0 };
+                    let q = m[a].as_ref()[i] - down + up;
+                    mc[a].as_mut()[i] = q;
+                    shift.as_mut()[i] += q * pa;
+                }
+            }
+            for t in shift.as_mut().iter_mut() {
+                *t = floor_div(self.j * *t, self.g, self.inv_g).0;
+            }
+            for a in 0..D {
+                let (pa, e) = (self.period[a], ((c >> a) & 1) as f64);
+                for i in 0..L::N {
+                    oc[a].as_mut()[i] =
+                        (k[a].as_ref()[i] + e) - (mc[a].as_ref()[i] * pa + shift.as_ref()[i]);
+                }
+            }
+        }
+        true
+    }
+}
+
+/// `(floor(a / b), a mod b)` of whole numbers in f64, `a >= 0` or not, with `|a| + b < 2^52`
+/// and `inv_b` the float64 `1 / b`: the product `a inv_b` is within one of `a / b` (two
+/// roundings of relative size 2^-53 each), so its floor is off by at most one, which the
+/// remainder `a - q b` (exact: every term is a whole number below 2^53) shows and corrects.
+/// The correction is written as selects of constants, with no branch, so that lane-wise loops
+/// of it vectorise.
+#[inline(always)]
+pub(crate) fn floor_div(a: f64, b: f64, inv_b: f64) -> (f64, f64) {
+    let q = (a * inv_b).floor();
+    let r = a - q * b;
+    let down = if r < 0.0 { 1.0 } else { 0.0 };
+    let up = if r >= b { 1.0 } else { 0.0 };
+    (q - down + up, r + (down - up) * b)
+}
+
+/// [`floor_div`] of a whole number `a >= 0`, the floor taken by a conversion to an integer:
+/// this runs outside any SIMD context, where `f64::floor` of baseline x86-64 (no SSE4.1) is a
+/// library call.
+#[inline(always)]
+fn floor_div_whole(a: f64, b: f64, inv_b: f64) -> (f64, f64) {
+    let mut q = ((a * inv_b) as u64) as f64;
+    let mut r = a - q * b;
+    if r < 0.0 {
+        q -= 1.0;
+        r += b;
+    } else if r >= b {
+        q += 1.0;
+        r -= b;
+    }
+    (q, r)
 }
 
 /// The skew of one octave as an exact fraction `j / g` (see [`skewed_split`]).
@@ -649,15 +886,18 @@ mod tests {
     use crate::hash::SplitMix64;
 
     /// The corners' fast reduction gives `canonical_cell`'s integers: small and large periods
-    /// (on both sides of the 64-bit path's bound), cells near 0 and near 2^52, every dimension.
+    /// (on both sides of the f64 and the 64-bit paths' bounds), cells near 0 and near 2^52,
+    /// every dimension.
     #[test]
     fn canonical_corners_are_canonical_cells() {
         fn check<const D: usize>(rng: &mut SplitMix64) {
             for round in 0..4000 {
-                let p: [u64; D] = core::array::from_fn(|_| match round % 4 {
+                let p: [u64; D] = core::array::from_fn(|_| match round % 5 {
                     0 => 1 + rng.below(12),
                     1 => 1 + rng.below(1 << 16),
-                    2 => (1 << 29) + rng.below(1 << 29),
+                    // Across the f64 path's bound (`den g < 2^48`).
+                    2 => (1 << 22) + rng.below(1 << 23),
+                    3 => (1 << 29) + rng.below(1 << 29),
                     _ => 1 + (rng.next_u64() >> 12),
                 });
                 let p = if round % 8 == 0 { [p[0]; D] } else { p };
@@ -679,6 +919,90 @@ mod tests {
             }
         }
         let mut rng = SplitMix64::new(0xca_70);
+        check::<1>(&mut rng);
+        check::<2>(&mut rng);
+        check::<3>(&mut rng);
+        check::<4>(&mut rng);
+    }
+
+    /// [`PeriodBox::corners`] gives [`canonical_cell`] of every corner. Where
+    /// [`PeriodBox::translate`] translates a cell, every corner of the translated cell is
+    /// [`canonical_cell`] of the same corner of the original; it declines only cells with a
+    /// corner across the box's edge (or beyond its exact range), and, for periods of 64 cells
+    /// and more, translates most cells.
+    #[test]
+    fn period_box_translates_to_canonical_cells() {
+        fn check<const D: usize>(rng: &mut SplitMix64) {
+            let (mut translated, mut declined) = (0u32, 0u32);
+            for round in 0..3000 {
+                let p: [u64; D] = core::array::from_fn(|_| match round % 3 {
+                    0 => 1 + rng.below(12),
+                    1 => 1 + rng.below(1 << 10),
+                    _ => (1 << 18) + rng.below(1 << 19),
+                });
+                let p = if round % 4 == 0 { [p[0]; D] } else { p };
+                let (j, g) = tiling_skew(&p);
+                let Some(bx) = PeriodBox::new(j, g, &p) else {
+                    panic!("no box for P {p:?}");
+                };
+                let k: [i64; D] = core::array::from_fn(|_| match rng.below(3) {
+                    0 => rng.below(64) as i64 - 32,
+                    1 => rng.below(1 << 20) as i64 - (1 << 19),
+                    _ => (rng.next_u64() >> 30) as i64 - (1 << 33),
+                });
+                let mut kf = [[0.0f64]; D];
+                for a in 0..D {
+                    kf[a][0] = k[a] as f64;
+                }
+                let large = p.iter().all(|&x| x >= 64);
+                let mut corners = [[[0.0f64]; D]; 16];
+                if bx.corners::<crate::lanes::Scalar, D>(&kf, &mut corners) {
+                    for (c, oc) in corners.iter().enumerate().take(1 << D) {
+                        let kc: [i64; D] = core::array::from_fn(|a| k[a] + ((c >> a) & 1) as i64);
+                        let got: [i64; D] = core::array::from_fn(|a| oc[a][0] as i64);
+                        assert_eq!(got, canonical_cell(&kc, j, g, &p), "corners: {c} of {k:?}");
+                    }
+                } else {
+                    assert!(k.iter().any(|&x| x.unsigned_abs() as f64 >= bx.cell_max));
+                }
+                if !bx.translate::<crate::lanes::Scalar, D>(&mut kf) {
+                    declined += large as u32;
+                    for a in 0..D {
+                        assert_eq!(kf[a][0], k[a] as f64, "declined {k:?} changed");
+                    }
+                    // Declined: some corner reduces by another translation, or `k` is past
+                    // the exact range.
+                    let t = |kc: &[i64; D]| {
+                        let r = canonical_cell(kc, j, g, &p);
+                        core::array::from_fn::<i64, D, _>(|a| kc[a] - r[a])
+                    };
+                    let t0 = t(&k);
+                    let edge = (1..1usize << D).any(|c| {
+                        let kc: [i64; D] = core::array::from_fn(|a| k[a] + ((c >> a) & 1) as i64);
+                        t(&kc) != t0
+                    });
+                    let far = k.iter().any(|&x| x.unsigned_abs() as f64 >= bx.cell_max);
+                    assert!(edge || far, "declined {k:?}, P {p:?}");
+                    continue;
+                }
+                translated += large as u32;
+                for c in 0..1usize << D {
+                    let kc: [i64; D] = core::array::from_fn(|a| k[a] + ((c >> a) & 1) as i64);
+                    let moved: [i64; D] =
+                        core::array::from_fn(|a| kf[a][0] as i64 + ((c >> a) & 1) as i64);
+                    assert_eq!(
+                        moved,
+                        canonical_cell(&kc, j, g, &p),
+                        "corner {c} of {k:?}, P {p:?}"
+                    );
+                }
+            }
+            assert!(
+                translated > 4 * declined,
+                "{translated} translated, {declined} declined"
+            );
+        }
+        let mut rng = SplitMix64::new(0xb0c5);
         check::<1>(&mut rng);
         check::<2>(&mut rng);
         check::<3>(&mut rng);
