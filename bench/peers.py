@@ -40,6 +40,19 @@ WORKLOADS = [
     "perlin3d",
     "simplex3d",
 ]
+# noisefield alone (no peer tiles): the tiled forms, set beside the untiled workload of the
+# same kind (`TILED_OF`), and the machine's write floor for a float32 2048^2 grid.
+OWN = [
+    "floor2d",
+    "tiled-value2d",
+    "tiled-perlin2d",
+    "tiled-simplex2d",
+    "tiled-cellular2d",
+    "fbm4-simplex2d",
+    "tiled-fbm4-simplex2d",
+    "tiled-simplex3d",
+]
+TILED_OF = {w: w.removeprefix("tiled-") for w in OWN if w.startswith("tiled-")}
 FREQ = 0.01
 
 
@@ -256,11 +269,11 @@ def main() -> int:
         help="repeat the sweep over the workloads; each figure is then the median of "
         "all its runs (rounds x runs)",
     )
-    ap.add_argument("workloads", nargs="*", default=WORKLOADS)
+    ap.add_argument("workloads", nargs="*", default=WORKLOADS + OWN)
     a = ap.parse_args()
     for w in a.workloads:
-        if w not in WORKLOADS:
-            ap.error(f"unknown workload {w}; choose from {WORKLOADS}")
+        if w not in WORKLOADS + OWN:
+            ap.error(f"unknown workload {w}; choose from {WORKLOADS + OWN}")
     if a.runs < 1 or a.rounds < 1:
         ap.error(f"--runs {a.runs} and --rounds {a.rounds} must both be at least 1")
     rows, problems = [], []
@@ -283,10 +296,15 @@ def main() -> int:
         for w in a.workloads:
             one = (["--quick"] if a.quick else []) + ["--runs", str(a.runs), w]
             print(f"# round {rnd + 1}/{a.rounds}: {w}", flush=True)
-            for cmd in (
-                [f"{a.bin}/examples/bench_fields", *one],
-                [f"{a.bin}/noisefield-peers", *one],
-            ):
+            cmds = [[f"{a.bin}/examples/bench_fields", *one]]
+            if w in OWN:
+                r, err = run_jsonl(cmds[0])
+                rows += r
+                if err and err not in problems:
+                    problems.append(err)
+                continue
+            cmds.append([f"{a.bin}/noisefield-peers", *one])
+            for cmd in cmds:
                 r, err = run_jsonl(cmd)
                 rows += r
                 if err and err not in problems:
@@ -333,6 +351,35 @@ def merge(rows):
 
 
 def report(rows, workloads):
+    timed_rows = [r for r in rows if "ns" in r]
+    report_peers(rows, [w for w in workloads if w in WORKLOADS])
+    best = {}
+    for r in timed_rows:
+        k = (r["workload"], r["threads"])
+        if r["lib"] in ("noisefield", "floor") and (k not in best or r["ns"] < best[k]):
+            best[k] = r["ns"]
+    print("\n## noisefield tiled / untiled (the same kind and octaves; target <= 1.5)")
+    print(f"{'workload':<22} {'threads':>7} {'tiled':>9} {'untiled':>9} {'ratio':>7}")
+    for w in workloads:
+        if w not in TILED_OF:
+            continue
+        for threads in (1, 2):
+            t, u = best.get((w, threads)), best.get((TILED_OF[w], threads))
+            if t and u:
+                print(f"{w:<22} {threads:>7} {t:>9.2f} {u:>9.2f} {t / u:>7.2f}")
+    print("\n## against the write floor (floor2d: memset of the grid; target <= 1.5 on 2 threads)")
+    for threads in (1, 2):
+        f = best.get(("floor2d", threads))
+        if not f:
+            continue
+        print(f"floor2d, {threads} thread(s): {f:.3f} ns/sample")
+        for w in ("value2d", "perlin2d"):
+            n = best.get((w, threads))
+            if n:
+                print(f"  {w:<14} {n:>8.3f} ns/sample  {n / f:>6.2f} x floor")
+
+
+def report_peers(rows, workloads):
     timed_rows = [r for r in rows if "ns" in r]
     for threads in (1, 2):
         print(
