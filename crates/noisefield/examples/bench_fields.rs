@@ -70,9 +70,17 @@ fn workloads(quick: bool) -> Vec<Workload> {
         w("tiled-perlin2d", tiled("perlin", 2, 8, 1), vec![n2, n2]),
         w("tiled-simplex2d", tiled("simplex", 2, 8, 1), vec![n2, n2]),
         w("tiled-cellular2d", tiled("cellular", 2, 8, 1), vec![n2, n2]),
-        w("tiled-fbm4-simplex2d", tiled("simplex", 2, 8, 4), vec![n2, n2]),
+        w(
+            "tiled-fbm4-simplex2d",
+            tiled("simplex", 2, 8, 4),
+            vec![n2, n2],
+        ),
         w("fbm4-simplex2d", fbm4("simplex"), vec![n2, n2]),
-        w("tiled-simplex3d", tiled("simplex", 3, 4, 1), vec![n3, n3, n3]),
+        w(
+            "tiled-simplex3d",
+            tiled("simplex", 3, 4, 1),
+            vec![n3, n3, n3],
+        ),
     ]
 }
 
