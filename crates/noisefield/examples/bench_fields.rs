@@ -51,10 +51,18 @@ fn workloads(quick: bool) -> Vec<Workload> {
         recipe,
         shape,
     };
+    // One octave without a `fractal` object, as the untiled workloads (a one-octave fBm is a
+    // different recipe, with a slower path: docs/PERFORMANCE.md).
     let tiled = |kind: &str, dims: u32, period: u32, octaves: u32| {
+        let fractal = if octaves == 1 {
+            String::new()
+        } else {
+            format!(
+                r#", "fractal": {{"type": "fbm", "octaves": {octaves}, "lacunarity": 2, "gain": 0.5}}"#
+            )
+        };
         format!(
-            r#"{{"kind": "{kind}", "dims": {dims}, "seed": 1, "frequency": 0.01, "period": {period},
-                "fractal": {{"type": "fbm", "octaves": {octaves}, "lacunarity": 2, "gain": 0.5}}}}"#
+            r#"{{"kind": "{kind}", "dims": {dims}, "seed": 1, "frequency": 0.01, "period": {period}{fractal}}}"#
         )
     };
     vec![
