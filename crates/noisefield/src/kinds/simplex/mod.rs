@@ -266,14 +266,14 @@ impl PeriodBox {
         })
     }
 
-    /// Translate the cells `k` (per axis, one per lane, whole numbers in f64) to their
-    /// representatives `k - T(m)` ([`canonical_cell`]) where every corner of every lane's cell
-    /// reduces by the same `T` (see the type's documentation). Returns `false`, with `k`
-    /// unchanged, when a lane's cell is not inside one box or beyond the exact range; the
-    /// caller then reduces corner by corner. The loops run lane-wise, which the compiler
-    /// vectorises; every number is a whole number below 2^52, so each result is exact.
+    /// Per axis and lane the box `m_a = floor(N_a / M_a)` of the cell `k` and the remainder
+    /// `N_a - m_a M_a`; `None` when a lane is beyond the exact range (or NaN).
     #[inline(always)]
-    pub fn translate<L: Lane, const D: usize>(&self, k: &mut [L::Scratch<f64>; D]) -> bool {
+    #[allow(clippy::type_complexity)]
+    fn boxes<L: Lane, const D: usize>(
+        &self,
+        k: &[L::Scratch<f64>; D],
+    ) -> Option<([L::Scratch<f64>; D], [L::Scratch<f64>; D])> {
         let mut ok = true;
         let mut sum = L::scratch(0.0f64);
         for ka in k.iter() {
@@ -283,35 +283,72 @@ impl PeriodBox {
             }
         }
         if !ok {
-            return false;
+            return None;
         }
-        let low = (D as f64 - 1.0) * self.j;
-        let high = self.den - self.j;
         let mut m = [L::scratch(0.0f64); D];
-        let mut shift = L::scratch(0.0f64);
+        let mut rest = [L::scratch(0.0f64); D];
         for a in 0..D {
-            let (mm, inv, pa) = (self.modulus[a], self.inv_modulus[a], self.period[a]);
             for i in 0..L::N {
                 let n = k[a].as_ref()[i] * self.den - self.j * sum.as_ref()[i];
-                let (q, r) = floor_div(n, mm, inv);
-                ok &= r >= low && r + high < mm;
+                let (q, r) = floor_div(n, self.modulus[a], self.inv_modulus[a]);
                 m[a].as_mut()[i] = q;
-                shift.as_mut()[i] += q * pa;
+                rest[a].as_mut()[i] = r;
             }
         }
-        if !ok {
-            return false;
+        Some((m, rest))
+    }
+
+    /// `out = k + e - T(m)` on every lane, `T_a(m) = m_a P_a + j (m_0 P_0 + ...) / g`.
+    #[inline(always)]
+    fn shift<L: Lane, const D: usize>(
+        &self,
+        k: &[L::Scratch<f64>; D],
+        e: usize,
+        m: &[L::Scratch<f64>; D],
+        out: &mut [L::Scratch<f64>; D],
+    ) {
+        let mut common = L::scratch(0.0f64);
+        for (a, ma) in m.iter().enumerate() {
+            for (t, &q) in common.as_mut().iter_mut().zip(ma.as_ref()) {
+                *t += q * self.period[a];
+            }
         }
-        for t in shift.as_mut().iter_mut() {
+        for t in common.as_mut().iter_mut() {
             *t = floor_div(self.j * *t, self.g, self.inv_g).0;
         }
-        for (a, ka) in k.iter_mut().enumerate() {
-            let pa = self.period[a];
+        for a in 0..D {
+            let (pa, ea) = (self.period[a], ((e >> a) & 1) as f64);
             for i in 0..L::N {
-                ka.as_mut()[i] -= m[a].as_ref()[i] * pa + shift.as_ref()[i];
+                out[a].as_mut()[i] =
+                    (k[a].as_ref()[i] + ea) - (m[a].as_ref()[i] * pa + common.as_ref()[i]);
             }
         }
-        true
+    }
+
+    /// Translate the cells `k` (per axis, one per lane, whole numbers in f64) to their
+    /// representatives `k - T(m)` ([`canonical_cell`]) where every corner of every lane's cell
+    /// reduces by the same `T` (see the type's documentation). Returns `false`, with `k`
+    /// unchanged, when a lane's cell is not inside one box or beyond the exact range; the
+    /// caller then reduces corner by corner. The loops run lane-wise, which the compiler
+    /// vectorises; every number is a whole number below 2^52, so each result is exact.
+    #[inline(always)]
+    pub fn translate<L: Lane, const D: usize>(&self, k: &mut [L::Scratch<f64>; D]) -> bool {
+        let Some((m, rest)) = self.boxes::<L, D>(k) else {
+            return false;
+        };
+        let low = (D as f64 - 1.0) * self.j;
+        let high = self.den - self.j;
+        let mut ok = true;
+        for (a, ra) in rest.iter().enumerate() {
+            for &r in ra.as_ref() {
+                ok &= r >= low && r + high < self.modulus[a];
+            }
+        }
+        if ok {
+            let base = *k;
+            self.shift::<L, D>(&base, 0, &m, k);
+        }
+        ok
     }
 
     /// The representatives ([`canonical_cell`]) of the `2^D` corners `k + e` of every lane's
@@ -326,54 +363,22 @@ impl PeriodBox {
         k: &[L::Scratch<f64>; D],
         out: &mut [[L::Scratch<f64>; D]; 16],
     ) -> bool {
-        let mut ok = true;
-        let mut sum = L::scratch(0.0f64);
-        for ka in k.iter() {
-            for (s, &x) in sum.as_mut().iter_mut().zip(ka.as_ref()) {
-                ok &= x.abs() < self.cell_max; // false for NaN
-                *s += x;
-            }
-        }
-        if !ok {
+        let Some((m, rest)) = self.boxes::<L, D>(k) else {
             return false;
-        }
-        let mut m = [L::scratch(0.0f64); D];
-        let mut rest = [L::scratch(0.0f64); D];
-        for a in 0..D {
-            for i in 0..L::N {
-                let n = k[a].as_ref()[i] * self.den - self.j * sum.as_ref()[i];
-                let (q, r) = floor_div(n, self.modulus[a], self.inv_modulus[a]);
-                m[a].as_mut()[i] = q;
-                rest[a].as_mut()[i] = r;
-            }
-        }
+        };
         for (c, oc) in out.iter_mut().enumerate().take(1 << D) {
             let step = self.j * (c as u32).count_ones() as f64;
             let mut mc = [L::scratch(0.0f64); D];
-            let mut shift = L::scratch(0.0f64);
             for a in 0..D {
-                let (mm, pa) = (self.modulus[a], self.period[a]);
-                let e = ((c >> a) & 1) as f64;
-                let lift = e * self.den - step;
+                let lift = ((c >> a) & 1) as f64 * self.den - step;
                 for i in 0..L::N {
                     let n = rest[a].as_ref()[i] + lift;
                     let down = if n < 0.0 { 1.0 } else { 0.0 };
-                    let up = if n >= mm { 1.0 } else { 0.0 };
-                    let q = m[a].as_ref()[i] - down + up;
-                    mc[a].as_mut()[i] = q;
-                    shift.as_mut()[i] += q * pa;
+                    let up = if n >= self.modulus[a] { 1.0 } else { 0.0 };
+                    mc[a].as_mut()[i] = m[a].as_ref()[i] - down + up;
                 }
             }
-            for t in shift.as_mut().iter_mut() {
-                *t = floor_div(self.j * *t, self.g, self.inv_g).0;
-            }
-            for a in 0..D {
-                let (pa, e) = (self.period[a], ((c >> a) & 1) as f64);
-                for i in 0..L::N {
-                    oc[a].as_mut()[i] =
-                        (k[a].as_ref()[i] + e) - (mc[a].as_ref()[i] * pa + shift.as_ref()[i]);
-                }
-            }
+            self.shift::<L, D>(k, c, &mc, oc);
         }
         true
     }
