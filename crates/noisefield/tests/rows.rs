@@ -42,6 +42,33 @@ fn recipes() -> Vec<Value> {
             }
         }
     }
+    // Tiling simplex octaves in the row form (cells reduced modulo the periods, those near the
+    // period box's faces reduced corner by corner): periods long enough for cells well inside
+    // the box, unequal periods (a skew denominator of their gcd), a table hash, a fractal
+    // whose octaves' periods grow, and periods too long for the row form (per point).
+    for dims in 1..=4usize {
+        let unequal: Vec<u64> = [12, 18, 30, 24][..dims].to_vec();
+        for (period, extra) in [
+            (vec![40; dims], json!({"wavelength": 6.5})),
+            (vec![9; dims], json!({"wavelength": 2.0})),
+            (unequal, json!({"wavelength": 3.5})),
+            (
+                vec![20; dims],
+                json!({"hash": "table", "table": {"size": 16}, "wavelength": 5}),
+            ),
+            (
+                vec![6; dims],
+                json!({"wavelength": 9, "fractal": {"type": "fbm", "octaves": 5}}),
+            ),
+            (vec![1 << 25; dims], json!({"wavelength": 4})),
+        ] {
+            let mut r = json!({"kind": "simplex", "dims": dims, "seed": 3, "period": period});
+            for (k, x) in extra.as_object().unwrap() {
+                r[k] = x.clone();
+            }
+            v.push(r);
+        }
+    }
     // Simplex with a table whose size is not a power of two (split lane by lane: per point).
     for dims in [2, 3] {
         v.push(

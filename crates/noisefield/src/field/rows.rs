@@ -65,7 +65,7 @@ use crate::kinds::{Octave, RowForm};
 use crate::lanes::clamp;
 use crate::lanes::{Lane, LaneJob, Scalar};
 use crate::lattice::Gradients;
-use crate::lattice::{Axis, Words, blend_x, corner_hashes, split, words};
+use crate::lattice::{Axis, Words, blend_x, corner_hashes, neighbour_words, split, words};
 use crate::recipe::{CellularReturn, OutputRange};
 
 /// The x axis of one octave, split once for the whole fill. Per-lane vectors hold
@@ -114,6 +114,99 @@ struct SimplexX<L: Lane> {
     /// Whether batches mostly lie in one or two skewed cells, so that the corner gradients
     /// are worth keeping from batch to batch ([`RowCache`]); else every batch hashes.
     cached: bool,
+    /// A tiling octave's periods and skew ([`RowTiling`]; boxed, as it is large and rare).
+    tiling: Option<Box<RowTiling>>,
+}
+
+/// A tiling octave in the row form. Each axis' cell `c_a` of the split is reduced modulo the
+/// octave's period first, `c'_a = c_a mod P_a` (axis 0 once per fill, the outer axes once per
+/// row). That moves the cell sum by `sum m_a P_a`, whose skew `j sum(m_a P_a) / g` is whole
+/// (`g` divides every period), so the skew's fraction `r` and with it every float32 step of
+/// [`simplex::skewed_split`] are unchanged, and the skewed cell moves by a vector of the period
+/// lattice ([`simplex::PeriodBox`]): the reduced cell has the same representative. All the
+/// numbers are then small and non-negative (`k_a < (1 + D c) max(P) + 4 < 2^28`), so the high
+/// words are 0. A cell whose corners are all their own representatives (every cell not within
+/// about two cells of the period box's faces) hashes as an untiled one; the others reduce
+/// their corners ([`simplex::canonical_corner_hashes`], [`simplex::box_corner_hashes`]).
+#[derive(Clone, Copy)]
+struct RowTiling {
+    /// The skew `j / g` and the octave's periods.
+    j: u64,
+    g: u64,
+    period: [u64; 4],
+    wrap: simplex::PeriodBox,
+    /// [`simplex::PeriodBox::holds`] on 32-bit lanes, where its numbers fit.
+    lanes: Option<LaneHolds>,
+}
+
+/// [`simplex::PeriodBox::holds`] of every lane's reduced cell `k` in 32-bit lane arithmetic:
+/// with `S = sum(k)`, every corner is its own representative when `k_a den >= j S + (D - 1) j`
+/// and `k_a den + den - j < M_a + j S` on every axis. Used where `(k_max + 1) den` and
+/// `max(M) + j D k_max` are below 2^31 (`k_max` the largest reduced cell, [`RowTiling`]), so no
+/// sum or product wraps: periods up to about 2^13 cells.
+#[derive(Clone, Copy)]
+struct LaneHolds {
+    j: u32,
+    den: u32,
+    modulus: [u32; 4],
+}
+
+impl LaneHolds {
+    fn new(j: u64, g: u64, period: &[u64]) -> Option<LaneHolds> {
+        let d = period.len() as u128;
+        let (j, g) = (j as u128, g as u128);
+        let den = g + d * j;
+        let pmax = period.iter().copied().max()? as u128;
+        let psum: u128 = period.iter().map(|&p| p as u128).sum();
+        // c'_a < P_a, n <= j sum(P) / g, carry + o_a <= 4.
+        let kmax = pmax + (j * psum).div_ceil(g) + 4;
+        let fits = |x: u128| x < 1 << 31;
+        if !fits((kmax + 1) * den) || !fits(pmax * den + j * d * kmax) {
+            return None;
+        }
+        let mut modulus = [0u32; 4];
+        for (m, &p) in modulus.iter_mut().zip(period) {
+            *m = (p as u128 * den) as u32;
+        }
+        Some(LaneHolds {
+            j: j as u32,
+            den: den as u32,
+            modulus,
+        })
+    }
+
+    /// Whether every lane's cell `k` holds (see the type).
+    #[inline(always)]
+    fn all<L: Lane, const D: usize>(&self, k: &[L::U; D]) -> bool {
+        let mut sum = k[0];
+        for &ka in k.iter().skip(1) {
+            sum = L::add_u(sum, ka);
+        }
+        let js = L::mul_u(L::splat_u(self.j), sum);
+        let low = L::add_u(js, L::splat_u((D as u32 - 1) * self.j));
+        let rise = L::splat_u(self.den - self.j + 1);
+        let mut ok = true;
+        for (&ka, &m) in k.iter().zip(&self.modulus) {
+            let kd = L::mul_u(ka, L::splat_u(self.den));
+            let top = L::add_u(L::splat_u(m), js);
+            ok &= L::all(L::and_m(L::ge_u(kd, low), L::ge_u(top, L::add_u(kd, rise))));
+        }
+        ok
+    }
+}
+
+/// Tiling octaves take the row form up to this period (and so skew denominator) on every
+/// axis: the skew parts `t 2^24` stay below 2^48 and every sum of two parts below 2^32.
+const ROW_TILING_MAX_PERIOD: u64 = 1 << 24;
+
+/// The reduced cell `c'` (see [`RowTiling`]) of an axis whose cells' corners surely are their
+/// own representatives: the corners of the skewed cell of a point `u` lie within
+/// `(1 + eps)(1 + D j / den) < 2.001` of it on every axis in the unskewed space (each corner is
+/// at most one cell, plus the float32 rounding of the split, from the skewed point, and the
+/// unskew adds `j / den` times their sum), so `c'_a` in `[3, P_a - 4]` keeps them all in
+/// `[0, P_a)`.
+fn inside_period(c: i64, period: u64) -> bool {
+    c >= 3 && c + 4 <= period as i64
 }
 
 /// One batch of a simplex octave's x axis: with `(c_0, f_0)` the split of `x * frequency` and
@@ -126,9 +219,15 @@ struct SimplexXBatch<L: Lane> {
     k0: [L::U; 2],
     n0: [L::U; 2],
     /// `c_0 + n_0` and `n_0` of the batch's first and last lanes (both are monotonic in x, so
-    /// these bound every lane's).
+    /// these bound every lane's; the last lane's is also the cell the row cache keeps).
     first: [i64; 2],
     last: [i64; 2],
+    /// A tiling octave's skew, `j c'_0 = n_0 g + t_0` and `t_0 2^24 = e_0 g + s_0` (0
+    /// untiled), and whether every lane's axis-0 cell is well inside the period
+    /// ([`inside_period`]; untiled, `true`).
+    e0: L::U,
+    s0: L::U,
+    inside: bool,
 }
 
 /// What a simplex octave's row adds to its x axis: with `(c_a, f_a)` the splits of the outer
@@ -139,6 +238,11 @@ struct SimplexRow {
     sigma: f32,
     f: [f32; 4],
     t: u32,
+    /// A tiling octave's `t' 2^24 = e' g + s'` and whether every outer cell is well inside
+    /// its period (see [`SimplexXBatch`]).
+    e: u32,
+    s: u32,
+    inside: bool,
     /// Per axis the row's part of the skewed cell, `n'` on axis 0, `c_a + n'` on the outer
     /// axes, and its words.
     base64: [i64; 4],
@@ -191,7 +295,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     let plans: Vec<Plan<L>> = l
         .octaves
         .iter()
-        .map(|o| x_axis::<L>(form, o, &xs, grid.step()[0]))
+        .map(|o| x_axis::<L>(form, o, D, &xs, grid.step()[0]))
         .collect();
     if plans.iter().all(|p| matches!(p, Plan::General)) {
         return false;
@@ -233,7 +337,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                         t,
                     }),
                 },
-                Plan::Simplex(sx) => simplex_row::<D>(o, &sx.octave.sk, &x, t),
+                Plan::Simplex(sx) => simplex_row::<L, D>(o, sx, &x, t),
                 Plan::General => true,
             };
         }
@@ -298,9 +402,9 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
 
 /// Split the x coordinates of one octave for the whole fill, or `General` when the octave has
 /// more than one cell per sample or a coordinate does not split.
-fn x_axis<L: Lane>(form: RowForm, o: &Octave, xs: &[f64], step: f64) -> Plan<L> {
+fn x_axis<L: Lane>(form: RowForm, o: &Octave, dims: usize, xs: &[f64], step: f64) -> Plan<L> {
     if let RowForm::Simplex(simplex) = form {
-        return simplex_x::<L>(o, simplex.octaves[o.index], xs, step);
+        return simplex_x::<L>(o, simplex.octaves[o.index], dims, xs, step);
     }
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !((step * o.freq).abs() <= MAX_CELLS_PER_SAMPLE) {
@@ -375,32 +479,67 @@ fn x_axis<L: Lane>(form: RowForm, o: &Octave, xs: &[f64], step: f64) -> Plan<L> 
 }
 
 /// The x axis of a simplex octave, or `General` on the scalar reference (which always takes
-/// the per-point path), for a tiling octave (whose vertices are reduced lane by lane), for a
-/// table hash whose size is not a power of two (reduced lane by lane) and where an x
+/// the per-point path), for a table hash whose size is not a power of two (reduced lane by
+/// lane), for a tiling octave whose periods are too long for [`RowTiling`] and where an x
 /// coordinate does not split.
-fn simplex_x<L: Lane>(o: &Octave, so: SimplexOctave, xs: &[f64], step: f64) -> Plan<L> {
+fn simplex_x<L: Lane>(
+    o: &Octave,
+    so: SimplexOctave,
+    dims: usize,
+    xs: &[f64],
+    step: f64,
+) -> Plan<L> {
     let vector_words = match &o.hasher {
         Hasher::Prime(_) => true,
         Hasher::Table(t) => t.size().is_power_of_two(),
     };
-    if L::N == 1 || so.canon.is_some() || o.period.iter().any(|&p| p != 0) || !vector_words {
+    if L::N == 1 || !vector_words {
         return Plan::General;
     }
-    debug_assert_eq!(so.sk.g, 1 << simplex::SKEW_BITS);
+    let tiling = match (so.canon, so.wrap) {
+        (None, _) if o.period.iter().all(|&p| p == 0) => None,
+        (Some((j, g)), Some(wrap))
+            if o.period[..dims]
+                .iter()
+                .all(|&p| (1..=ROW_TILING_MAX_PERIOD).contains(&p)) =>
+        {
+            Some(Box::new(RowTiling {
+                j,
+                g,
+                period: o.period,
+                wrap,
+                lanes: LaneHolds::new(j, g, &o.period[..dims]),
+            }))
+        }
+        _ => return Plan::General,
+    };
+    debug_assert!(tiling.is_some() || so.sk.g == 1 << simplex::SKEW_BITS);
     let n0 = xs.len();
     let mut batches = Vec::with_capacity(n0.div_ceil(L::N));
     for b in 0..n0.div_ceil(L::N) {
         let mut f0 = L::scratch(0.0f32);
         let mut t0 = L::scratch(0u32);
+        let mut e0 = L::scratch(0u32);
+        let mut s0 = L::scratch(0u32);
         let mut k0 = [L::scratch(0u32); 2];
         let mut nw = [L::scratch(0u32); 2];
         let (mut first, mut last) = ([0i64; 2], [0i64; 2]);
+        let mut inside = true;
         for i in 0..L::N {
             // The same f64 product and split as `octave_body` and `skewed_split`.
-            let Some((c, f)) = split(xs[(b * L::N + i).min(n0 - 1)] * o.freq) else {
+            let Some((mut c, f)) = split(xs[(b * L::N + i).min(n0 - 1)] * o.freq) else {
                 return Plan::General;
             };
-            let (n, t) = skew_parts(&so.sk, c);
+            let (n, t) = match &tiling {
+                None => skew_parts(&so.sk, c),
+                Some(tl) => {
+                    c = c.rem_euclid(tl.period[0] as i64);
+                    inside &= inside_period(c, tl.period[0]);
+                    let (n, t, e, s) = tiled_skew_parts(tl, c);
+                    (e0.as_mut()[i], s0.as_mut()[i]) = (e, s);
+                    (n, t)
+                }
+            };
             f0.as_mut()[i] = f;
             t0.as_mut()[i] = t;
             let k = c + n;
@@ -418,6 +557,9 @@ fn simplex_x<L: Lane>(o: &Octave, so: SimplexOctave, xs: &[f64], step: f64) -> P
             n0: [L::load_u(nw[0].as_ref()), L::load_u(nw[1].as_ref())],
             first,
             last,
+            e0: L::load_u(e0.as_ref()),
+            s0: L::load_u(s0.as_ref()),
+            inside,
         });
     }
     // A batch spans about `N |step frequency|` cells along axis 0 (and fewer on the others).
@@ -426,6 +568,7 @@ fn simplex_x<L: Lane>(o: &Octave, so: SimplexOctave, xs: &[f64], step: f64) -> P
         batches,
         cached,
         octave: so,
+        tiling,
     })
 }
 
@@ -442,6 +585,17 @@ fn skew_parts(sk: &simplex::Skew, s: i64) -> (i64, u32) {
         (js >> simplex::SKEW_BITS) as i64,
         (js & ((1 << simplex::SKEW_BITS) - 1)) as u32,
     )
+}
+
+/// A tiling octave's `(n, t, e, s)` of the reduced cell sum `s >= 0` (see [`RowTiling`]):
+/// `j s = n g + t` and `t 2^24 = e g + s`, `0 <= t, s < g`, so that the skew's fraction
+/// truncated to 24 bits ([`simplex::Skew::of_sum`]) is `e 2^-24`.
+fn tiled_skew_parts(tl: &RowTiling, s: i64) -> (i64, u32, u32, u32) {
+    let (j, g) = (tl.j as i64, tl.g as i64);
+    let js = j * s;
+    let (n, t) = (js / g, js % g);
+    let t24 = t << 24;
+    (n, t as u32, (t24 / g) as u32, (t24 % g) as u32)
 }
 
 /// The outer axes of a row for one octave, split as `eval_octave` splits them (axis 0 is left
@@ -662,25 +816,40 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     true
 }
 
-/// A simplex octave's row: the outer axes' part of the skewed split into `t.simplex`;
-/// `false` (the row goes per point) when an outer coordinate does not split.
-fn simplex_row<const D: usize>(
+/// A simplex octave's row: the outer axes' part of the skewed split into `t.simplex` (a
+/// tiling octave's outer cells reduced modulo their periods, [`RowTiling`]); `false` (the row
+/// goes per point) when an outer coordinate does not split.
+fn simplex_row<L: Lane, const D: usize>(
     o: &Octave,
-    sk: &simplex::Skew,
+    sx: &SimplexX<L>,
     x: &[f64; D],
     t: &mut Tables,
 ) -> bool {
     let mut c = [0i64; 4];
-    let mut row = SimplexRow::default();
+    let mut row = SimplexRow {
+        inside: true,
+        ..SimplexRow::default()
+    };
     for a in 1..D {
         // The same f64 product and split as `octave_body`.
         let Some((ca, fa)) = split(x[a] * o.freq) else {
             return false;
         };
         (c[a], row.f[a]) = (ca, fa);
+        if let Some(tl) = &sx.tiling {
+            c[a] = ca.rem_euclid(tl.period[a] as i64);
+            row.inside &= inside_period(c[a], tl.period[a]);
+        }
         row.sigma += fa;
     }
-    let (n, tt) = skew_parts(sk, c.iter().sum());
+    let (n, tt) = match &sx.tiling {
+        None => skew_parts(&sx.octave.sk, c.iter().sum()),
+        Some(tl) => {
+            let (n, tt, e, s) = tiled_skew_parts(tl, c.iter().sum());
+            (row.e, row.s) = (e, s);
+            (n, tt)
+        }
+    };
     row.t = tt;
     for (a, (base, &ca)) in row.base.iter_mut().zip(c.iter()).take(D).enumerate() {
         let b = if a == 0 { n } else { ca + n };
@@ -1003,23 +1172,24 @@ fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
     // A row's cells are told apart by their low words only (see `RowCache`), so nothing is
     // kept from the row before.
     cache.valid = false;
+    let tl = sx.tiling.as_deref();
     // (No closure for the batch: it would be compiled outside the backend's target-feature
-    // context.)
-    if sx.cached {
-        for (b, xb) in sx.batches.iter().enumerate() {
-            let c = Some(&mut *cache);
-            sink.put(
-                b,
-                simplex_batch::<L, H, D>(&sp, skew32, grads, h, wm, xb, &row, c),
-            );
-        }
-    } else {
-        for (b, xb) in sx.batches.iter().enumerate() {
-            sink.put(
-                b,
-                simplex_batch::<L, H, D>(&sp, skew32, grads, h, wm, xb, &row, None),
-            );
-        }
+    // context; a loop per case, so that each batch's code is specialised.)
+    macro_rules! batches {
+        ($tiled:literal, $cached:literal) => {
+            for (b, xb) in sx.batches.iter().enumerate() {
+                let c = if $cached { Some(&mut *cache) } else { None };
+                let v =
+                    simplex_batch::<L, H, D, $tiled>(&sp, skew32, grads, h, wm, xb, &row, tl, c);
+                sink.put(b, v);
+            }
+        };
+    }
+    match (tl.is_some(), sx.cached) {
+        (false, true) => batches!(false, true),
+        (false, false) => batches!(false, false),
+        (true, true) => batches!(true, true),
+        (true, false) => batches!(true, false),
     }
 }
 
@@ -1038,7 +1208,7 @@ fn add64<L: Lane>(a: [L::U; 2], b: [L::U; 2]) -> [L::U; 2] {
 /// always within two batches' span of the lanes it is compared with (at most
 /// `2 N ROW_CACHE_SPAN (1 + F D)` cells, far below 2^32), and the cache is emptied at each
 /// row's start. The full 64-bit words are formed only on a miss.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub(super) struct RowCache<L: Lane, const D: usize> {
     valid: bool,
     /// Per axis the low word of the cached cell, on every lane.
@@ -1046,7 +1216,18 @@ pub(super) struct RowCache<L: Lane, const D: usize> {
     grads: [[L::F; D]; 16],
     /// Per lane, the gradients of the old or the new cell, for a batch over both.
     mixed: [[L::F; D]; 16],
+    /// A tiling octave's reduced cells near the period box's faces ([`RowTiling`]) and their
+    /// reduced corners' hashes, direct-mapped by cell ([`EDGE_SLOTS`] slots, allocated at the
+    /// first such cell) and kept from row to row: the rows of a fill cross the same few cells
+    /// at the faces again and again, and reducing a cell's corners costs as much as a hundred
+    /// samples' kernels.
+    edge: Vec<Option<([i64; D], [u32; 16])>>,
 }
+
+/// Slots of [`RowCache`]'s edge memo: a 2048-sample row at 0.01 cycles per sample crosses the
+/// faces of an 8-cell period's box at about 40 reduced cells per octave, a few hundred over the
+/// rows of one box.
+const EDGE_SLOTS: usize = 512;
 
 impl<L: Lane, const D: usize> RowCache<L, D> {
     fn new() -> Self {
@@ -1055,7 +1236,37 @@ impl<L: Lane, const D: usize> RowCache<L, D> {
             key: [L::splat_u(0); D],
             grads: [[L::splat(0.0); D]; 16],
             mixed: [[L::splat(0.0); D]; 16],
+            edge: Vec::new(),
         }
+    }
+
+    /// The hashes of the reduced corners of the tiling octave's cell `k` (`canonical_cell` of
+    /// each corner), from the memo or reduced and kept.
+    #[inline(always)]
+    fn edge_hashes<H: LatticeHash>(
+        &mut self,
+        h: &H,
+        tl: &RowTiling,
+        k: &[i64; D],
+        wm: Words,
+    ) -> [u32; 16] {
+        if self.edge.is_empty() {
+            self.edge = vec![None; EDGE_SLOTS];
+        }
+        // Reduced cells are small and non-negative: a multiplicative mix of them.
+        let mut mix = 0u64;
+        for &ka in k {
+            mix = (mix ^ ka as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        }
+        let slot = (mix >> 55) as usize % EDGE_SLOTS;
+        if let Some((key, hs)) = &self.edge[slot]
+            && key == k
+        {
+            return *hs;
+        }
+        let hs = simplex::canonical_corner_hashes::<H, D>(h, k, tl.j, tl.g, &tl.period, wm);
+        self.edge[slot] = Some((*k, hs));
+        hs
     }
 
     /// The lanes whose low words `id` are the cell `key`'s.
@@ -1151,12 +1362,15 @@ fn cell_words<L: Lane, const D: usize>(
 /// parts, then [`simplex::eval`], the same numbers as `octave_body`. With
 /// `j c_0 = n_0 2^25 + t_0` and `j S' = n' 2^25 + t'`, the skew of the cell sum is
 /// `j S = (n_0 + n' + carry) 2^25 + t`, where `t_0 + t' = carry 2^25 + t`; so
-/// `r = (t >> 1) 2^-24` and `k_a = c_a + n_0 + n' + carry + o_a`. The corners come from the
-/// row cache where given and the batch lies in its cells, else every lane hashes its vertices'
-/// corners.
+/// `r = (t >> 1) 2^-24` and `k_a = c_a + n_0 + n' + carry + o_a`. A tiling octave (`TILED`,
+/// [`RowTiling`]) has `g` for `2^25`: `carry = [t_0 + t' >= g]`, and with `t_0 2^24 = e_0 g +
+/// s_0` and `t' 2^24 = e' g + s'`, `floor(t 2^24 / g) = e_0 + e' + [s_0 + s' >= g] - carry
+/// 2^24`, all in 32-bit lanes. The corners come from the row cache where given and the batch
+/// lies in its cells, else every lane hashes its vertices' corners (a tiling octave's cells
+/// near the period box's faces, their reduced corners: [`tiled_edge`]).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
+fn simplex_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
     sp: &SimplexPlan,
     skew32: f32,
     grads: &Gradients,
@@ -1164,12 +1378,28 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
     wm: Words,
     xb: &SimplexXBatch<L>,
     row: &SimplexRow,
+    tiling: Option<&RowTiling>,
     cache: Option<&mut RowCache<L, D>>,
 ) -> L::F {
-    let tt = L::add_u(xb.t0, L::splat_u(row.t));
-    let carry = L::shr_u(tt, simplex::SKEW_BITS);
-    let t = tt & L::splat_u((1 << simplex::SKEW_BITS) - 1);
-    let r = L::u_to_f(L::shr_u(t, simplex::SKEW_BITS - 24)) * L::splat(1.0 / 16_777_216.0);
+    let (carry, r) = match tiling {
+        Some(tl) if TILED => {
+            let (zero, one, g) = (L::splat_u(0), L::splat_u(1), L::splat_u(tl.g as u32));
+            let tt = L::add_u(xb.t0, L::splat_u(row.t));
+            let carry = L::select_u(L::ge_u(tt, g), one, zero);
+            let ss = L::add_u(xb.s0, L::splat_u(row.s));
+            let up = L::select_u(L::ge_u(ss, g), one, zero);
+            let e = L::add_u(L::add_u(xb.e0, L::splat_u(row.e)), up);
+            let e = L::sub_u(e, L::shl_u(carry, 24));
+            (carry, L::u_to_f(e) * L::splat(1.0 / 16_777_216.0))
+        }
+        _ => {
+            let tt = L::add_u(xb.t0, L::splat_u(row.t));
+            let carry = L::shr_u(tt, simplex::SKEW_BITS);
+            let t = tt & L::splat_u((1 << simplex::SKEW_BITS) - 1);
+            let r = L::u_to_f(L::shr_u(t, simplex::SKEW_BITS - 24));
+            (carry, r * L::splat(1.0 / 16_777_216.0))
+        }
+    };
     let sigma = L::splat(row.sigma) + xb.f0;
     let cs = L::splat(skew32) * sigma;
     let mut frac = [L::splat(0.0); D];
@@ -1184,14 +1414,35 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
     // The split point without cell words, for the kernel fed with cached gradients.
     let zero = L::splat_u(0);
     let no_cells = [[Cell { lo: zero, hi: zero }; 2]; D];
-    // The low words of the cells, `k_a mod 2^32`.
+    // The low words of the cells, `k_a mod 2^32` (a tiling octave's reduced cells, whole).
     let mut id = [L::splat_u(0); D];
     for (a, (i, &sa)) in id.iter_mut().zip(small.iter()).enumerate() {
         let x = if a == 0 { xb.k0[0] } else { xb.n0[0] };
         *i = L::add_u(L::add_u(x, L::splat_u(row.base[a][0])), sa);
     }
+    // Every lane's cell is its own representative (untiled, always; tiled, surely where the
+    // batch and the row are inside the period box, else by the exact test on the lanes). No
+    // closures here or below: they would be compiled outside the backend's target features.
+    let plain = match tiling {
+        Some(tl) if TILED && !(xb.inside && row.inside) => match &tl.lanes {
+            Some(t) => t.all::<L, D>(&id),
+            None => false,
+        },
+        _ => true,
+    };
+    let edge = match tiling {
+        Some(tl) if TILED && !plain => Some(tl),
+        _ => None,
+    };
     let Some(cache) = cache else {
-        let hi = uniform_hi::<D>(xb, row, wm);
+        if let Some(tl) = edge {
+            return tiled_edge::<L, H, D>(sp, skew32, grads, h, wm, tl, &frac, &id);
+        }
+        let hi = if TILED {
+            Some([0; 4])
+        } else {
+            uniform_hi::<D>(xb, row, wm)
+        };
         let p = axes::<L, D>(
             &frac,
             &cell_words::<L, D>(xb, row, &small, &id, hi.is_some(), wm),
@@ -1210,6 +1461,7 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
         frac: 0.0,
         cells: [Cell { lo: 0, hi: 0 }; 3],
     }; D];
+    let mut cell = [0i64; D];
     let mut key = [L::splat_u(0); D];
     for a in 0..D {
         let mut sc = L::scratch(0u32);
@@ -1217,11 +1469,15 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
         let x = if a == 0 { xb.last[0] } else { xb.last[1] };
         let b = (row.base[a][0] as u64 | (row.base[a][1] as u64) << 32) as i64;
         let k = x.wrapping_add(b).wrapping_add(sc.as_ref()[last] as i64);
+        cell[a] = k;
         one[a].cells[1] = words(k, 0, wm);
         one[a].cells[2] = words(k.wrapping_add(1), 0, wm);
         key[a] = L::splat_u(k as u32);
     }
-    let hs = corner_hashes::<Scalar, H, D>(h, &one);
+    let hs = match tiling {
+        Some(tl) if TILED && !tl.wrap.holds::<D>(&cell) => cache.edge_hashes(h, tl, &cell, wm),
+        _ => corner_hashes::<Scalar, H, D>(h, &one),
+    };
     let mut fresh = [[L::splat(0.0); D]; 16];
     for (g, &c) in fresh.iter_mut().zip(hs.iter()).take(1 << D) {
         let gc = grads.pick::<Scalar, D>(h.bits::<Scalar>(c));
@@ -1256,12 +1512,78 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize>(
         let p = axes::<L, D>(&frac, &no_cells);
         return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Gradients(g), &p).0;
     }
-    let hi = uniform_hi::<D>(xb, row, wm);
+    if let Some(tl) = edge {
+        return tiled_edge::<L, H, D>(sp, skew32, grads, h, wm, tl, &frac, &id);
+    }
+    let hi = if TILED {
+        Some([0; 4])
+    } else {
+        uniform_hi::<D>(xb, row, wm)
+    };
     let p = axes::<L, D>(
         &frac,
         &cell_words::<L, D>(xb, row, &small, &id, hi.is_some(), wm),
     );
     simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Lattice(hi), &p).0
+}
+
+/// A tiling octave's batch of reduced cells `id` ([`RowTiling`]) of which some may lie near
+/// the period box's faces: the cells are translated to their representatives where every
+/// corner of every lane allows it ([`simplex::PeriodBox::translate`]) and hashed as untiled
+/// ones; else each corner is reduced ([`simplex::reduced_corner_hashes`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn tiled_edge<L: Lane, H: LatticeHash, const D: usize>(
+    sp: &SimplexPlan,
+    skew32: f32,
+    grads: &Gradients,
+    h: &H,
+    wm: Words,
+    tl: &RowTiling,
+    frac: &[L::F; D],
+    id: &[L::U; D],
+) -> L::F {
+    let mut kf = [L::scratch(0.0f64); D];
+    let mut ks = [L::scratch(0i64); D];
+    for a in 0..D {
+        let mut words = L::scratch(0u32);
+        L::store_u(id[a], words.as_mut());
+        for (i, &k) in words.as_ref().iter().enumerate() {
+            kf[a].as_mut()[i] = k as f64;
+            ks[a].as_mut()[i] = k as i64;
+        }
+    }
+    if tl.wrap.translate::<L, D>(&mut kf) {
+        // Representatives are whole numbers in [0, 2^28), which always split.
+        let mut cells = no_words::<L, D>();
+        let mut split_all = true;
+        for (c, k) in cells.iter_mut().zip(kf.iter()) {
+            match L::split(k) {
+                Some((_, lo, hi)) => {
+                    let w = neighbour_words::<L>(lo, hi, wm);
+                    *c = [w[1], w[2]];
+                }
+                None => split_all = false,
+            }
+        }
+        if split_all {
+            let p = axes::<L, D>(frac, &cells);
+            let corners = Corners::Lattice(None);
+            return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, corners, &p).0;
+        }
+    }
+    let skew = (tl.j, tl.g);
+    let bx = Some(&tl.wrap);
+    let hashes = simplex::reduced_corner_hashes::<L, H, D>(h, bx, skew, &tl.period, &ks, wm, None);
+    let p = axes::<L, D>(frac, &no_words::<L, D>());
+    simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Hashes(&hashes), &p).0
+}
+
+/// Cell words of 0 on every axis, for a kernel given its corners' hashes or gradients.
+#[inline(always)]
+fn no_words<L: Lane, const D: usize>() -> [[Cell<L>; 2]; D] {
+    let zero = L::splat_u(0);
+    [[Cell { lo: zero, hi: zero }; 2]; D]
 }
 
 /// The split point from its fractions and the words of its cells at offsets 0 and +1 (simplex

@@ -106,23 +106,10 @@ impl Kernel for Simplex {
         let hashes: [L::U; 16];
         let corners = match so.canon {
             // A tiling octave whose batch the split could not translate to its reduced cells
-            // (a cell on the edge of the period box) reduces each corner on all lanes at once
-            // ([`box_corner_hashes`]); the scalar reference, and cells beyond the box's exact
-            // range, corner by corner in integers ([`canonical_corner_hashes`]).
-            Some((j, g)) if !reduced => {
-                hashes = match box_corner_hashes::<L, H, D>(h, so, &ks, w) {
-                    Some(hs) => hs,
-                    None => {
-                        let tiling = Tiling {
-                            ks: &ks,
-                            j,
-                            g,
-                            period: &o.period,
-                            words: w,
-                        };
-                        tiled_lane_hashes::<L, H, D>(h, &tiling, cache)
-                    }
-                };
+            // (a cell on the edge of the period box) reduces each corner.
+            Some(skew) if !reduced => {
+                let bx = so.wrap.as_ref();
+                hashes = reduced_corner_hashes::<L, H, D>(h, bx, skew, &o.period, &ks, w, cache);
                 Corners::Hashes(&hashes)
             }
             // Untiled, or tiled and translated: the split's cell words name the (reduced)
@@ -599,33 +586,58 @@ fn simplex_split_lanes<L: Lane, const D: usize>(
     Some((p, reduced))
 }
 
-/// A tiling octave's corner hashes on all lanes at once: each lane's cell `ks`, its corners
-/// reduced by [`PeriodBox::corners`] and hashed innermost axis first, as
+/// A tiling octave's corner hashes of a batch's skewed cells `ks`, each corner reduced modulo
+/// the period lattice of the skew `(j, g)` and the periods: on all lanes at once
+/// ([`box_corner_hashes`]) where the octave's [`PeriodBox`] `bx` allows; the scalar
+/// reference, and cells beyond the box's exact range, corner by corner in integers
+/// ([`tiled_lane_hashes`], which keeps its last cell in the `cache` where given).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn reduced_corner_hashes<L: Lane, H: LatticeHash, const D: usize>(
+    h: &H,
+    bx: Option<&PeriodBox>,
+    (j, g): (u64, u64),
+    period: &[u64; 4],
+    ks: &[L::Scratch<i64>; D],
+    w: Words,
+    cache: Option<&mut CellCache<L, D>>,
+) -> [L::U; 16] {
+    match box_corner_hashes::<L, H, D>(h, bx, &whole::<L, D>(ks), w) {
+        Some(hs) => hs,
+        None => {
+            let tiling = Tiling {
+                ks,
+                j,
+                g,
+                period,
+                words: w,
+            };
+            tiled_lane_hashes::<L, H, D>(h, &tiling, cache)
+        }
+    }
+}
+
+/// A tiling octave's corner hashes on all lanes at once: each lane's cell `kf` (whole numbers
+/// in f64), its corners reduced by [`PeriodBox::corners`] and hashed innermost axis first, as
 /// [`canonical_corner_hashes`] hashes them. `None` on the scalar reference (which reduces in
-/// integers), without a [`PeriodBox`], for a table hash whose size is not a power of two, and
-/// beyond the box's exact range.
+/// integers), without a [`PeriodBox`] (`bx`), for a table hash whose size is not a power of
+/// two, and beyond the box's exact range.
 #[inline(always)]
 fn box_corner_hashes<L: Lane, H: LatticeHash, const D: usize>(
     h: &H,
-    so: &SimplexOctave,
-    ks: &[L::Scratch<i64>; D],
+    bx: Option<&PeriodBox>,
+    kf: &[L::Scratch<f64>; D],
     w: Words,
 ) -> Option<[L::U; 16]> {
-    let bx = so.wrap.as_ref()?;
+    let bx = bx?;
     let mask = match w {
         _ if L::N == 1 => return None,
         Words::Prime => None,
         Words::Table(m) if m.is_power_of_two() => Some(L::splat_u(m - 1)),
         Words::Table(_) => return None,
     };
-    let mut kf = [L::scratch(0.0f64); D];
-    for (kfa, ka) in kf.iter_mut().zip(ks.iter()) {
-        for (x, &y) in kfa.as_mut().iter_mut().zip(ka.as_ref()) {
-            *x = y as f64;
-        }
-    }
     let mut corners = [[L::scratch(0.0f64); D]; 16];
-    if !bx.corners::<L, D>(&kf, &mut corners) {
+    if !bx.corners::<L, D>(kf, &mut corners) {
         return None;
     }
     let mut out = [L::splat_u(0); 16];
@@ -647,9 +659,21 @@ fn box_corner_hashes<L: Lane, H: LatticeHash, const D: usize>(
     Some(out)
 }
 
+/// Integer cells as f64 lanes (exact below 2^53, which every skewed cell the split forms is).
+#[inline(always)]
+fn whole<L: Lane, const D: usize>(ks: &[L::Scratch<i64>; D]) -> [L::Scratch<f64>; D] {
+    let mut kf = [L::scratch(0.0f64); D];
+    for (kfa, ka) in kf.iter_mut().zip(ks.iter()) {
+        for (x, &y) in kfa.as_mut().iter_mut().zip(ka.as_ref()) {
+            *x = y as f64;
+        }
+    }
+    kf
+}
+
 /// Corner hashes of the tiling simplex cell `base`: each corner reduced modulo the period
 /// lattice first ([`super::canonical_corners`]), then hashed innermost axis first.
-fn canonical_corner_hashes<H: LatticeHash, const D: usize>(
+pub(crate) fn canonical_corner_hashes<H: LatticeHash, const D: usize>(
     h: &H,
     base: &[i64; D],
     j: u64,

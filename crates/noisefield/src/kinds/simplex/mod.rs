@@ -42,7 +42,7 @@
 
 mod batch;
 
-pub(crate) use batch::CellCache;
+pub(crate) use batch::{CellCache, canonical_corner_hashes, reduced_corner_hashes};
 pub use batch::{Simplex, SimplexOctave};
 
 use crate::hash::{Cell, LatticeHash};
@@ -349,6 +349,21 @@ impl PeriodBox {
             self.shift::<L, D>(&base, 0, &m, k);
         }
         ok
+    }
+
+    /// Whether every corner `k + e` of the one cell `k` is its own representative
+    /// ([`canonical_cell`]): [`PeriodBox::translate`]'s test in box `m = 0`, `N_a(k) >= (D - 1)
+    /// j` and `N_a(k) + den - j < M_a` on every axis, so that the cell hashes as an untiled
+    /// one. Exact where `|k_a|` is below the box's range (beyond it, `false`).
+    #[inline(always)]
+    pub fn holds<const D: usize>(&self, k: &[i64; D]) -> bool {
+        let sum: f64 = k.iter().map(|&x| x as f64).sum();
+        let (low, high) = ((D as f64 - 1.0) * self.j, self.den - self.j);
+        k.iter().zip(&self.modulus).all(|(&ka, &m)| {
+            let x = ka as f64;
+            let n = x * self.den - self.j * sum;
+            x.abs() < self.cell_max && n >= low && n + high < m
+        })
     }
 
     /// The representatives ([`canonical_cell`]) of the `2^D` corners `k + e` of every lane's
