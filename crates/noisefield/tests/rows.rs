@@ -162,6 +162,37 @@ fn row_tables_give_the_per_point_bits() {
     assert!(checked > 100_000, "{checked}");
 }
 
+/// A one-octave fBm fills by the one-octave path (`+ 0` aside, see `Finish::plus_zero`), every
+/// kind, 1D and 2D, lattice points included (wavelength 1 on a unit grid).
+#[test]
+fn a_one_octave_fbm_gives_the_per_point_bits() {
+    for dims in [1, 2] {
+        let g = Grid::new(&[67, 5][..dims])
+            .unwrap()
+            .with_origin(&[-3.0, 0.5][..dims])
+            .unwrap();
+        let shape = g.shape().to_vec();
+        let pts = coords(&g, &shape);
+        for kind in ["value", "perlin", "simplex", "cellular"] {
+            for wl in [1.0, 7.5] {
+                let r = json!({"kind": kind, "dims": dims, "seed": 5, "wavelength": wl,
+                               "fractal": {"type": "fbm", "octaves": 1}});
+                let f = Field::from_json(&r.to_string()).unwrap();
+                let mut want = vec![0.0f32; g.len()];
+                f.fill_points_with(Backend::Scalar, &pts, &mut want)
+                    .unwrap();
+                for b in Backend::available() {
+                    let mut got = vec![0.0f32; g.len()];
+                    f.fill_grid_with(b, &g, &mut got).unwrap();
+                    for i in 0..g.len() {
+                        assert_eq!(got[i].to_bits(), want[i].to_bits(), "{b} {r} sample {i}");
+                    }
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn a_region_of_a_row_table_fill_equals_the_whole() {
     let f = Field::from_json(

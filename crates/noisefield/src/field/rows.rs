@@ -66,7 +66,7 @@ use crate::lanes::clamp;
 use crate::lanes::{Lane, LaneJob, Scalar};
 use crate::lattice::Gradients;
 use crate::lattice::{Axis, Words, blend_x, corner_hashes, neighbour_words, split, words};
-use crate::recipe::{CellularReturn, OutputRange};
+use crate::recipe::{CellularReturn, FractalKind, OutputRange};
 
 /// The x axis of one octave, split once for the whole fill. Per-lane vectors hold
 /// `batches * N` entries; lanes past the end of the row repeat its last sample.
@@ -307,9 +307,15 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     let rows = out.len() / n0;
     let mut pts = [L::scratch(0.0f64); D];
     let zero = L::splat(0.0);
-    // One octave and no fractal: the octave's value is the layer's (`Acc` returns it as is).
-    let single = l.octaves.len() == 1 && l.fractal.kind.is_none();
-    let fin = Finish::new(f);
+    // One octave and no fractal: the octave's value is the layer's (`Acc` returns it as is);
+    // a one-octave fBm's is `(0 + 1 v) 1`, which is `v + 0` (`Finish::plus_zero`).
+    let single = l.octaves.len() == 1
+        && match l.fractal.kind {
+            None => true,
+            Some(FractalKind::Fbm) => l.octaves[0].amp == 1.0 && l.fractal.norm == 1.0,
+            Some(_) => false,
+        };
+    let mut fin = Finish::new(f);
     let batches = n0.div_ceil(L::N);
     let mut accs: Vec<Acc<L, D>> = Vec::with_capacity(batches);
     let mut nans: Vec<L::Scratch<bool>> = Vec::with_capacity(batches);
@@ -347,6 +353,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
             continue;
         }
         if single && !general {
+            fin.plus_zero = l.fractal.kind.is_some();
             let sink = &mut ToRow { fin, row };
             run_octave::<L, D, _>(
                 form,
@@ -938,6 +945,9 @@ struct Finish {
     /// selects (`v < lo`, `hi < v`, both false for every `v`, NaN included) return `v` itself:
     /// the same bits as no clamp, without a branch per batch.
     clamp: (f32, f32),
+    /// Whether an octave's value taken as the layer's is first added to 0, as a sum of
+    /// octaves is (which turns -0 into +0): a one-octave fBm in the single-octave path.
+    plus_zero: bool,
 }
 
 impl Finish {
@@ -953,7 +963,11 @@ impl Finish {
         } else {
             f.range()
         };
-        Finish { map, clamp }
+        Finish {
+            map,
+            clamp,
+            plus_zero: false,
+        }
     }
 }
 
@@ -967,6 +981,7 @@ fn finish_batch<L: Lane>(
     chunk: &mut [f32],
     no_nan: bool,
 ) {
+    let v = if fin.plus_zero { v + L::splat(0.0) } else { v };
     let v = match fin.map {
         Some((k, c)) => v * L::splat(k) + L::splat(c),
         None => v,
@@ -1728,4 +1743,39 @@ fn cellular_batch<L: Lane, const D: usize>(
         }
     }
     near.finish(cp)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The one-octave path of an fBm adds 0 as the fractal sum does: -0 becomes +0, every
+    /// other value (NaN aside) is kept to the bit.
+    #[test]
+    fn plus_zero_turns_negative_zero_positive_and_keeps_the_rest() {
+        let fin = |plus_zero| Finish {
+            map: None,
+            clamp: (f32::NEG_INFINITY, f32::INFINITY),
+            plus_zero,
+        };
+        let nan = [false];
+        for v in [
+            -0.0f32,
+            0.0,
+            -1.0,
+            0.25,
+            f32::MIN_POSITIVE,
+            -1e-45,
+            f32::INFINITY,
+        ] {
+            let (mut plain, mut summed) = ([7.0f32], [7.0f32]);
+            finish_batch::<Scalar>(&fin(false), v, &nan, &mut plain, true);
+            finish_batch::<Scalar>(&fin(true), v, &nan, &mut summed, true);
+            assert_eq!(plain[0].to_bits(), v.to_bits());
+            assert_eq!(summed[0].to_bits(), (0.0 + 1.0 * v).to_bits(), "{v}");
+        }
+        let (mut out, v) = ([7.0f32], -0.0f32);
+        finish_batch::<Scalar>(&fin(true), v, &nan, &mut out, true);
+        assert_eq!(out[0].to_bits(), 0);
+    }
 }
