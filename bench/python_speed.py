@@ -1,6 +1,14 @@
 """A 2048x2048 fill from Python vs the same fill from Rust. A benchmark, not a test.
 
     python bench/python_speed.py [--size 2048] [--reps 7] [--threads 1]
+    python bench/python_speed.py --issue4 [--reps 5]
+
+With `--issue4`, the same python / rust comparison (no CLI) for each workload of the issue-4
+set (bench/README.md: 2048^2 one-octave value, perlin, simplex, cellular; 8-octave perlin and
+simplex fBm; 256^3 perlin and simplex; frequency 0.01, seed 1), one line per workload, as
+two like-for-like ratios: `Field.grid` (a fresh array, its pages faulted in by the fill)
+against one Rust fill into a fresh `Vec`, and `Field.grid(out=)` (a warm array) against the
+better of two Rust fills into one `Vec` (the second warm).
 
 Measures, interleaved so that both see the same machine load, the best of `reps` runs of:
 
@@ -57,12 +65,74 @@ def find_cli() -> str | None:
     return str(built[0]) if built else shutil.which("noisefield")
 
 
+def issue4() -> list[tuple[str, dict[str, object], tuple[int, ...]]]:
+    """The issue-4 workloads: (name, recipe, shape)."""
+
+    def one(kind: str, dims: int) -> dict[str, object]:
+        return {"kind": kind, "dims": dims, "seed": 1, "frequency": 0.01}
+
+    def fbm8(kind: str) -> dict[str, object]:
+        fractal = {"type": "fbm", "octaves": 8, "lacunarity": 2, "gain": 0.5}
+        return {**one(kind, 2), "fractal": fractal}
+
+    sq, cube = (2048, 2048), (256, 256, 256)
+    return [
+        ("value2d", one("value", 2), sq),
+        ("perlin2d", one("perlin", 2), sq),
+        ("simplex2d", one("simplex", 2), sq),
+        ("cellular2d", one("cellular", 2), sq),
+        ("fbm8-perlin2d", fbm8("perlin"), sq),
+        ("fbm8-simplex2d", fbm8("simplex"), sq),
+        ("perlin3d", one("perlin", 3), cube),
+        ("simplex3d", one("simplex", 3), cube),
+    ]
+
+
+def run_issue4(reps: int) -> None:
+    """Python (`Field.grid`, 1 thread) against Rust (`Field::fill_grid`) per issue-4 workload."""
+    print(
+        f"best of {reps}, 1 thread, interleaved; ratios python / rust (target <= 1.05)"
+    )
+    head = ("workload", "python", "rust", "ratio", "out=", "rust warm", "ratio")
+    print("{:<16} {:>10} {:>10} {:>6} {:>10} {:>10} {:>6}   (ms)".format(*head))
+    worst = 0.0
+    for name, recipe, shape in issue4():
+        f = nf.Field.from_recipe(recipe)
+        text = f.to_json()
+        out = np.empty(shape, np.float32)
+        f.grid(shape, out=out, threads=1)
+        py, py_out, rs, rs_warm = [], [], [], []
+        for _ in range(reps):
+            t = time.perf_counter()
+            f.grid(shape, threads=1)
+            py.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            f.grid(shape, out=out, threads=1)
+            py_out.append(time.perf_counter() - t)
+            rs.append(_native.rust_fill_seconds(text, list(shape[::-1]), 1))
+            rs_warm.append(_native.rust_fill_seconds(text, list(shape[::-1]), 2))
+        fresh, warm = min(py) / min(rs), min(py_out) / min(rs_warm)
+        worst = max(worst, fresh, warm)
+        ms = [min(x) * 1e3 for x in (py, rs)]
+        ms_warm = [min(x) * 1e3 for x in (py_out, rs_warm)]
+        print(
+            f"{name:<16} {ms[0]:10.2f} {ms[1]:10.2f} {fresh:6.3f} "
+            f"{ms_warm[0]:10.2f} {ms_warm[1]:10.2f} {warm:6.3f}",
+            flush=True,
+        )
+    print(f"largest ratio {worst:.3f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=int, default=2048)
     ap.add_argument("--reps", type=int, default=7)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--issue4", action="store_true")
     a = ap.parse_args()
+    if a.issue4:
+        run_issue4(a.reps)
+        sys.exit(0)
     n = a.size
     f = nf.Field.from_recipe(RECIPE)
     text = f.to_json()
@@ -118,7 +188,9 @@ def main() -> None:
             else:
                 print("cli          (could not render .npy; skipped)")
     ratio = min(py) / min(rs)
-    print(f"ratio python / rust = {ratio:.3f}  (python out= / rust = {min(py_out) / min(rs):.3f})")
+    print(
+        f"ratio python / rust = {ratio:.3f}  (python out= / rust = {min(py_out) / min(rs):.3f})"
+    )
     sys.exit(0)
 
 

@@ -63,8 +63,10 @@ FRACTAL_KEYS: Final = tuple(
 )
 
 #: Grid fills are cut into bands of about this many samples (``Field._fill_bands``), so that
-#: Ctrl-C is seen between two of them: a band takes milliseconds to a few tenths of a second.
-_BAND_SAMPLES: Final = 1 << 21
+#: Ctrl-C is seen between two of them: a band takes milliseconds to about a second. Each band
+#: is one core fill, which splits the grid's x axis again (25-40 us for a 2048-sample row, 1-2%
+#: of the fastest 2048 x 2048 fills), so a 2048 x 2048 grid is one band.
+_BAND_SAMPLES: Final = 1 << 22
 
 #: Fills of fewer samples than this run on one thread when ``threads`` is None.
 _AUTO_THREADS_MIN: Final = 1 << 16

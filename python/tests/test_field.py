@@ -405,8 +405,11 @@ def test_a_signal_stops_a_long_fill_between_bands() -> None:
         signal.signal(signal.SIGALRM, old)
     assert np.isnan(out[-1]).all(), "the fill ran to the end before the signal was handled"
     assert not np.isnan(out[0]).any()
-    # Banding changes no bit: a banded fill equals region fills of the same grid.
-    g = f.grid((3000, 1000))
+    # Banding changes no bit: a banded fill equals region fills of the same grid, across the
+    # first band's last row.
+    rows = nf._BAND_SAMPLES // 1000
+    g = f.grid((rows + 100, 1000))
     assert np.array_equal(
-        g[2047:2049], f._fill_region((3000, 1000), (0, 0), (1, 1), (2047, 0), (2, 1000))
+        g[rows - 1 : rows + 1],
+        f._fill_region((rows + 100, 1000), (0, 0), (1, 1), (rows - 1, 0), (2, 1000)),
     )

@@ -1239,9 +1239,10 @@ pub(super) struct RowCache<L: Lane, const D: usize> {
     edge: Vec<Option<([i64; D], [u32; 16])>>,
 }
 
-/// Slots of [`RowCache`]'s edge memo: a 2048-sample row at 0.01 cycles per sample crosses the
-/// faces of an 8-cell period's box at about 40 reduced cells per octave, a few hundred over the
-/// rows of one box.
+/// Slots of [`RowCache`]'s edge memo: room for every reduced cell of a 2D octave with an
+/// 8-cell period (where nearly every cell is at a face: `k_a < (1 + 2 c) P + 4 = 18`, so at most
+/// 324 cells), and at longer periods for the cells at the faces that the next rows cross again.
+/// A slot taken by another cell is reduced again; the result does not depend on the memo.
 const EDGE_SLOTS: usize = 512;
 
 impl<L: Lane, const D: usize> RowCache<L, D> {
