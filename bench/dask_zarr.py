@@ -109,9 +109,7 @@ def main() -> int:
         a = zarr.open_array(str(root / "dask.zarr"), mode="r")
         b = zarr.open_array(str(root / "in-process.zarr"), mode="r")
         if a.shape != b.shape or a.chunks != b.chunks:
-            print(
-                f"stores differ in shape or chunks: {a.shape} {a.chunks} / {b.shape} {b.chunks}"
-            )
+            print(f"stores differ in shape or chunks: {a.shape} {a.chunks} / {b.shape} {b.chunks}")
             return 1
         for y in range(0, side, chunk):
             for x in range(0, side, chunk):

@@ -90,9 +90,7 @@ def issue4() -> list[tuple[str, dict[str, object], tuple[int, ...]]]:
 
 def run_issue4(reps: int) -> None:
     """Python (`Field.grid`, 1 thread) against Rust (`Field::fill_grid`) per issue-4 workload."""
-    print(
-        f"best of {reps}, 1 thread, interleaved; ratios python / rust (target <= 1.05)"
-    )
+    print(f"best of {reps}, 1 thread, interleaved; ratios python / rust (target <= 1.05)")
     head = ("workload", "python", "rust", "ratio", "out=", "rust warm", "ratio")
     print("{:<16} {:>10} {:>10} {:>6} {:>10} {:>10} {:>6}   (ms)".format(*head))
     worst = 0.0
@@ -188,9 +186,7 @@ def main() -> None:
             else:
                 print("cli          (could not render .npy; skipped)")
     ratio = min(py) / min(rs)
-    print(
-        f"ratio python / rust = {ratio:.3f}  (python out= / rust = {min(py_out) / min(rs):.3f})"
-    )
+    print(f"ratio python / rust = {ratio:.3f}  (python out= / rust = {min(py_out) / min(rs):.3f})")
     sys.exit(0)
 
 

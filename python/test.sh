@@ -45,8 +45,8 @@ PYO3_PYTHON="$VENV/bin/python" cargo clippy -q --release --manifest-path "$HERE/
 echo "== python: ruff"
 ruff check .
 ruff format --check .
-ruff check --config pyproject.toml ../bench/python_speed.py
-ruff format --check --config pyproject.toml ../bench/python_speed.py
+ruff check --config pyproject.toml ../bench/python_speed.py ../bench/dask_zarr.py
+ruff format --check --config pyproject.toml ../bench/python_speed.py ../bench/dask_zarr.py
 
 echo "== python: mypy --strict"
 mypy --strict noisefield tests/typecheck/usage_ok.py

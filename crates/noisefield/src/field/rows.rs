@@ -127,7 +127,7 @@ struct SimplexX<L: Lane> {
 /// numbers are then small and non-negative (`k_a < (1 + D c) max(P) + 4 < 2^28`), so the high
 /// words are 0. A cell whose corners are all their own representatives (every cell not within
 /// about two cells of the period box's faces) hashes as an untiled one; the others reduce
-/// their corners ([`simplex::canonical_corner_hashes`], [`simplex::box_corner_hashes`]).
+/// their corners ([`simplex::canonical_corner_hashes`], [`simplex::reduced_corner_hashes`]).
 #[derive(Clone, Copy)]
 struct RowTiling {
     /// The skew `j / g` and the octave's periods.
@@ -143,7 +143,8 @@ struct RowTiling {
 /// with `S = sum(k)`, every corner is its own representative when `k_a den >= j S + (D - 1) j`
 /// and `k_a den + den - j < M_a + j S` on every axis. Used where `(k_max + 1) den` and
 /// `max(M) + j D k_max` are below 2^31 (`k_max` the largest reduced cell, [`RowTiling`]), so no
-/// sum or product wraps: periods up to about 2^13 cells.
+/// sum or product wraps: equal periods up to about 2^14 cells (`k_max` and `den` are both
+/// about `(1 + D c) P`), longer unequal ones (a smaller `g`).
 #[derive(Clone, Copy)]
 struct LaneHolds {
     j: u32,
