@@ -196,6 +196,12 @@ impl LaneHolds {
     }
 }
 
+/// Whether tiling octaves take the row form. Not in WebAssembly builds: there every copy of
+/// the row code is download size (the tiling rows' copies grew the npm package from 767 to
+/// 1020 KB gzipped), so tiling simplex grids take the per-point path there, as point fills
+/// do everywhere (the same bits, 5-10x slower than the rows).
+const TILED_ROWS: bool = !cfg!(target_arch = "wasm32");
+
 /// Tiling octaves take the row form up to this period (and so skew denominator) on every
 /// axis: the skew parts `t 2^24` stay below 2^48 and every sum of two parts below 2^32.
 const ROW_TILING_MAX_PERIOD: u64 = 1 << 24;
@@ -507,9 +513,10 @@ fn simplex_x<L: Lane>(
     let tiling = match (so.canon, so.wrap) {
         (None, _) if o.period.iter().all(|&p| p == 0) => None,
         (Some((j, g)), Some(wrap))
-            if o.period[..dims]
-                .iter()
-                .all(|&p| (1..=ROW_TILING_MAX_PERIOD).contains(&p)) =>
+            if TILED_ROWS
+                && o.period[..dims]
+                    .iter()
+                    .all(|&p| (1..=ROW_TILING_MAX_PERIOD).contains(&p)) =>
         {
             Some(Box::new(RowTiling {
                 j,
@@ -1201,7 +1208,8 @@ fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
             }
         };
     }
-    match (tl.is_some(), sx.cached) {
+    // `TILED_ROWS` false (WebAssembly) makes the tiling loops dead code, compiled out.
+    match (TILED_ROWS && tl.is_some(), sx.cached) {
         (false, true) => batches!(false, true),
         (false, false) => batches!(false, false),
         (true, true) => batches!(true, true),
