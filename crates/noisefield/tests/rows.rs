@@ -178,16 +178,7 @@ fn a_one_octave_fbm_gives_the_per_point_bits() {
                 let r = json!({"kind": kind, "dims": dims, "seed": 5, "wavelength": wl,
                                "fractal": {"type": "fbm", "octaves": 1}});
                 let f = Field::from_json(&r.to_string()).unwrap();
-                let mut want = vec![0.0f32; g.len()];
-                f.fill_points_with(Backend::Scalar, &pts, &mut want)
-                    .unwrap();
-                for b in Backend::available() {
-                    let mut got = vec![0.0f32; g.len()];
-                    f.fill_grid_with(b, &g, &mut got).unwrap();
-                    for i in 0..g.len() {
-                        assert_eq!(got[i].to_bits(), want[i].to_bits(), "{b} {r} sample {i}");
-                    }
-                }
+                assert_grid_is_points(&f, &g, &pts, &r.to_string());
             }
         }
     }
@@ -255,21 +246,22 @@ fn simplex_rows_across_high_word_boundaries_give_the_per_point_bits() {
                     .with_step(&steps)
                     .unwrap();
                 let pts = coords(&g, &shape);
-                let mut want = vec![0.0f32; g.len()];
-                f.fill_points_with(Backend::Scalar, &pts, &mut want)
-                    .unwrap();
-                for b in Backend::available() {
-                    let mut got = vec![0.0f32; g.len()];
-                    f.fill_grid_with(b, &g, &mut got).unwrap();
-                    for i in 0..g.len() {
-                        assert_eq!(
-                            got[i].to_bits(),
-                            want[i].to_bits(),
-                            "{b} {d}D cell {c} step {step} sample {i}"
-                        );
-                    }
-                }
+                assert_grid_is_points(&f, &g, &pts, &format!("{d}D cell {c} step {step}"));
             }
+        }
+    }
+}
+
+/// Every backend's grid fill of `g` equals the scalar point fill of its coordinates `pts`, to
+/// the bit (`what` names the case in a failure).
+fn assert_grid_is_points(f: &Field, g: &Grid, pts: &[f64], what: &str) {
+    let mut want = vec![0.0f32; g.len()];
+    f.fill_points_with(Backend::Scalar, pts, &mut want).unwrap();
+    for b in Backend::available() {
+        let mut got = vec![0.0f32; g.len()];
+        f.fill_grid_with(b, g, &mut got).unwrap();
+        for i in 0..g.len() {
+            assert_eq!(got[i].to_bits(), want[i].to_bits(), "{b} {what} sample {i}");
         }
     }
 }

@@ -197,9 +197,10 @@ impl LaneHolds {
 }
 
 /// Whether tiling octaves take the row form. Not in WebAssembly builds: there every copy of
-/// the row code is download size (the tiling rows' copies grew the npm package from 767 to
-/// 1020 KB gzipped), so tiling simplex grids take the per-point path there, as point fills
-/// do everywhere (the same bits, 5-10x slower than the rows).
+/// the row code is download size, and the tiling rows' copies would add about 250 KB gzipped
+/// to the npm package (past its size limit, `js/test/package.test.js`), so tiling simplex
+/// grids take the per-point path there, as point fills do everywhere (the same bits, 5-10x
+/// slower than the rows).
 const TILED_ROWS: bool = !cfg!(target_arch = "wasm32");
 
 /// Tiling octaves take the row form up to this period (and so skew denominator) on every
@@ -1460,19 +1461,12 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
         _ => None,
     };
     let Some(cache) = cache else {
-        if let Some(tl) = edge {
-            return tiled_edge::<L, H, D>(sp, skew32, grads, h, wm, tl, &frac, &id);
-        }
-        let hi = if TILED {
-            Some([0; 4])
-        } else {
-            uniform_hi::<D>(xb, row, wm)
+        let cells = Cells {
+            small: &small,
+            id: &id,
+            frac: &frac,
         };
-        let p = axes::<L, D>(
-            &frac,
-            &cell_words::<L, D>(xb, row, &small, &id, hi.is_some(), wm),
-        );
-        return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Lattice(hi), &p).0;
+        return hashed_batch::<L, H, D, TILED>(sp, skew32, grads, h, wm, xb, row, edge, cells);
     };
     let in_old = RowCache::<L, D>::lanes_in(&id, &cache.key);
     if cache.valid && L::all(in_old) {
@@ -1537,17 +1531,50 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
         let p = axes::<L, D>(&frac, &no_cells);
         return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Gradients(g), &p).0;
     }
+    let cells = Cells {
+        small: &small,
+        id: &id,
+        frac: &frac,
+    };
+    hashed_batch::<L, H, D, TILED>(sp, skew32, grads, h, wm, xb, row, edge, cells)
+}
+
+/// A batch's split cells: per axis the small part of every lane's cell (`k_a - x_a - base_a`),
+/// the cells' low words and the fractions.
+#[derive(Clone, Copy)]
+struct Cells<'a, L: Lane, const D: usize> {
+    small: &'a [L::U; D],
+    id: &'a [L::U; D],
+    frac: &'a [L::F; D],
+}
+
+/// A batch the row cache does not serve: every lane hashes its vertices' corners, a tiling
+/// octave's batch at the period box's faces (`edge`) its reduced corners ([`tiled_edge`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
+    sp: &SimplexPlan,
+    skew32: f32,
+    grads: &Gradients,
+    h: &H,
+    wm: Words,
+    xb: &SimplexXBatch<L>,
+    row: &SimplexRow,
+    edge: Option<&RowTiling>,
+    c: Cells<'_, L, D>,
+) -> L::F {
     if let Some(tl) = edge {
-        return tiled_edge::<L, H, D>(sp, skew32, grads, h, wm, tl, &frac, &id);
+        return tiled_edge::<L, H, D>(sp, skew32, grads, h, wm, tl, c.frac, c.id);
     }
+    // A tiling octave's reduced cells are small and non-negative: high words 0.
     let hi = if TILED {
         Some([0; 4])
     } else {
         uniform_hi::<D>(xb, row, wm)
     };
     let p = axes::<L, D>(
-        &frac,
-        &cell_words::<L, D>(xb, row, &small, &id, hi.is_some(), wm),
+        c.frac,
+        &cell_words::<L, D>(xb, row, c.small, c.id, hi.is_some(), wm),
     );
     simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Lattice(hi), &p).0
 }
