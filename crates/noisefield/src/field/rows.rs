@@ -1564,7 +1564,16 @@ fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
     c: Cells<'_, L, D>,
 ) -> L::F {
     if let Some(tl) = edge {
-        return tiled_edge::<L, H, D>(sp, skew32, grads, h, wm, tl, c.frac, c.id);
+        return L::outline(TiledEdgeJob::<L, H, D> {
+            sp,
+            skew32,
+            grads,
+            h,
+            wm,
+            tl,
+            frac: c.frac,
+            id: c.id,
+        });
     }
     // A tiling octave's reduced cells are small and non-negative: high words 0.
     let hi = if TILED {
@@ -1577,6 +1586,31 @@ fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
         &cell_words::<L, D>(xb, row, c.small, c.id, hi.is_some(), wm),
     );
     simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Lattice(hi), &p).0
+}
+
+/// [`tiled_edge`] as a function of its own per lane type ([`Lane::outline`]). It runs only for
+/// the batches at a period box's faces, where its per-lane reductions in 64-bit numbers cost
+/// far more than a call; inlined at its call sites in every tiling loop, it took the optimiser
+/// (scalar replacement of its per-lane arrays, mostly) about 40 of the crate's 120 seconds of
+/// release build.
+struct TiledEdgeJob<'a, L: Lane, H, const D: usize> {
+    sp: &'a SimplexPlan,
+    skew32: f32,
+    grads: &'a Gradients,
+    h: &'a H,
+    wm: Words,
+    tl: &'a RowTiling,
+    frac: &'a [L::F; D],
+    id: &'a [L::U; D],
+}
+
+impl<L: Lane, H: LatticeHash, const D: usize> LaneJob<L> for TiledEdgeJob<'_, L, H, D> {
+    type Output = L::F;
+    #[inline(always)]
+    fn call(self) -> L::F {
+        let j = self;
+        tiled_edge::<L, H, D>(j.sp, j.skew32, j.grads, j.h, j.wm, j.tl, j.frac, j.id)
+    }
 }
 
 /// A tiling octave's batch of reduced cells `id` ([`RowTiling`]) of which some may lie near
