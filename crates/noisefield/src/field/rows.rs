@@ -1590,9 +1590,9 @@ fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
 
 /// [`tiled_edge`] as a function of its own per lane type ([`Lane::outline`]). It runs only for
 /// the batches at a period box's faces, where its per-lane reductions in 64-bit numbers cost
-/// far more than a call; inlined at its call sites in every tiling loop, it took the optimiser
-/// (scalar replacement of its per-lane arrays, mostly) about 40 of the crate's 120 seconds of
-/// release build.
+/// far more than a call; inlined at its call sites in every tiling loop, it cost the optimiser
+/// (scalar replacement of its per-lane arrays, mostly) about 25 of the crate's 116 seconds of
+/// release build on the 2-core machine (docs/PERFORMANCE.md, Build).
 struct TiledEdgeJob<'a, L: Lane, H, const D: usize> {
     sp: &'a SimplexPlan,
     skew32: f32,
