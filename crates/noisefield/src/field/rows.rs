@@ -362,8 +362,8 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
         }
         if single && !general {
             fin.plus_zero = l.fractal.kind.is_some();
-            let sink = &mut ToRow { fin, row };
-            run_octave::<L, D, _>(
+            let sink = &mut RowSink::Row(ToRow { fin, row });
+            run_octave::<L, D>(
                 form,
                 &l.octaves[0],
                 &plans[0],
@@ -384,12 +384,12 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
         for (((o, p), t), cache) in l.octaves.iter().zip(&plans).zip(&tables).zip(&mut caches) {
             match p {
                 Plan::Fast(_) | Plan::Simplex(_) => {
-                    let mut sink = ToAcc {
+                    let mut sink = RowSink::Acc(ToAcc {
                         l,
                         amp: o.amp,
                         accs: &mut accs,
-                    };
-                    run_octave::<L, D, _>(form, o, p, t, cache, &mut sink);
+                    });
+                    run_octave::<L, D>(form, o, p, t, cache, &mut sink);
                 }
                 Plan::General => {
                     for (b, (acc, nan)) in accs.iter_mut().zip(nans.iter_mut()).enumerate() {
@@ -943,6 +943,27 @@ impl<L: Lane> Sink<L> for ToRow<'_> {
     }
 }
 
+/// Either sink, chosen per row octave. A simplex octave's loops take it as it is: one copy of
+/// each loop serves both sinks, for a well-predicted branch per batch (the choice does not
+/// change within a loop) against a batch of some hundred instructions. With the sink a type
+/// parameter each simplex row loop was compiled twice, half of the optimiser's time on the
+/// row path (docs/PERFORMANCE.md, "Build"). The table kinds' loops, a few instructions a
+/// batch and cheap to compile, keep one copy per sink.
+enum RowSink<'a, L: Lane, const D: usize> {
+    Acc(ToAcc<'a, L, D>),
+    Row(ToRow<'a>),
+}
+
+impl<L: Lane, const D: usize> Sink<L> for RowSink<'_, L, D> {
+    #[inline(always)]
+    fn put(&mut self, b: usize, v: L::F) {
+        match self {
+            RowSink::Acc(s) => s.put(b, v),
+            RowSink::Row(s) => Sink::<L>::put(s, b, v),
+        }
+    }
+}
+
 /// How a layer's value becomes the field's, as `Field::eval_batch` ends: the range map
 /// `v * k + c` (see `to_range`) when the layer's native range is not the recipe's, then the
 /// clamp to the range unless the fractal is unbounded. Read once per fill into plain numbers,
@@ -1037,38 +1058,19 @@ fn look<L: Lane, const S: usize>(table: &[f32], win: Option<(u32, u32)>, lane: L
 
 /// One octave of a row by its plan (`Fast` or `Simplex`), each batch's value into `sink`.
 #[inline(always)]
-fn run_octave<L: Lane, const D: usize, S: Sink<L>>(
+fn run_octave<L: Lane, const D: usize>(
     form: RowForm,
     o: &Octave,
     plan: &Plan<L>,
     t: &Tables,
     cache: &mut RowCache<L, D>,
-    sink: &mut S,
+    sink: &mut RowSink<L, D>,
 ) {
     match plan {
-        Plan::Fast(xa) => match form {
-            RowForm::Value(_) => L::outline(RowsJob::<L, D, S, ValueRows> {
-                form,
-                xa,
-                t,
-                sink,
-                kind: core::marker::PhantomData,
-            }),
-            RowForm::Perlin(_) => L::outline(RowsJob::<L, D, S, PerlinRows> {
-                form,
-                xa,
-                t,
-                sink,
-                kind: core::marker::PhantomData,
-            }),
-            RowForm::Cellular(_) => L::outline(RowsJob::<L, D, S, CellularRows> {
-                form,
-                xa,
-                t,
-                sink,
-                kind: core::marker::PhantomData,
-            }),
-            RowForm::Simplex(_) => unreachable!("simplex rows have no row tables"),
+        // The table kinds' batches are a few instructions, so each sink has its own loop.
+        Plan::Fast(xa) => match sink {
+            RowSink::Acc(sink) => fast_octave::<L, D, _>(form, xa, t, sink),
+            RowSink::Row(sink) => fast_octave::<L, D, _>(form, xa, t, sink),
         },
         Plan::Simplex(sx) => {
             let RowForm::Simplex(Simplex { sp, grads, .. }) = form else {
@@ -1076,7 +1078,7 @@ fn run_octave<L: Lane, const D: usize, S: Sink<L>>(
             };
             let row = &t.simplex;
             match &o.hasher {
-                Hasher::Prime(h) => L::outline(SimplexRowsJob::<L, _, D, S> {
+                Hasher::Prime(h) => L::outline(SimplexRowsJob::<L, _, D, _> {
                     o,
                     sp,
                     grads,
@@ -1086,7 +1088,7 @@ fn run_octave<L: Lane, const D: usize, S: Sink<L>>(
                     cache,
                     sink,
                 }),
-                Hasher::Table(h) => L::outline(SimplexRowsJob::<L, _, D, S> {
+                Hasher::Table(h) => L::outline(SimplexRowsJob::<L, _, D, _> {
                     o,
                     sp,
                     grads,
@@ -1099,6 +1101,40 @@ fn run_octave<L: Lane, const D: usize, S: Sink<L>>(
             }
         }
         Plan::General => unreachable!("general octaves are filled per point"),
+    }
+}
+
+/// One octave of a kind with row tables over a row, each batch's value into `sink`.
+#[inline(always)]
+fn fast_octave<L: Lane, const D: usize, S: Sink<L>>(
+    form: RowForm,
+    xa: &XAxis<L>,
+    t: &Tables,
+    sink: &mut S,
+) {
+    match form {
+        RowForm::Value(_) => L::outline(RowsJob::<L, D, S, ValueRows> {
+            form,
+            xa,
+            t,
+            sink,
+            kind: core::marker::PhantomData,
+        }),
+        RowForm::Perlin(_) => L::outline(RowsJob::<L, D, S, PerlinRows> {
+            form,
+            xa,
+            t,
+            sink,
+            kind: core::marker::PhantomData,
+        }),
+        RowForm::Cellular(_) => L::outline(RowsJob::<L, D, S, CellularRows> {
+            form,
+            xa,
+            t,
+            sink,
+            kind: core::marker::PhantomData,
+        }),
+        RowForm::Simplex(_) => unreachable!("simplex rows have no row tables"),
     }
 }
 
