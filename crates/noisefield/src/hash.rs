@@ -303,13 +303,64 @@ impl LatticeHash for TableHash {
     }
 }
 
-/// A compiled hash for one octave: the kernels are monomorphised over the variant.
+/// A compiled hash for one octave. The per-point kernels and the simplex rows are
+/// monomorphised over the variant (a branch on it at each hash step would cost them 3-15% more
+/// instructions); the row-table builds, which hash once per x cell and row, take the `Hasher`
+/// itself ([`LatticeHash`] below).
 #[derive(Clone, Debug)]
 pub enum Hasher {
     /// The default 64-bit integer hash.
     Prime(PrimeHash),
     /// The lecture's tables (shared between octaves when explicit).
     Table(Arc<TableHash>),
+}
+
+/// Either hash, chosen per call, for code compiled once for both modes: every method is one
+/// branch on the mode (the same for every call of an octave, so predicted) around the mode's
+/// own code, which gives the same bits as calling the variant directly.
+impl LatticeHash for Hasher {
+    #[inline(always)]
+    fn start<L: Lane>(&self) -> L::U {
+        match self {
+            Hasher::Prime(h) => h.start::<L>(),
+            Hasher::Table(t) => t.start::<L>(),
+        }
+    }
+    #[inline(always)]
+    fn step<L: Lane>(&self, h: L::U, c: Cell<L>) -> L::U {
+        match self {
+            Hasher::Prime(p) => p.step::<L>(h, c),
+            Hasher::Table(t) => t.step::<L>(h, c),
+        }
+    }
+    #[inline(always)]
+    fn step_hi<L: Lane>(&self, h: L::U, lo: L::U, hi: u32) -> L::U {
+        match self {
+            Hasher::Prime(p) => p.step_hi::<L>(h, lo, hi),
+            Hasher::Table(t) => t.step_hi::<L>(h, lo, hi),
+        }
+    }
+    #[inline(always)]
+    fn bits<L: Lane>(&self, h: L::U) -> L::U {
+        match self {
+            Hasher::Prime(p) => p.bits::<L>(h),
+            Hasher::Table(t) => t.bits::<L>(h),
+        }
+    }
+    #[inline(always)]
+    fn unit<L: Lane>(&self, h: L::U) -> L::F {
+        match self {
+            Hasher::Prime(p) => p.unit::<L>(h),
+            Hasher::Table(t) => t.unit::<L>(h),
+        }
+    }
+    #[inline(always)]
+    fn unit_k<L: Lane>(&self, h: L::U, k: u32) -> L::F {
+        match self {
+            Hasher::Prime(p) => p.unit_k::<L>(h, k),
+            Hasher::Table(t) => t.unit_k::<L>(h, k),
+        }
+    }
 }
 
 /// Which independent random stream of a seed a setup step draws from.

@@ -333,24 +333,19 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
         let mut ok = true;
         for ((o, p), t) in l.octaves.iter().zip(&plans).zip(tables.iter_mut()) {
             ok &= match p {
-                Plan::Fast(xa) => match &o.hasher {
-                    Hasher::Prime(h) => L::outline(BuildJob::<L, _, D> {
-                        form,
-                        o,
-                        h,
-                        x: &x,
-                        xa,
-                        t,
-                    }),
-                    Hasher::Table(h) => L::outline(BuildJob::<L, _, D> {
-                        form,
-                        o,
-                        h: h.as_ref(),
-                        x: &x,
-                        xa,
-                        t,
-                    }),
-                },
+                // One build for both hash modes (`Hasher` branches on the mode at each hash
+                // step): a row's tables are hashed once per x cell and row, read by every
+                // sample of the cell, so the branches cost little (callgrind, instructions per
+                // sample: value, perlin and cellular 2D rows within 1, cellular 3D 228 -> 231),
+                // and the builds are compiled once instead of twice.
+                Plan::Fast(xa) => L::outline(BuildJob::<L, Hasher, D> {
+                    form,
+                    o,
+                    h: &o.hasher,
+                    x: &x,
+                    xa,
+                    t,
+                }),
                 Plan::Simplex(sx) => simplex_row::<L, D>(o, sx, &x, t),
                 Plan::General => true,
             };
@@ -1077,6 +1072,9 @@ fn run_octave<L: Lane, const D: usize>(
                 unreachable!("a simplex plan belongs to a simplex layer")
             };
             let row = &t.simplex;
+            // Monomorphised per hash, unlike the table builds: a batch that misses the row
+            // cache hashes its corners, and a branch on the mode at each step costs simplex 3D
+            // rows about 15% more instructions (callgrind).
             match &o.hasher {
                 Hasher::Prime(h) => L::outline(SimplexRowsJob::<L, _, D, _> {
                     o,
