@@ -128,7 +128,7 @@ struct SimplexX<L: Lane> {
 /// words are 0. A cell whose corners are all their own representatives (every cell not within
 /// about two cells of the period box's faces) hashes as an untiled one; the others reduce
 /// their corners ([`simplex::canonical_corner_hashes`], [`simplex::reduced_corner_hashes`]).
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 struct RowTiling {
     /// The skew `j / g` and the octave's periods.
     j: u64,
@@ -137,6 +137,9 @@ struct RowTiling {
     wrap: simplex::PeriodBox,
     /// [`simplex::PeriodBox::holds`] on 32-bit lanes, where its numbers fit.
     lanes: Option<LaneHolds>,
+    /// The octave's hash, for the face batches ([`TiledEdgeJob`]), which are compiled once for
+    /// both hash modes.
+    hasher: Hasher,
 }
 
 /// [`simplex::PeriodBox::holds`] of every lane's reduced cell `k` in 32-bit lane arithmetic:
@@ -520,6 +523,7 @@ fn simplex_x<L: Lane>(
                 period: o.period,
                 wrap,
                 lanes: LaneHolds::new(j, g, &o.period[..dims]),
+                hasher: o.hasher.clone(),
             }))
         }
         _ => return Plan::General,
@@ -1598,11 +1602,10 @@ fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
     c: Cells<'_, L, D>,
 ) -> L::F {
     if let Some(tl) = edge {
-        return L::outline(TiledEdgeJob::<L, H, D> {
+        return L::outline(TiledEdgeJob::<L, D> {
             sp,
             skew32,
             grads,
-            h,
             wm,
             tl,
             frac: c.frac,
@@ -1626,24 +1629,26 @@ fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
 /// the batches at a period box's faces, where its per-lane reductions in 64-bit numbers cost
 /// far more than a call; inlined at its call sites in every tiling loop, it cost the optimiser
 /// (scalar replacement of its per-lane arrays, mostly) about 25 of the crate's 116 seconds of
-/// release build on the 2-core machine (docs/PERFORMANCE.md, Build).
-struct TiledEdgeJob<'a, L: Lane, H, const D: usize> {
+/// release build on the 2-core machine (docs/PERFORMANCE.md, Build). One copy serves both
+/// hash modes ([`RowTiling::hasher`]: a branch on the mode per hash step, which these rare
+/// batches do not feel; callgrind counts of tiling fills unchanged).
+struct TiledEdgeJob<'a, L: Lane, const D: usize> {
     sp: &'a SimplexPlan,
     skew32: f32,
     grads: &'a Gradients,
-    h: &'a H,
     wm: Words,
     tl: &'a RowTiling,
     frac: &'a [L::F; D],
     id: &'a [L::U; D],
 }
 
-impl<L: Lane, H: LatticeHash, const D: usize> LaneJob<L> for TiledEdgeJob<'_, L, H, D> {
+impl<L: Lane, const D: usize> LaneJob<L> for TiledEdgeJob<'_, L, D> {
     type Output = L::F;
     #[inline(always)]
     fn call(self) -> L::F {
         let j = self;
-        tiled_edge::<L, H, D>(j.sp, j.skew32, j.grads, j.h, j.wm, j.tl, j.frac, j.id)
+        let h = &j.tl.hasher;
+        tiled_edge::<L, Hasher, D>(j.sp, j.skew32, j.grads, h, j.wm, j.tl, j.frac, j.id)
     }
 }
 
