@@ -304,9 +304,10 @@ impl LatticeHash for TableHash {
 }
 
 /// A compiled hash for one octave. The per-point kernels and the simplex rows are
-/// monomorphised over the variant (a branch on it at each hash step would cost them 3-15% more
-/// instructions); the row-table builds, which hash once per x cell and row, take the `Hasher`
-/// itself ([`LatticeHash`] below).
+/// monomorphised over the variant (a branch on it at each hash step would cost them 3-22% more
+/// instructions, docs/PERFORMANCE.md, "Tried and not kept"); the row-table builds, which hash
+/// once per x cell and row, and the tiling face batches take the `Hasher` itself
+/// ([`LatticeHash`] below).
 #[derive(Clone, Debug)]
 pub enum Hasher {
     /// The default 64-bit integer hash.

@@ -944,10 +944,10 @@ impl<L: Lane> Sink<L> for ToRow<'_> {
 
 /// Either sink, chosen per row octave. A simplex octave's loops take it as it is: one copy of
 /// each loop serves both sinks, for a well-predicted branch per batch (the choice does not
-/// change within a loop) against a batch of some hundred instructions. With the sink a type
-/// parameter each simplex row loop was compiled twice, half of the optimiser's time on the
-/// row path (docs/PERFORMANCE.md, "Build"). The table kinds' loops, a few instructions a
-/// batch and cheap to compile, keep one copy per sink.
+/// change within a loop) against a batch of some hundred instructions. A type parameter would
+/// compile each simplex row loop once per sink, about half of the optimiser's time on the row
+/// path (docs/PERFORMANCE.md, "Build"). The table kinds' loops, a few instructions a batch and
+/// cheap to compile, keep one copy per sink.
 enum RowSink<'a, L: Lane, const D: usize> {
     Acc(ToAcc<'a, L, D>),
     Row(ToRow<'a>),
