@@ -793,8 +793,8 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
 ///
 /// Every kernel is reached from here, so this is where the code-size boundary sits: one match
 /// on the kind ([`KernelPlan::with`]) and one on the hash mode, then a call to the kind's
-/// octave as an [`Lane::outline`]d job, a function of its own per kind, lane type, hash mode,
-/// dimension and `GRAD`, which the main layer, the warp layers, grid rows and point fills all
+/// octave as an [`Lane::outline`]d job, a function of its own per kind, lane type, hash mode
+/// (one for both with `Kernel::HASH_PER_BATCH`), dimension and `GRAD`, which the main layer, the warp layers, grid rows and point fills all
 /// call. One call per octave and batch of `L::N` samples costs nothing measurable against a
 /// kernel.
 #[inline(always)]
@@ -832,6 +832,17 @@ impl<L: Lane, const D: usize, const GRAD: bool> KernelFn for OctaveFn<'_, L, D, 
             return L::outline(OctaveJob::<K, L, PrimeHash, D, GRAD> {
                 kernel,
                 h: &h,
+                o,
+                x,
+                nan,
+                cache,
+            });
+        }
+        // One copy for both modes where the kernel matches the mode itself, once per batch.
+        if const { K::HASH_PER_BATCH } {
+            return L::outline(OctaveJob::<K, L, Hasher, D, GRAD> {
+                kernel,
+                h: &o.hasher,
                 o,
                 x,
                 nan,

@@ -112,6 +112,32 @@ pub trait LatticeHash {
     fn unit<L: Lane>(&self, h: L::U) -> L::F;
     /// The `k`-th further independent value of the cell in [0, 1] (`k >= 1`; cellular feature points).
     fn unit_k<L: Lane>(&self, h: L::U, k: u32) -> L::F;
+    /// Run `f` with the hash mode as its own type: a plain call for [`PrimeHash`] and
+    /// [`TableHash`], one match for [`Hasher`] (see [`HashFn`]).
+    #[inline(always)]
+    fn with<F: HashFn>(&self, f: F) -> F::Output
+    where
+        Self: Sized,
+    {
+        f.call(self)
+    }
+}
+
+/// The hashing part of a kernel, run with the octave's hash mode as its own type
+/// ([`LatticeHash::with`]).
+///
+/// A per-point kernel compiled once for both modes (`H = Hasher`) puts its hash steps and what
+/// reads them (value's corner values; all of white's and cellular's evaluation after the
+/// split) in one `HashFn`: [`Hasher`] matches
+/// on its mode once per call, so each arm runs the steps of one mode straight through, and the
+/// rest of the kernel (curves, blends, dot products) is compiled once. With a mode's own type
+/// the call is the plain function, so the grid rows, which are monomorphised per mode, run
+/// the same code as before.
+pub trait HashFn {
+    /// What the hashing part returns.
+    type Output;
+    /// Run with the hash `h`.
+    fn call<H: LatticeHash>(self, h: &H) -> Self::Output;
 }
 
 /// The default hash: MurmurHash3 steps over the cell's two 32-bit words, seeded with 64 bits.
@@ -360,6 +386,13 @@ impl LatticeHash for Hasher {
         match self {
             Hasher::Prime(p) => p.unit_k::<L>(h, k),
             Hasher::Table(t) => t.unit_k::<L>(h, k),
+        }
+    }
+    #[inline(always)]
+    fn with<F: HashFn>(&self, f: F) -> F::Output {
+        match self {
+            Hasher::Prime(p) => f.call(p),
+            Hasher::Table(t) => f.call(t.as_ref()),
         }
     }
 }

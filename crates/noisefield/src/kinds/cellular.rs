@@ -21,7 +21,7 @@
 //! * Gradient: not offered.
 
 use crate::error::Error;
-use crate::hash::LatticeHash;
+use crate::hash::{HashFn, LatticeHash};
 use crate::kinds::LayerSpec;
 use crate::kinds::{Batch, Kernel, RowForm};
 use crate::lanes::Lane;
@@ -194,8 +194,24 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize>(
     near.finish(cp)
 }
 
+/// [`eval`] with the octave's hash mode as its own type (the per-point octave is compiled
+/// once for both modes: [`Kernel::HASH_PER_BATCH`]).
+struct Eval<'a, L: Lane, const D: usize> {
+    cp: &'a CellularPlan,
+    p: &'a [Axis<L>; D],
+}
+
+impl<L: Lane, const D: usize> HashFn for Eval<'_, L, D> {
+    type Output = L::F;
+    #[inline(always)]
+    fn call<H: LatticeHash>(self, h: &H) -> L::F {
+        eval::<L, H, D>(self.cp, h, self.p)
+    }
+}
+
 impl Kernel for CellularPlan {
     const GRADIENT: bool = false;
+    const HASH_PER_BATCH: bool = true;
 
     fn row_form(&self) -> Option<RowForm<'_>> {
         Some(RowForm::Cellular(self))
@@ -215,6 +231,7 @@ impl Kernel for CellularPlan {
         mut b: Batch<'_, L, H, D>,
     ) -> (L::F, [L::F; D]) {
         let p = b.split(0);
-        (eval::<L, H, D>(self, b.h, &p), [L::splat(0.0); D])
+        let value = b.h.with(Eval::<L, D> { cp: self, p: &p });
+        (value, [L::splat(0.0); D])
     }
 }

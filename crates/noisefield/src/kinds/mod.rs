@@ -18,8 +18,10 @@
 //!
 //! **Code size.** Each kernel is compiled once per lane type, dimension, hash mode it reads and
 //! gradient flag it supports, each copy a function of its own ([`crate::lanes::Lane::outline`]):
-//! a kind without a gradient (`Kernel::GRADIENT`) gets no gradient copies, and one that reads
-//! no hash (`Kernel::HASHED`) one copy for both hash modes.
+//! a kind without a gradient (`Kernel::GRADIENT`) gets no gradient copies, one that reads
+//! no hash (`Kernel::HASHED`) one copy for both hash modes, and one whose hashing part is a
+//! [`crate::hash::HashFn`] (`Kernel::HASH_PER_BATCH`) one copy that matches the mode once per
+//! batch.
 
 pub mod cellular;
 pub mod compat;
@@ -81,6 +83,14 @@ pub(crate) trait Kernel: Clone + core::fmt::Debug + Send + Sync + 'static {
     const GRADIENT: bool;
     /// Whether the kind reads the lattice hash; one that does not is compiled for one hash mode.
     const HASHED: bool = true;
+    /// Whether the per-point octave is compiled once for both hash modes, as `H = Hasher`: the
+    /// kernel does its hashing inside [`LatticeHash::with`] ([`crate::hash::HashFn`]), so the
+    /// mode is matched once per batch and only the hashing part has a copy per mode. Grid
+    /// rows are compiled per mode either way. It pays where the hashing part hands on little
+    /// (value's corner values, one value for white and cellular); perlin's corner gradients
+    /// and simplex's kernel cost 3-10% more instructions per point that way, from the values
+    /// merged across the branch (docs/PERFORMANCE.md, "Tried and not kept").
+    const HASH_PER_BATCH: bool = false;
     /// Whether the driver clamps the field to its range (removing the last rounding of a
     /// bounded kernel); the reference kernels of `compat` are left as their references give
     /// them, which can pass the range (Improved Noise reaches about 1.036).

@@ -16,7 +16,7 @@
 //! * Gradient: analytic, `ds (v1 - v0)` along each axis (see [`crate::lattice::blend`]).
 
 use crate::error::Error;
-use crate::hash::LatticeHash;
+use crate::hash::{HashFn, LatticeHash};
 use crate::interp;
 use crate::kinds::LayerSpec;
 use crate::kinds::{Batch, Kernel, RowForm};
@@ -32,18 +32,33 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     h: &H,
     p: &[Axis<L>; D],
 ) -> (L::F, [L::F; D]) {
-    let hs = corner_hashes::<L, H, D>(h, p);
+    let v = h.with(CornerValues::<L, D> { p });
     let zero = L::splat(0.0);
-    let mut v = [zero; 16];
-    for c in 0..(1 << D) {
-        v[c] = h.unit::<L>(hs[c]);
-    }
     let mut s = [zero; D];
     let mut ds = [zero; D];
     for a in 0..D {
         (s[a], ds[a]) = interp::curve::<L>(curve, p[a].frac);
     }
     blend::<L, D, GRAD>(v, [[zero; D]; 16], &s, &ds)
+}
+
+/// The hashing part of [`eval`]: the lattice values of the cell's 2^D corners
+/// ([`corner_hashes`] order).
+struct CornerValues<'a, L: Lane, const D: usize> {
+    p: &'a [Axis<L>; D],
+}
+
+impl<L: Lane, const D: usize> HashFn for CornerValues<'_, L, D> {
+    type Output = [L::F; 16];
+    #[inline(always)]
+    fn call<H: LatticeHash>(self, h: &H) -> [L::F; 16] {
+        let hs = corner_hashes::<L, H, D>(h, self.p);
+        let mut v = [L::splat(0.0); 16];
+        for c in 0..(1 << D) {
+            v[c] = h.unit::<L>(hs[c]);
+        }
+        v
+    }
 }
 
 /// The outer blend of one x-line from the hashes of its 2^(D-1) corners (entry `m` as in
@@ -81,6 +96,7 @@ pub struct Value {
 
 impl Kernel for Value {
     const GRADIENT: bool = true;
+    const HASH_PER_BATCH: bool = true;
 
     fn row_form(&self) -> Option<RowForm<'_>> {
         Some(RowForm::Value(self))

@@ -9,7 +9,7 @@
 //! * Cost: D hash steps. Gradient: zero (piecewise constant).
 
 use crate::error::Error;
-use crate::hash::LatticeHash;
+use crate::hash::{HashFn, LatticeHash};
 use crate::kinds::LayerSpec;
 use crate::kinds::{Batch, Kernel};
 use crate::lanes::Lane;
@@ -26,6 +26,19 @@ pub fn eval<L: Lane, H: LatticeHash, const D: usize>(h: &H, p: &[Axis<L>; D]) ->
     h.unit::<L>(s)
 }
 
+/// [`eval`] as the hashing part of the octave (all of it but the split).
+struct CellValue<'a, L: Lane, const D: usize> {
+    p: &'a [Axis<L>; D],
+}
+
+impl<L: Lane, const D: usize> HashFn for CellValue<'_, L, D> {
+    type Output = L::F;
+    #[inline(always)]
+    fn call<H: LatticeHash>(self, h: &H) -> L::F {
+        eval::<L, H, D>(h, self.p)
+    }
+}
+
 /// White noise's compiled form: nothing beyond the octave's hash.
 #[derive(Clone, Copy, Debug)]
 pub struct White;
@@ -33,6 +46,7 @@ pub struct White;
 impl Kernel for White {
     /// Zero: the field is constant over each cell.
     const GRADIENT: bool = true;
+    const HASH_PER_BATCH: bool = true;
 
     fn compile(_: &LayerSpec) -> Result<Self, Error> {
         Ok(White)
@@ -46,6 +60,6 @@ impl Kernel for White {
         mut b: Batch<'_, L, H, D>,
     ) -> (L::F, [L::F; D]) {
         let p = b.split(1);
-        (eval::<L, H, D>(b.h, &p), [L::splat(0.0); D])
+        (b.h.with(CellValue::<L, D> { p: &p }), [L::splat(0.0); D])
     }
 }
