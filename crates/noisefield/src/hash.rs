@@ -128,11 +128,10 @@ pub trait LatticeHash {
 ///
 /// A per-point kernel compiled once for both modes (`H = Hasher`) puts its hash steps and what
 /// reads them (value's corner values; all of white's and cellular's evaluation after the
-/// split) in one `HashFn`: [`Hasher`] matches
-/// on its mode once per call, so each arm runs the steps of one mode straight through, and the
-/// rest of the kernel (curves, blends, dot products) is compiled once. With a mode's own type
-/// the call is the plain function, so the grid rows, which are monomorphised per mode, run
-/// the same code as before.
+/// split) in one `HashFn`: [`Hasher`] matches on its mode once per call, so each arm runs the
+/// steps of one mode straight through, and the rest of the kernel (curves, blends) is compiled
+/// once. With a mode's own type the call is the plain function: the grid rows, monomorphised
+/// per mode, run the kernel's code with no branch at all.
 pub trait HashFn {
     /// What the hashing part returns.
     type Output;
