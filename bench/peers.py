@@ -269,8 +269,24 @@ def main() -> int:
         help="repeat the sweep over the workloads; each figure is then the median of "
         "all its runs (rounds x runs)",
     )
+    ap.add_argument(
+        "--avx2",
+        action="store_true",
+        help="hold every library to 256-bit SIMD (peers.sh sets NOISEFIELD_AVX512=0 and "
+        "builds FastNoiseSIMD without AVX-512 into bench/.cache/fns-avx2)",
+    )
     ap.add_argument("workloads", nargs="*", default=WORKLOADS + OWN)
     a = ap.parse_args()
+    if a.avx2:
+        if os.environ.get("NOISEFIELD_AVX512") != "0":
+            ap.error("--avx2 needs NOISEFIELD_AVX512=0 (run it through bench/peers.sh --avx2)")
+        fns = Path(__file__).parent / ".cache/fns-avx2"
+        if not (fns / "pyfastnoisesimd").is_dir():
+            ap.error(
+                f"--avx2: no FastNoiseSIMD built without AVX-512 in {fns} "
+                "(bench/peers.sh --avx2 builds it)"
+            )
+        sys.path.insert(0, str(fns))
     for w in a.workloads:
         if w not in WORKLOADS + OWN:
             ap.error(f"unknown workload {w}; choose from {WORKLOADS + OWN}")
@@ -286,7 +302,8 @@ def main() -> int:
                 if st != "ok":
                     problems.append(f"{name}: {st}")
     print(
-        f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {os.cpu_count()} CPUs",
+        f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {os.cpu_count()} CPUs"
+        + (", every library held to AVX2 (--avx2)" if a.avx2 else ""),
         flush=True,
     )
     # Workload by workload, every library in turn: this machine's speed drifts from minute to

@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
 # Side-by-side benchmark of noisefield and its peers (see bench/README.md).
 #
-#   bash bench/peers.sh [--quick] [--runs N] [WORKLOAD...]
+#   bash bench/peers.sh [--quick] [--runs N] [--avx2] [WORKLOAD...]
+#
+# --avx2 holds every library to 256-bit SIMD on a machine with AVX-512: noisefield by
+# NOISEFIELD_AVX512=0, FastNoiseSIMD by a second pyfastnoisesimd built from its PyPI source with
+# `setup.py build --with-avx512=no` (bench/.cache/fns-avx2); simdnoise has no AVX-512 code and
+# the other peers are scalar.
 #
 # 1. Installs the Python peers from PyPI into bench/.cache/venv (once): numpy, setuptools and
 #    wheel first, then pyfastnoisesimd (--no-build-isolation: its setup.py imports numpy; it
@@ -41,6 +46,29 @@ install pyfastnoiselite pyfastnoiselite
 install opensimplex opensimplex
 # opensimplex runs its arrays through numba when present (pure Python without it).
 install numba numba
+
+avx2=0
+for a in "$@"; do [ "$a" = "--avx2" ] && avx2=1; done
+if [ "$avx2" = 1 ]; then
+    export NOISEFIELD_AVX512=0
+    fns="$cache/fns-avx2"
+    if [ ! -d "$fns/pyfastnoisesimd" ]; then
+        src="$cache/fns-src"
+        rm -rf "$src" && mkdir -p "$src"
+        if "$py" -m pip download -q --no-deps --no-binary :all: -d "$src" pyfastnoisesimd >>"$log" 2>&1 \
+            && tar -xzf "$src"/pyfastnoisesimd-*.tar.gz -C "$src" \
+            && (cd "$src"/pyfastnoisesimd-*/ && "$py" setup.py -q build --with-avx512=no \
+                bdist_wheel -d "$src/wheel") >>"$log" 2>&1 \
+            && "$py" -m pip install -q --no-deps --target "$fns" "$src"/wheel/*.whl >>"$log" 2>&1; then
+            printf 'pyfastnoisesimd-avx2\tok\n' >> "$status"
+        else
+            rm -rf "$fns"
+            printf 'pyfastnoisesimd-avx2\tfailed: its build without AVX-512 (see bench/.cache/install.log)\n' >> "$status"
+        fi
+    else
+        printf 'pyfastnoisesimd-avx2\tok\n' >> "$status"
+    fi
+fi
 
 export CARGO_TARGET_DIR="$cache/target"
 if ! (cd "$here/peers-rs" && cargo build --release -q) >>"$log" 2>&1; then
