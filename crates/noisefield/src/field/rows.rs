@@ -1066,10 +1066,29 @@ fn run_octave<L: Lane, const D: usize>(
     sink: &mut RowSink<L, D>,
 ) {
     match plan {
-        // The table kinds' batches are a few instructions, so each sink has its own loop.
+        // The table kinds' batches are a few instructions, so each sink has its own loop,
+        // and takes the sink by value: what `put` reads (the range map and clamp, the
+        // fractal's weights) is then a field of the job, which nothing else can write, where
+        // behind a reference the optimiser reloaded it after every store to the row (value 2D
+        // 7.0 -> 6.2 AVX2 instructions per sample, callgrind).
         Plan::Fast(xa) => match sink {
-            RowSink::Acc(sink) => fast_octave::<L, D, _>(form, xa, t, sink),
-            RowSink::Row(sink) => fast_octave::<L, D, _>(form, xa, t, sink),
+            RowSink::Acc(sink) => {
+                let (l, amp) = (sink.l, sink.amp);
+                let accs = &mut *sink.accs;
+                fast_octave::<L, D, _>(form, xa, t, ToAcc { l, amp, accs })
+            }
+            RowSink::Row(sink) => {
+                let fin = sink.fin;
+                fast_octave::<L, D, _>(
+                    form,
+                    xa,
+                    t,
+                    ToRow {
+                        fin,
+                        row: &mut *sink.row,
+                    },
+                )
+            }
         },
         Plan::Simplex(sx) => {
             let RowForm::Simplex(Simplex { sp, grads, .. }) = form else {
@@ -1112,7 +1131,7 @@ fn fast_octave<L: Lane, const D: usize, S: Sink<L>>(
     form: RowForm,
     xa: &XAxis<L>,
     t: &Tables,
-    sink: &mut S,
+    sink: S,
 ) {
     match form {
         RowForm::Value(_) => L::outline(RowsJob::<L, D, S, ValueRows> {
@@ -1188,7 +1207,7 @@ struct RowsJob<'a, L: Lane, const D: usize, S, K> {
     form: RowForm<'a>,
     xa: &'a XAxis<L>,
     t: &'a Tables,
-    sink: &'a mut S,
+    sink: S,
     kind: core::marker::PhantomData<K>,
 }
 
@@ -1200,6 +1219,7 @@ impl<L: Lane, const D: usize, S: Sink<L>, K: RowKind> LaneJob<L> for RowsJob<'_,
     #[inline(always)]
     fn call(self) {
         let state = K::state(self.form);
+        let mut sink = self.sink;
         for (b, xb) in self.xa.batches.iter().enumerate() {
             let v = match xb.win {
                 Some((w, n)) if n as usize == L::N => {
@@ -1207,7 +1227,7 @@ impl<L: Lane, const D: usize, S: Sink<L>, K: RowKind> LaneJob<L> for RowsJob<'_,
                 }
                 win => K::batch::<L, D>(&state, xb, self.t, win),
             };
-            self.sink.put(b, v);
+            sink.put(b, v);
         }
     }
 }
