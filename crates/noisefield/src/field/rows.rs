@@ -1192,14 +1192,29 @@ trait RowKind {
     type State;
     /// The state of a layer of this row form.
     fn state(form: RowForm) -> Self::State;
+    /// How a batch reaches the row tables, taken once per row octave: the tables themselves,
+    /// or a copy of the slices it reads (a local the optimiser keeps in registers, where the
+    /// tables' own headers it reloads after every store to the row).
+    type View<'t>;
+    /// The view of this row's tables.
+    fn view(t: &Tables) -> Self::View<'_>;
     /// One batch's value in the kind's native range, from the row tables (the same
     /// operations, in the same order, as the kernel's per-point `eval` after its x-lines).
     fn batch<L: Lane, const D: usize>(
         s: &Self::State,
         xb: &XBatch<L>,
-        t: &Tables,
+        t: &Self::View<'_>,
         win: Option<(u32, u32)>,
     ) -> L::F;
+}
+
+/// Cellular's row tables as slices ([`RowKind::View`]): its batches read six entries per outer
+/// neighbour.
+struct CellularView<'t> {
+    t: &'t [f32],
+    o: &'t [f32],
+    v: &'t [f32],
+    stride: usize,
 }
 
 /// One kind's fast octave over a row as a function of its own (see [`BuildJob`] for why).
@@ -1219,13 +1234,14 @@ impl<L: Lane, const D: usize, S: Sink<L>, K: RowKind> LaneJob<L> for RowsJob<'_,
     #[inline(always)]
     fn call(self) {
         let state = K::state(self.form);
+        let t = K::view(self.t);
         let mut sink = self.sink;
         for (b, xb) in self.xa.batches.iter().enumerate() {
             let v = match xb.win {
                 Some((w, n)) if n as usize == L::N => {
-                    K::batch::<L, D>(&state, xb, self.t, Some((w, L::N as u32)))
+                    K::batch::<L, D>(&state, xb, &t, Some((w, L::N as u32)))
                 }
-                win => K::batch::<L, D>(&state, xb, self.t, win),
+                win => K::batch::<L, D>(&state, xb, &t, win),
             };
             sink.put(b, v);
         }
@@ -1758,11 +1774,15 @@ struct CellularRows;
 impl RowKind for ValueRows {
     type State = ();
     fn state(_: RowForm) {}
+    type View<'t> = &'t Tables;
+    fn view(t: &Tables) -> &Tables {
+        t
+    }
     #[inline(always)]
     fn batch<L: Lane, const D: usize>(
         _: &(),
         xb: &XBatch<L>,
-        t: &Tables,
+        t: &&Tables,
         win: Option<(u32, u32)>,
     ) -> L::F {
         value_batch::<L, D>(xb, t, win)
@@ -1772,6 +1792,10 @@ impl RowKind for ValueRows {
 impl RowKind for PerlinRows {
     /// The kernel's scale.
     type State = f32;
+    type View<'t> = &'t Tables;
+    fn view(t: &Tables) -> &Tables {
+        t
+    }
     fn state(form: RowForm) -> f32 {
         let RowForm::Perlin(Perlin { scale, .. }) = form else {
             unreachable!("perlin rows belong to a perlin layer")
@@ -1782,7 +1806,7 @@ impl RowKind for PerlinRows {
     fn batch<L: Lane, const D: usize>(
         scale: &f32,
         xb: &XBatch<L>,
-        t: &Tables,
+        t: &&Tables,
         win: Option<(u32, u32)>,
     ) -> L::F {
         perlin_batch::<L, D>(xb, t, win) * L::splat(*scale)
@@ -1793,6 +1817,15 @@ impl RowKind for CellularRows {
     /// A copy of the plan: its metric and return are then loop-invariant locals, and their
     /// branches leave the batch loop.
     type State = cellular::CellularPlan;
+    type View<'t> = CellularView<'t>;
+    fn view(t: &Tables) -> CellularView<'_> {
+        CellularView {
+            t: &t.t,
+            o: &t.o,
+            v: &t.v,
+            stride: t.stride,
+        }
+    }
     fn state(form: RowForm) -> cellular::CellularPlan {
         let RowForm::Cellular(cp) = form else {
             unreachable!("cellular rows belong to a cellular layer")
@@ -1803,7 +1836,7 @@ impl RowKind for CellularRows {
     fn batch<L: Lane, const D: usize>(
         cp: &cellular::CellularPlan,
         xb: &XBatch<L>,
-        t: &Tables,
+        t: &CellularView,
         win: Option<(u32, u32)>,
     ) -> L::F {
         cellular_batch::<L, D>(cp, xb, t, win)
@@ -1848,7 +1881,7 @@ fn perlin_batch<L: Lane, const D: usize>(
 fn cellular_batch<L: Lane, const D: usize>(
     cp: &cellular::CellularPlan,
     xb: &XBatch<L>,
-    t: &Tables,
+    t: &CellularView,
     win: Option<(u32, u32)>,
 ) -> L::F {
     let (fx, lane) = (xb.frac, xb.lane);
