@@ -1069,8 +1069,8 @@ fn run_octave<L: Lane, const D: usize>(
         // The table kinds' batches are a few instructions, so each sink has its own loop,
         // and takes the sink by value: what `put` reads (the range map and clamp, the
         // fractal's weights) is then a field of the job, which nothing else can write, where
-        // behind a reference the optimiser reloaded it after every store to the row (value 2D
-        // 7.0 -> 6.2 AVX2 instructions per sample, callgrind).
+        // behind a reference the optimiser must reload it after every store to the row
+        // (value 2D: 6.2 AVX2 instructions per sample this way, 7.0 the other, callgrind).
         Plan::Fast(xa) => match sink {
             RowSink::Acc(sink) => {
                 let (l, amp) = (sink.l, sink.amp);
@@ -1193,8 +1193,10 @@ trait RowKind {
     /// The state of a layer of this row form.
     fn state(form: RowForm) -> Self::State;
     /// How a batch reaches the row tables, taken once per row octave: the tables themselves,
-    /// or a copy of the slices it reads (a local the optimiser keeps in registers, where the
-    /// tables' own headers it reloads after every store to the row).
+    /// or a copy of the slices it reads, a local the optimiser keeps in registers (the
+    /// tables' own headers it must reload after every store to the row). Cellular, with six
+    /// reads per outer neighbour, takes the copy (34.9 AVX2 instructions per sample against
+    /// 38.2); for value and perlin it made perlin 3D slower in time (docs/PERFORMANCE.md).
     type View<'t>;
     /// The view of this row's tables.
     fn view(t: &Tables) -> Self::View<'_>;
