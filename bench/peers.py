@@ -90,7 +90,14 @@ def record(lib, path, workload, threads, samples, secs, note=None):
     return r
 
 
+# Set by `--avx2` when no FastNoiseSIMD built without AVX-512 is there: its rows are then
+# reported as not measured, never timed at its AVX-512 level in the AVX2 table.
+FNS_MISSING: str | None = None
+
+
 def py_fastnoisesimd(workloads, quick, runs):
+    if FNS_MISSING:
+        return [{"lib": "pyfastnoisesimd", "unavailable": FNS_MISSING}]
     try:
         import numpy as np
 
@@ -281,12 +288,14 @@ def main() -> int:
         if os.environ.get("NOISEFIELD_AVX512") != "0":
             ap.error("--avx2 needs NOISEFIELD_AVX512=0 (run it through bench/peers.sh --avx2)")
         fns = Path(__file__).parent / ".cache/fns-avx2"
-        if not (fns / "pyfastnoisesimd").is_dir():
-            ap.error(
+        if (fns / "pyfastnoisesimd").is_dir():
+            sys.path.insert(0, str(fns))
+        else:
+            global FNS_MISSING
+            FNS_MISSING = (
                 f"--avx2: no FastNoiseSIMD built without AVX-512 in {fns} "
-                "(bench/peers.sh --avx2 builds it)"
+                "(bench/peers.sh --avx2 builds it; see bench/.cache/install.log)"
             )
-        sys.path.insert(0, str(fns))
     for w in a.workloads:
         if w not in WORKLOADS + OWN:
             ap.error(f"unknown workload {w}; choose from {WORKLOADS + OWN}")

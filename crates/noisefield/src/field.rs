@@ -794,9 +794,9 @@ fn compile_layer(s: &LayerSpec) -> Result<Layer, Error> {
 /// Every kernel is reached from here, so this is where the code-size boundary sits: one match
 /// on the kind ([`KernelPlan::with`]) and one on the hash mode, then a call to the kind's
 /// octave as an [`Lane::outline`]d job, a function of its own per kind, lane type, hash mode
-/// (one for both with `Kernel::HASH_PER_BATCH`), dimension and `GRAD`, which the main layer, the warp layers, grid rows and point fills all
-/// call. One call per octave and batch of `L::N` samples costs nothing measurable against a
-/// kernel.
+/// (one for both with `Kernel::HASH_PER_BATCH`), dimension and `GRAD`, which the main layer,
+/// the warp layers, grid rows and point fills all call. One call per octave and batch of
+/// `L::N` samples costs nothing measurable against a kernel.
 #[inline(always)]
 fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
     kernel: &KernelPlan,

@@ -917,6 +917,17 @@ struct ToAcc<'a, L: Lane, const D: usize> {
     accs: &'a mut [Acc<L, D>],
 }
 
+impl<L: Lane, const D: usize> ToAcc<'_, L, D> {
+    /// The same sink for one row octave's loop, taken by value ([`run_octave`]).
+    fn reborrow(&mut self) -> ToAcc<'_, L, D> {
+        ToAcc {
+            l: self.l,
+            amp: self.amp,
+            accs: &mut *self.accs,
+        }
+    }
+}
+
 impl<L: Lane, const D: usize> Sink<L> for ToAcc<'_, L, D> {
     #[inline(always)]
     fn put(&mut self, b: usize, v: L::F) {
@@ -930,6 +941,16 @@ impl<L: Lane, const D: usize> Sink<L> for ToAcc<'_, L, D> {
 struct ToRow<'a> {
     fin: Finish,
     row: &'a mut [f32],
+}
+
+impl ToRow<'_> {
+    /// The same sink for one row octave's loop, taken by value ([`run_octave`]).
+    fn reborrow(&mut self) -> ToRow<'_> {
+        ToRow {
+            fin: self.fin,
+            row: &mut *self.row,
+        }
+    }
 }
 
 impl<L: Lane> Sink<L> for ToRow<'_> {
@@ -1072,23 +1093,8 @@ fn run_octave<L: Lane, const D: usize>(
         // behind a reference the optimiser must reload it after every store to the row
         // (value 2D: 6.2 AVX2 instructions per sample this way, 7.0 the other, callgrind).
         Plan::Fast(xa) => match sink {
-            RowSink::Acc(sink) => {
-                let (l, amp) = (sink.l, sink.amp);
-                let accs = &mut *sink.accs;
-                fast_octave::<L, D, _>(form, xa, t, ToAcc { l, amp, accs })
-            }
-            RowSink::Row(sink) => {
-                let fin = sink.fin;
-                fast_octave::<L, D, _>(
-                    form,
-                    xa,
-                    t,
-                    ToRow {
-                        fin,
-                        row: &mut *sink.row,
-                    },
-                )
-            }
+            RowSink::Acc(sink) => fast_octave::<L, D, _>(form, xa, t, sink.reborrow()),
+            RowSink::Row(sink) => fast_octave::<L, D, _>(form, xa, t, sink.reborrow()),
         },
         Plan::Simplex(sx) => {
             let RowForm::Simplex(Simplex { sp, grads, .. }) = form else {
