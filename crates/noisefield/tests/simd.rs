@@ -362,7 +362,7 @@ struct Prims<'a> {
     ftable: &'a [f32],
 }
 
-const PRIMS: usize = 22;
+const PRIMS: usize = 25;
 
 impl LaneFn for Prims<'_> {
     type Output = [[u32; W]; PRIMS];
@@ -400,6 +400,15 @@ impl LaneFn for Prims<'_> {
                 L::rem_u(ua, self.d),
                 L::gather_u(self.table, idx),
                 (ua & ub) | L::shr_u(ub, 31),
+                // f_to_u on whole floats in [0, 2^24), its contract: every `small`, and `a`
+                // floored into the range (NaN and infinities to 2^24 - 1 by `min`).
+                L::f_to_u(L::u_to_f(small)),
+                L::f_to_u(L::floor(L::min(L::abs(a), L::splat(16_777_215.0)))),
+                // `all` of an all-true and an all-false mask, as bits 0 and 1 of every lane
+                // (mixed masks: `all_is_every_lane`).
+                L::splat_u(
+                    u32::from(L::all(L::eq_u(ua, ua))) | u32::from(L::all(L::lt(a, a))) << 1,
+                ),
             ];
             let mut tmp = [0.0f32; W];
             for (k, v) in f.iter().enumerate() {
@@ -473,6 +482,47 @@ fn primitives_match_scalar() {
                          a={a:?} b={b:?} ua={ua:?} ub={ub:?} d={d} table len {len}"
                     );
                 }
+            }
+        }
+    }
+}
+
+/// `Lane::all` of each batch of `L::N` lanes of a mask: per batch whether every lane is set.
+struct AllLanes<'a> {
+    set: &'a [bool; W],
+}
+
+impl LaneFn for AllLanes<'_> {
+    type Output = (usize, [bool; W]);
+    #[inline(always)]
+    fn call<L: Lane>(self) -> (usize, [bool; W]) {
+        let mut words = [0u32; W];
+        for (w, &s) in words.iter_mut().zip(self.set.iter()) {
+            *w = u32::from(s);
+        }
+        let mut out = [false; W];
+        for i in (0..W).step_by(L::N) {
+            out[i / L::N] = L::all(L::eq_u(L::load_u(&words[i..]), L::splat_u(1)));
+        }
+        (L::N, out)
+    }
+}
+
+#[test]
+fn all_is_every_lane() {
+    let Some(backends) = simd_backends("all_is_every_lane") else {
+        return;
+    };
+    let mut rng = SplitMix64::new(78);
+    for round in 0..2000 {
+        // Mostly set lanes, so that batches with every lane set and with one lane clear both
+        // occur for every lane count.
+        let set: [bool; W] = core::array::from_fn(|_| round % 5 == 0 || rng.below(40) != 0);
+        for &be in &backends {
+            let (n, got) = be.run(AllLanes { set: &set });
+            for (b, batch) in set.chunks(n).enumerate() {
+                let want = batch.iter().all(|&s| s);
+                assert_eq!(got[b], want, "all() of lanes {batch:?} on {be}");
             }
         }
     }

@@ -25,9 +25,9 @@
 //! | `add_u sub_u mul_u` | `i32x4.add sub mul` | wrapping 32-bit, low half of the product |
 //! | `shl_u shr_u` | `i32x4.shl`, `i32x4.shr_u` | logical shifts (counts below 32) |
 //! | `ge_u`, `eq_u` | `i32x4.ge_u`, `i32x4.eq` | exact integer compares |
-//! | `and_m`, `all` | `v128.and`, `i32x4.all_true` | mask logic |
-//! | `u_to_f` | `f32x4.convert_i32x4_u` | unsigned convert, round to nearest like `as f32` (exact below 2^24, the trait's contract) |
-//! | `f_to_u` | `i32x4.trunc_sat_f32x4_u` | truncating and saturating, like Rust's `as u32` |
+//! | `and_m`, `all` | `v128.and`, `i32x4.bitmask` | mask logic (a mask lane is all ones or all zeros, so its sign bit is the lane) |
+//! | `u_to_f` | `f32x4.convert_i32x4_s` | exact below 2^24 (the trait's contract), where the signed convert is the unsigned one |
+//! | `f_to_u` | `i32x4.trunc_sat_f32x4_s` | truncating, exact on whole floats in [0, 2^24) (the trait's contract), where the signed form is the unsigned one |
 //! | `mulhi_u` | `i64x2.extmul_low/high_i32x4_u`, `i8x16.shuffle` | the exact 64-bit products, their high words |
 //! | `gather_*` | four bounds-checked scalar loads into `i32x4.replace_lane` | a lookup moves bits, it never rounds; an index out of range panics like the scalar reference |
 //! | `split` | `f64x2.floor`, `f64x2.sub`, `f32x4.demote_f64x2_zero`, the `1.5 * 2^52` bias, `i8x16.shuffle` | floor and the subtraction are exact in f64, the one rounding to f32 is nearest-even like `as f32`; lanes at or beyond 2^51 fall back to the scalar split |
@@ -239,17 +239,24 @@ impl Lane for Simd128 {
     fn and_m(a: M32x4, b: M32x4) -> M32x4 {
         M32x4(v128_and(a.0, b.0))
     }
+    /// The sign bits of the four lanes, all set: a mask's lanes are all ones or all zeros, so
+    /// this is `i32x4.all_true`, in fewer instructions (V8 on x86-64: `vmovmskps` and a
+    /// compare, against five for `all_true`).
     #[inline(always)]
     fn all(m: M32x4) -> bool {
-        i32x4_all_true(m.0)
+        i32x4_bitmask(m.0) == 0b1111
     }
+    /// The signed convert: below 2^31 it is the unsigned one (the trait's inputs are below
+    /// 2^24), in one x86-64 instruction (`cvtdq2ps`) where V8 spends seven on the unsigned.
     #[inline(always)]
     fn u_to_f(a: U32x4) -> F32x4 {
-        F32x4(f32x4_convert_u32x4(a.0))
+        F32x4(f32x4_convert_i32x4(a.0))
     }
+    /// The signed truncation: on [0, 2^31) it is the unsigned one (the trait's inputs are whole
+    /// floats in [0, 2^24)), in seven x86-64 instructions under V8 against twelve.
     #[inline(always)]
     fn f_to_u(a: F32x4) -> U32x4 {
-        U32x4(u32x4_trunc_sat_f32x4(a.0))
+        U32x4(i32x4_trunc_sat_f32x4(a.0))
     }
     /// The exact 64-bit products of the low and the high lane pairs, then their odd (high)
     /// 32-bit words in lane order.
