@@ -155,6 +155,14 @@ pub trait Lane: Copy + 'static {
     fn gather_u(table: &[u32], idx: Self::U) -> Self::U;
     /// Per-lane float table lookup `table[idx]`.
     fn gather_f(table: &[f32], idx: Self::U) -> Self::F;
+    /// [`Lane::gather_f`] of a row table's window (`rows::look`: `N`, `2N` or `4N` entries,
+    /// every index in range by construction). A backend whose general gather is slow for
+    /// tables of a few registers reads these differently (simd128: byte shuffles); for the
+    /// others it is `gather_f`, whose small-table path is already a register permute.
+    #[inline(always)]
+    fn window_f(table: &[f32], idx: Self::U) -> Self::F {
+        Self::gather_f(table, idx)
+    }
 
     /// Split `N` f64 lattice coordinates at once, lane `i` exactly as
     /// [`split`](crate::lattice::exact::split) splits `v[i]`: the fraction `v - floor(v)` rounded once

@@ -362,7 +362,7 @@ struct Prims<'a> {
     ftable: &'a [f32],
 }
 
-const PRIMS: usize = 25;
+const PRIMS: usize = 26;
 
 impl LaneFn for Prims<'_> {
     type Output = [[u32; W]; PRIMS];
@@ -389,6 +389,8 @@ impl LaneFn for Prims<'_> {
                 L::select(m, a, b),
                 L::u_to_f(small),
                 L::gather_f(self.ftable, idx),
+                // A row table's window (every table length here, 4, 8 and 16 among them).
+                L::window_f(self.ftable, idx),
             ];
             let u = [
                 L::add_u(ua, ub),
@@ -473,9 +475,9 @@ fn primitives_match_scalar() {
                     let (g, w) = (got[k][l], want[k][l]);
                     // NaNs made by arithmetic may differ in payload between constant folding and
                     // hardware; any NaN is accepted where the reference has a NaN (float results
-                    // only, k < 13). Everything else must match to the bit.
+                    // only, k < 14). Everything else must match to the bit.
                     let both_nan =
-                        k < 13 && f32::from_bits(g).is_nan() && f32::from_bits(w).is_nan();
+                        k < 14 && f32::from_bits(g).is_nan() && f32::from_bits(w).is_nan();
                     assert!(
                         g == w || both_nan,
                         "primitive {k}, lane {l} on {be}: {g:#010x} vs scalar {w:#010x}; \

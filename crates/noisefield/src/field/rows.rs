@@ -16,7 +16,8 @@
 //!    cells, so they are kept from row to row while the row's outer cells stay the same
 //!    ([`value::line_values`], [`perlin::line_gradients`]), and a row redoes only the blends;
 //! 3. per batch of `L::N` samples, reads the table entries of each lane's cell with `vpermps`
-//!    from a window of `N`, `2N` or `4N` entries (one, two or four permutes; a per-lane gather
+//!    (`i8x16.swizzle` on simd128: [`Lane::window_f`]) from a window of `N`, `2N` or `4N`
+//!    entries (one, two or four permutes; a per-lane gather
 //!    when the batch spans more cells; the common window of `N` has its own copy of the batch
 //!    code with the length a constant) and finishes the kernel: value one blend, perlin two
 //!    multiply-adds and a blend, cellular 3^D distance updates.
@@ -1064,7 +1065,7 @@ fn look<L: Lane, const S: usize>(table: &[f32], win: Option<(u32, u32)>, lane: L
             let (w, n) = (w as usize, n as usize);
             let span = &table[w..w + n + S - 1];
             for (k, o) in out.iter_mut().enumerate() {
-                *o = L::gather_f(&span[k..k + n], lane);
+                *o = L::window_f(&span[k..k + n], lane);
             }
         }
         None => {

@@ -30,6 +30,7 @@
 //! | `f_to_u` | `i32x4.trunc_sat_f32x4_s` | truncating, exact on whole floats in [0, 2^24) (the trait's contract), where the signed form is the unsigned one |
 //! | `mulhi_u` | `i64x2.extmul_low/high_i32x4_u`, `i8x16.shuffle` | the exact 64-bit products, their high words |
 //! | `gather_*` | four bounds-checked scalar loads into `i32x4.replace_lane` | a lookup moves bits, it never rounds; an index out of range panics like the scalar reference |
+//! | `window_f` | `i8x16.swizzle` of the window's one to four registers | moves bits; an index out of range returns some entry or 0 (as the AVX2 permutes; the row windows' indices never are) |
 //! | `split` | `f64x2.floor`, `f64x2.sub`, `f32x4.demote_f64x2_zero`, the `1.5 * 2^52` bias, `i8x16.shuffle` | floor and the subtraction are exact in f64, the one rounding to f32 is nearest-even like `as f32`; lanes at or beyond 2^51 fall back to the scalar split |
 //!
 //! Nothing here is relaxed SIMD (`f32x4.relaxed_madd` and friends, whose results an engine may
@@ -111,6 +112,33 @@ fn lookup<T: Copy>(table: &[T], idx: v128, bits: impl Fn(T) -> u32) -> v128 {
         at(u32x4_extract_lane::<2>(idx)),
         at(u32x4_extract_lane::<3>(idx)),
     )
+}
+
+/// [`Lane::window_f`]: a row table's window of 4, 8 or 16 entries in one to four registers,
+/// read with `i8x16.swizzle`. Each lane's byte offsets `4 idx + (0, 1, 2, 3)`, less 16 per
+/// register, pick its entry's bytes from the register that holds it and give 0 from the others
+/// (a swizzle index of 16 or more reads 0), so the results `or` together. V8 lowers a swizzle
+/// to two x86-64 instructions, against about 20 for [`lookup`]'s four extracts, bounds
+/// checks, loads and inserts. No memory access depends on an index: one out of range returns
+/// some entry or 0 (the windows' indices never are). Other lengths take [`lookup`].
+#[inline(always)]
+fn window(table: &[f32], idx: v128) -> v128 {
+    let len = table.len();
+    if !matches!(len, 4 | 8 | 16) {
+        return lookup(table, idx, f32::to_bits);
+    }
+    // `4 idx` in every byte of its lane (idx < 64), plus the byte's place in the entry.
+    let bytes = i32x4_add(
+        i32x4_mul(idx, u32x4_splat(0x0404_0404)),
+        u32x4_splat(0x0302_0100),
+    );
+    let mut out = u32x4_splat(0);
+    for (j, part) in table.chunks_exact(4).enumerate() {
+        let part = f32x4(part[0], part[1], part[2], part[3]);
+        let from = i8x16_sub(bytes, u8x16_splat(16 * j as u8));
+        out = v128_or(out, i8x16_swizzle(part, from));
+    }
+    out
 }
 
 impl Lane for Simd128 {
@@ -273,6 +301,10 @@ impl Lane for Simd128 {
     #[inline(always)]
     fn gather_f(table: &[f32], idx: U32x4) -> F32x4 {
         F32x4(lookup(table, idx.0, f32::to_bits))
+    }
+    #[inline(always)]
+    fn window_f(table: &[f32], idx: U32x4) -> F32x4 {
+        F32x4(window(table, idx.0))
     }
 
     /// Two f64 lanes per register, twice. `f64x2.floor` is the exact floor (`+ 0.0` turns a
