@@ -225,13 +225,15 @@ pub trait Lane: Copy + 'static {
     }
 }
 
-/// `f32::clamp` over lanes, written as its definition (`if v < lo { lo }`, then
-/// `if v > hi { hi }`) so that -0.0 and the order of tests match the scalar reference exactly.
+/// `f32::clamp` over lanes as its definition, `if v < lo { lo }`, then `if hi < v { hi }`, so
+/// that -0.0, NaN and the order of tests match the scalar reference exactly. Written with the
+/// trait's `max(lo, v)` = `lo > v ? lo : v` and `min(hi, v)` = `hi < v ? hi : v`, which are
+/// those two tests to the bit (NaN compares false either way and keeps `v`): one instruction
+/// each on AVX2, AVX-512 and simd128, where a compare and a select take two to four.
 #[inline(always)]
 pub fn clamp<L: Lane>(v: L::F, lo: f32, hi: f32) -> L::F {
     let (lo, hi) = (L::splat(lo), L::splat(hi));
-    let v = L::select(L::lt(v, lo), lo, v);
-    L::select(L::lt(hi, v), hi, v)
+    L::min(hi, L::max(lo, v))
 }
 
 /// The scalar reference backend: one sample per lane.
