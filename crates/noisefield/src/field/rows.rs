@@ -17,10 +17,10 @@
 //!    ([`value::line_values`], [`perlin::line_gradients`]), and a row redoes only the blends;
 //! 3. per batch of `L::N` samples, reads the table entries of each lane's cell with `vpermps`
 //!    (`i8x16.swizzle` on simd128: [`Lane::window_f`]) from a window of `N`, `2N` or `4N`
-//!    entries (one, two or four permutes; a per-lane gather
-//!    when the batch spans more cells; the common window of `N` has its own copy of the batch
-//!    code with the length a constant) and finishes the kernel: value one blend, perlin two
-//!    multiply-adds and a blend, cellular 3^D distance updates.
+//!    entries (one, two or four permutes; a per-lane gather when the batch spans more cells;
+//!    the common window of `N` has its own copy of the batch code with the length a constant)
+//!    and finishes the kernel: value one blend, perlin two multiply-adds and a blend, cellular
+//!    3^D distance updates.
 //!
 //! Every number is computed by the same function, from the same inputs, as on the per-point
 //! path ([`super::eval_octave`]), only once instead of once per sample; the output is the same
