@@ -6,7 +6,8 @@
 //! `bench/arm_counts.sh` (docs/PERFORMANCE.md, "ARM (NEON), instruction counts").
 //!
 //! `cargo run --release -p noisefield --example count_fill -- WORKLOAD BACKEND REPS`
-//! with WORKLOAD one of `value2d perlin2d simplex2d cellular2d fbm8-simplex2d simplex3d`
+//! with WORKLOAD one of `value2d perlin2d simplex2d cellular2d fbm8-simplex2d fbm8-perlin2d
+//! simplex3d perlin3d`
 //! (`list` prints them with their sample counts), BACKEND a name of `Backend::name`.
 //! The grids are small (256 x 256, and 64 x 64 x 16 for 3D) so that QEMU's log stays short; the
 //! recipes are bench/peers.sh's (frequency 0.01, seed 1; fBm: 8 octaves, lacunarity 2, gain 0.5).
@@ -19,16 +20,22 @@ fn workloads() -> Vec<(&'static str, String, Vec<usize>)> {
     let one = |kind: &str, dims: u32| {
         format!(r#"{{"kind": "{kind}", "dims": {dims}, "seed": 1, "frequency": 0.01}}"#)
     };
-    let fbm = r#"{"kind": "simplex", "dims": 2, "seed": 1, "frequency": 0.01,
-                  "fractal": {"type": "fbm", "octaves": 8, "lacunarity": 2, "gain": 0.5}}"#;
+    let fbm = |kind: &str| {
+        format!(
+            r#"{{"kind": "{kind}", "dims": 2, "seed": 1, "frequency": 0.01,
+                 "fractal": {{"type": "fbm", "octaves": 8, "lacunarity": 2, "gain": 0.5}}}}"#
+        )
+    };
     let (n2, n3) = (vec![256, 256], vec![64, 64, 16]);
     vec![
         ("value2d", one("value", 2), n2.clone()),
         ("perlin2d", one("perlin", 2), n2.clone()),
         ("simplex2d", one("simplex", 2), n2.clone()),
         ("cellular2d", one("cellular", 2), n2.clone()),
-        ("fbm8-simplex2d", fbm.to_string(), n2),
-        ("simplex3d", one("simplex", 3), n3),
+        ("fbm8-simplex2d", fbm("simplex"), n2.clone()),
+        ("fbm8-perlin2d", fbm("perlin"), n2),
+        ("simplex3d", one("simplex", 3), n3.clone()),
+        ("perlin3d", one("perlin", 3), n3),
     ]
 }
 

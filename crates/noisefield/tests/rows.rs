@@ -162,7 +162,7 @@ fn row_tables_give_the_per_point_bits() {
     assert!(checked > 100_000, "{checked}");
 }
 
-/// A one-octave fBm fills by the one-octave path (`+ 0` aside, see `Finish::plus_zero`), every
+/// A one-octave fBm fills by the one-octave path (`+ 0` aside, see `Finish::new`), every
 /// kind, 1D and 2D, lattice points included (wavelength 1 on a unit grid).
 #[test]
 fn a_one_octave_fbm_gives_the_per_point_bits() {

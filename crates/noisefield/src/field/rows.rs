@@ -92,8 +92,9 @@ struct XBatch<L: Lane> {
     /// batch has a window, else from the table start.
     lane: L::U,
     /// The window start and length (`N`, `2N` or `4N` entries: one, two or four `vpermps` per
-    /// lookup), when the batch's cells fit one; else a per-lane gather.
-    win: Option<(u32, u32)>,
+    /// lookup), when the batch's cells fit one; a length of 0 for a per-lane gather. (Two plain
+    /// numbers rather than an `Option`: the batch loop tests the length alone.)
+    win: (u32, u32),
 }
 
 /// How one octave is filled.
@@ -320,14 +321,15 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     let mut pts = [L::scratch(0.0f64); D];
     let zero = L::splat(0.0);
     // One octave and no fractal: the octave's value is the layer's (`Acc` returns it as is);
-    // a one-octave fBm's is `(0 + 1 v) 1`, which is `v + 0` (`Finish::plus_zero`).
+    // a one-octave fBm's is `(0 + 1 v) 1`, which is `v + 0` ([`Finish::new`]).
     let single = l.octaves.len() == 1
         && match l.fractal.kind {
             None => true,
             Some(FractalKind::Fbm) => l.octaves[0].amp == 1.0 && l.fractal.norm == 1.0,
             Some(_) => false,
         };
-    let mut fin = Finish::new(f);
+    let fin_row = Finish::new(f, l.fractal.kind.is_some());
+    let fin = Finish::new(f, false);
     let batches = n0.div_ceil(L::N);
     let mut accs: Vec<Acc<L, D>> = Vec::with_capacity(batches);
     let mut nans: Vec<L::Scratch<bool>> = Vec::with_capacity(batches);
@@ -360,8 +362,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
             continue;
         }
         if single && !general {
-            fin.plus_zero = l.fractal.kind.is_some();
-            let sink = &mut RowSink::Row(ToRow { fin, row });
+            let sink = &mut RowSink::Row(ToRow { fin: fin_row, row });
             run_octave::<L, D>(
                 form,
                 &l.octaves[0],
@@ -467,7 +468,7 @@ fn x_axis<L: Lane>(form: RowForm, o: &Octave, dims: usize, xs: &[f64], step: f64
         let span = (hi - lo) as usize + 1;
         let w = [L::N, 2 * L::N, 4 * L::N].into_iter().find(|&w| span <= w);
         let base = if w.is_some() { lo } else { 0 };
-        window.push(w.map(|w| (base as u32, w as u32)));
+        window.push(w.map_or((0, 0), |w| (base as u32, w as u32)));
         for (i, &c) in idx.iter().enumerate() {
             lane[b * L::N + i] = (c - lowest - base) as u32;
         }
@@ -939,8 +940,12 @@ impl<L: Lane, const D: usize> Sink<L> for ToAcc<'_, L, D> {
 
 /// A single-octave layer straight into the output row: range, clamp, store, as
 /// [`finish_batch`] does after a fractal sum of one octave (which returns the octave's value).
+/// Its `put` takes the row's batches in order, from the first, each once (what every row loop
+/// does), and stores each into the front of what is left of the row: a length test and a
+/// pointer step per batch instead of the bounds of `b N..(b + 1) N`.
 struct ToRow<'a> {
     fin: Finish,
+    /// The samples after the batches put so far.
     row: &'a mut [f32],
 }
 
@@ -956,11 +961,20 @@ impl ToRow<'_> {
 
 impl<L: Lane> Sink<L> for ToRow<'_> {
     #[inline(always)]
-    fn put(&mut self, b: usize, v: L::F) {
-        let nan = L::scratch(false);
-        let end = ((b + 1) * L::N).min(self.row.len());
-        let chunk = &mut self.row[b * L::N..end];
-        finish_batch::<L>(&self.fin, v, &nan, chunk, true);
+    fn put(&mut self, _b: usize, v: L::F) {
+        let v = self.fin.apply::<L>(v);
+        if self.row.len() >= L::N {
+            let (chunk, rest) = core::mem::take(&mut self.row).split_at_mut(L::N);
+            L::store(v, chunk);
+            self.row = rest;
+        } else {
+            // The row's last, partial batch.
+            let mut vs = L::scratch(0.0f32);
+            L::store(v, vs.as_mut());
+            let n = self.row.len();
+            self.row.copy_from_slice(&vs.as_ref()[..n]);
+            self.row = &mut [];
+        }
     }
 }
 
@@ -988,26 +1002,36 @@ impl<L: Lane, const D: usize> Sink<L> for RowSink<'_, L, D> {
 /// How a layer's value becomes the field's, as `Field::eval_batch` ends: the range map
 /// `v * k + c` (see `to_range`) when the layer's native range is not the recipe's, then the
 /// clamp to the range unless the fractal is unbounded. Read once per fill into plain numbers,
-/// so the per-batch code does not reload the recipe.
+/// so the per-batch code does not reload the recipe, and with no branch per batch: every case
+/// is one multiply, one add and the clamp (see [`Finish::new`]).
 #[derive(Clone, Copy)]
 struct Finish {
-    map: Option<(f32, f32)>,
+    /// The map `v * scale + offset`: the range map, or an identity to the bit.
+    scale: f32,
+    offset: f32,
     /// The clamp's bounds; `(-inf, inf)` for an unbounded fractal, where the clamp's two
     /// selects (`v < lo`, `hi < v`, both false for every `v`, NaN included) return `v` itself:
-    /// the same bits as no clamp, without a branch per batch.
+    /// the same bits as no clamp.
     clamp: (f32, f32),
-    /// Whether an octave's value taken as the layer's is first added to 0, as a sum of
-    /// octaves is (which turns -0 into +0): a one-octave fBm in the single-octave path.
-    plus_zero: bool,
 }
 
 impl Finish {
-    fn new(f: &Field) -> Finish {
+    /// The finish of `f`'s layer. `plus_zero`: whether an octave's value taken as the layer's
+    /// is first added to 0, as a sum of octaves is (which turns -0 into +0): a one-octave fBm
+    /// in the single-octave path.
+    ///
+    /// Each case as one `v * scale + offset`, the same bits as the operations it stands for
+    /// (float32, round to nearest, NaN aside, which no row batch makes): `v * 1 = v` exactly;
+    /// `v + (-0) = v` for every `v` (`+0 + -0 = +0`, `-0 + -0 = -0`), so `(1, -0)` is no map;
+    /// `(1, +0)` is `v + 0`; and with a range map `(k, c)`, `(v + 0) k + c = v k + c`, since
+    /// the two differ only at `v = -0`, where both are `+-0 + c = c` (`c` is never 0).
+    fn new(f: &Field, plus_zero: bool) -> Finish {
         let l = &f.main;
-        let map = match (l.fractal.native, f.recipe.range) {
-            (OutputRange::Unit, OutputRange::Signed) => Some((2.0, -1.0)),
-            (OutputRange::Signed, OutputRange::Unit) => Some((0.5, 0.5)),
-            _ => None,
+        let (scale, offset) = match (l.fractal.native, f.recipe.range) {
+            (OutputRange::Unit, OutputRange::Signed) => (2.0, -1.0),
+            (OutputRange::Signed, OutputRange::Unit) => (0.5, 0.5),
+            _ if plus_zero => (1.0, 0.0),
+            _ => (1.0, -0.0),
         };
         let clamp = if l.fractal.unbounded {
             (f32::NEG_INFINITY, f32::INFINITY)
@@ -1015,15 +1039,22 @@ impl Finish {
             f.range()
         };
         Finish {
-            map,
+            scale,
+            offset,
             clamp,
-            plus_zero: false,
         }
+    }
+
+    /// The map and the clamp.
+    #[inline(always)]
+    fn apply<L: Lane>(&self, v: L::F) -> L::F {
+        let v = v * L::splat(self.scale) + L::splat(self.offset);
+        clamp::<L>(v, self.clamp.0, self.clamp.1)
     }
 }
 
 /// Range, the clamp of the last rounding, NaN lanes, store: as `Field::eval_batch` ends (the
-/// same operations as `to_range` and `clamp`).
+/// same operations as `to_range` and `clamp`; [`Finish::new`]).
 #[inline(always)]
 fn finish_batch<L: Lane>(
     fin: &Finish,
@@ -1032,12 +1063,7 @@ fn finish_batch<L: Lane>(
     chunk: &mut [f32],
     no_nan: bool,
 ) {
-    let v = if fin.plus_zero { v + L::splat(0.0) } else { v };
-    let v = match fin.map {
-        Some((k, c)) => v * L::splat(k) + L::splat(c),
-        None => v,
-    };
-    let v = clamp::<L>(v, fin.clamp.0, fin.clamp.1);
+    let v = fin.apply::<L>(v);
     if no_nan && chunk.len() == L::N {
         L::store(v, chunk);
         return;
@@ -1247,10 +1273,11 @@ impl<L: Lane, const D: usize, S: Sink<L>, K: RowKind> LaneJob<L> for RowsJob<'_,
         let mut sink = self.sink;
         for (b, xb) in self.xa.batches.iter().enumerate() {
             let v = match xb.win {
-                Some((w, n)) if n as usize == L::N => {
+                (w, n) if n as usize == L::N => {
                     K::batch::<L, D>(&state, xb, &t, Some((w, L::N as u32)))
                 }
-                win => K::batch::<L, D>(&state, xb, &t, win),
+                (_, 0) => K::batch::<L, D>(&state, xb, &t, None),
+                win => K::batch::<L, D>(&state, xb, &t, Some(win)),
             };
             sink.put(b, v);
         }
@@ -1921,33 +1948,49 @@ fn cellular_batch<L: Lane, const D: usize>(
 mod tests {
     use super::*;
 
-    /// The one-octave path of an fBm adds 0 as the fractal sum does: -0 becomes +0, every
-    /// other value (NaN aside) is kept to the bit.
+    /// The finish's one multiply-add gives, for every range and fractal, the bits of the
+    /// operations it stands for: the per-point path's `to_range` and clamp, after the fractal
+    /// sum's `0 + 1 v` where `plus_zero`; -0 and the other values a multiply or add could move.
     #[test]
-    fn plus_zero_turns_negative_zero_positive_and_keeps_the_rest() {
-        let fin = |plus_zero| Finish {
-            map: None,
-            clamp: (f32::NEG_INFINITY, f32::INFINITY),
-            plus_zero,
-        };
-        let nan = [false];
-        for v in [
-            -0.0f32,
-            0.0,
-            -1.0,
-            0.25,
-            f32::MIN_POSITIVE,
-            -1e-45,
-            f32::INFINITY,
+    fn finish_is_the_per_point_finish_to_the_bit() {
+        for recipe in [
+            r#"{"kind": "perlin"}"#,
+            r#"{"kind": "perlin", "range": "unit"}"#,
+            r#"{"kind": "value"}"#,
+            r#"{"kind": "value", "range": "unit"}"#,
+            r#"{"kind": "perlin", "fractal": {"type": "fbm", "octaves": 1}}"#,
+            r#"{"kind": "value", "fractal": {"type": "fbm", "octaves": 1}}"#,
         ] {
-            let (mut plain, mut summed) = ([7.0f32], [7.0f32]);
-            finish_batch::<Scalar>(&fin(false), v, &nan, &mut plain, true);
-            finish_batch::<Scalar>(&fin(true), v, &nan, &mut summed, true);
-            assert_eq!(plain[0].to_bits(), v.to_bits());
-            assert_eq!(summed[0].to_bits(), (0.0 + 1.0 * v).to_bits(), "{v}");
+            let f = Field::from_json(recipe).unwrap();
+            let (lo, hi) = f.range();
+            for plus_zero in [false, true] {
+                let fin = Finish::new(&f, plus_zero);
+                for v in [
+                    -0.0f32,
+                    0.0,
+                    -1.0,
+                    1.0,
+                    0.25,
+                    -0.75,
+                    f32::MIN_POSITIVE,
+                    -1e-45,
+                    1e-45,
+                    3.0,
+                    f32::INFINITY,
+                    f32::NEG_INFINITY,
+                ] {
+                    let summed = if plus_zero { 0.0 + 1.0 * v } else { v };
+                    let (mapped, _) = super::super::to_range::<Scalar, 1, false>(
+                        f.main.fractal.native,
+                        f.recipe.range,
+                        summed,
+                        [0.0],
+                    );
+                    let want = clamp::<Scalar>(mapped, lo, hi);
+                    let got = fin.apply::<Scalar>(v);
+                    assert_eq!(got.to_bits(), want.to_bits(), "{recipe} {plus_zero} {v}");
+                }
+            }
         }
-        let (mut out, v) = ([7.0f32], -0.0f32);
-        finish_batch::<Scalar>(&fin(true), v, &nan, &mut out, true);
-        assert_eq!(out[0].to_bits(), 0);
     }
 }
