@@ -5,11 +5,12 @@
 //! (parsing, tables, the output buffer, the first fill's one-time work) cancels out. Used by
 //! `bench/arm_counts.sh` (docs/PERFORMANCE.md, "ARM (NEON), instruction counts").
 //!
-//! `cargo run --release -p noisefield --example count_fill -- WORKLOAD BACKEND REPS`
+//! `cargo run --release -p noisefield --example count_fill -- WORKLOAD BACKEND REPS [SHAPE]`
 //! with WORKLOAD one of `value2d perlin2d simplex2d cellular2d fbm8-simplex2d fbm8-perlin2d
 //! simplex3d perlin3d`
 //! (`list` prints them with their sample counts), BACKEND a name of `Backend::name`.
-//! The grids are small (256 x 256, and 64 x 64 x 16 for 3D) so that QEMU's log stays short; the
+//! The grids are small (256 x 256, and 64 x 64 x 16 for 3D) so that QEMU's log stays short
+//! (`SHAPE`, as `2048x512`, x first, gives another grid of the same dimensions); the
 //! recipes are bench/peers.sh's (frequency 0.01, seed 1; fBm: 8 octaves, lacunarity 2, gain 0.5).
 
 use noisefield::simd::Backend;
@@ -54,6 +55,10 @@ fn main() {
     let backend: Backend = a.get(1).map_or("scalar", |s| s.as_str()).parse().unwrap();
     assert!(backend.is_available(), "{backend} is not available here");
     let reps: usize = a.get(2).map_or(1, |s| s.parse().expect("REPS"));
+    // An optional grid of the workload's dimensions, `2048x512` (x first).
+    let shape: Vec<usize> = a.get(3).map_or(shape, |s| {
+        s.split('x').map(|n| n.parse().expect("SHAPE")).collect()
+    });
     let field = Field::from_json(&recipe).expect("recipe");
     let grid = Grid::new(&shape).expect("grid");
     let mut out = vec![0.0f32; grid.len()];

@@ -46,11 +46,12 @@
 //! per-point path, which gives NaN there. Gradients, warps and the other kinds always use the
 //! per-point path.
 //!
-//! Cost, measured with callgrind at frequency 0.01 (AVX2 instructions per sample, the fill
-//! alone, 1024 x 1024 or 128^3; docs/PERFORMANCE.md has the method): value 2D 6.5, perlin 2D
-//! 8.7, cellular 2D 40.2, 8-octave perlin fBm 116, perlin 3D 12.5, simplex 2D 16.4 (512 x 512)
-//! (the per-point perlin 2D path: about 190). Per row and x cell add the outer blends (value, perlin; the
-//! `2^(D-1)` hash steps only where the outer cells change) or `3^(D-1)` hash steps (cellular),
+//! Cost, measured with callgrind at frequency 0.01 (AVX2 instructions per sample, whole fills:
+//! `examples/count_fill WORKLOAD avx2 REPS SHAPE`, reps 3 minus reps 1, at 1024 x 1024 or
+//! 128^3): value 2D 4.3, perlin 2D 6.5, cellular 2D 32.3, 8-octave perlin fBm 111, perlin 3D
+//! 10.8, simplex 2D 22.1 (512 x 512) (the per-point perlin 2D path: about 190). Per row and x
+//! cell add the outer blends (value, perlin; the `2^(D-1)` hash steps only where the outer
+//! cells change) or `3^(D-1)` hash steps (cellular),
 //! on `N` lanes.
 
 use super::{Field, eval_octave};
@@ -908,7 +909,8 @@ fn x_words<L: Lane>(xa: &XAxis<L>, o: &Octave, wm: Words, k: usize) -> Cell<L> {
 
 /// Where a fast octave's values go, batch by batch.
 trait Sink<L: Lane> {
-    /// Take the octave's value `v` (native range) of batch `b`.
+    /// Take the octave's value `v` (native range) of batch `b`. A row loop puts every batch of
+    /// the row once, in order from 0 ([`ToRow`] relies on it).
     fn put(&mut self, b: usize, v: L::F);
 }
 
