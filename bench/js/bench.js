@@ -21,6 +21,14 @@ const native = await init();
 const cores = availableParallelism();
 const pool = new Pool({ workers: cores });
 
+/** Run `f` for `ms` milliseconds in all (at least once). V8 runs a WebAssembly function in its
+ * baseline code first and swaps in the optimised code when its background compile ends, which
+ * for the fill's large functions can take longer than a few short fills. */
+function warm(f, ms = 300) {
+  const t = performance.now();
+  do f();
+  while (performance.now() - t < ms);
+}
 function time(f, reps = 3) {
   let best = Infinity;
   for (let r = 0; r < reps; r++) {
@@ -134,8 +142,8 @@ for (const w of workloads) {
   const n = w.shape.reduce((a, b) => a * b, 1);
   const f = Field.fromRecipe(w.recipe);
   const out = new Float32Array(n);
-  f.grid(w.shape, { out }); // warm up
-  const one = ns(time(() => f.grid(w.shape, { out })), n);
+  warm(() => f.grid(w.shape, { out }));
+  const one = ns(time(() => f.grid(w.shape, { out }), 5), n);
   await pool.grid(f, w.shape, { out });
   const par = ns(await timeAsync(() => pool.grid(f, w.shape, { out })), n);
   console.log(`\n${w.name}`);
