@@ -977,7 +977,7 @@ impl<L: Lane, const D: usize> Sink<L> for ToAcc<'_, L, D> {
 /// what is left of the row: a length test and a pointer step per batch instead of the bounds
 /// of `b N..(b + 1) N`. The table kinds' loops zip the whole batches with the row's chunks
 /// instead ([`Sink::put_row`]), at the cost of a second copy of the kind's batch code for
-/// the partial batch (1.7 KB of the simd128 module gzipped).
+/// the partial batch (1.7 KB of the simd128 module gzipped, 5 KB of the npm package).
 struct ToRow<'a> {
     fin: Finish,
     /// The samples after the batches put so far.
