@@ -56,9 +56,22 @@ fn main() {
     assert!(backend.is_available(), "{backend} is not available here");
     let reps: usize = a.get(2).map_or(1, |s| s.parse().expect("REPS"));
     // An optional grid of the workload's dimensions, `2048x512` (x first).
-    let shape: Vec<usize> = a.get(3).map_or(shape, |s| {
-        s.split('x').map(|n| n.parse().expect("SHAPE")).collect()
-    });
+    let shape: Vec<usize> = match a.get(3) {
+        None => shape,
+        Some(s) => {
+            let given: Option<Vec<usize>> = s.split('x').map(|n| n.parse().ok()).collect();
+            match given {
+                Some(g) if g.len() == shape.len() => g,
+                _ => {
+                    let d = shape.len();
+                    eprintln!(
+                        "count_fill: SHAPE {s:?} must be {d} sizes joined by 'x' (as 2048x512) for {name}"
+                    );
+                    std::process::exit(2);
+                }
+            }
+        }
+    };
     let field = Field::from_json(&recipe).expect("recipe");
     let grid = Grid::new(&shape).expect("grid");
     let mut out = vec![0.0f32; grid.len()];

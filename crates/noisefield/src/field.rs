@@ -933,8 +933,17 @@ fn eval_layer<L: Lane, const D: usize, const GRAD: bool>(
     acc.finish::<GRAD>(&l.fractal)
 }
 
-/// Map a value (and gradient) from one range to another: unit -> signed is `2v - 1`,
-/// signed -> unit is `0.5v + 0.5`.
+/// The map `v k + c` from one range to another, `(k, c)`: unit -> signed is `2v - 1`,
+/// signed -> unit is `0.5v + 0.5`; `None` between equal ranges. `c` is never 0.
+fn range_map(from: OutputRange, to: OutputRange) -> Option<(f32, f32)> {
+    match (from, to) {
+        (OutputRange::Unit, OutputRange::Signed) => Some((2.0, -1.0)),
+        (OutputRange::Signed, OutputRange::Unit) => Some((0.5, 0.5)),
+        _ => None,
+    }
+}
+
+/// Map a value (and gradient) from one range to another ([`range_map`]).
 #[inline(always)]
 fn to_range<L: Lane, const D: usize, const GRAD: bool>(
     from: OutputRange,
@@ -942,10 +951,8 @@ fn to_range<L: Lane, const D: usize, const GRAD: bool>(
     v: L::F,
     mut g: [L::F; D],
 ) -> (L::F, [L::F; D]) {
-    let (k, c) = match (from, to) {
-        (OutputRange::Unit, OutputRange::Signed) => (2.0f32, -1.0f32),
-        (OutputRange::Signed, OutputRange::Unit) => (0.5, 0.5),
-        _ => return (v, g),
+    let Some((k, c)) = range_map(from, to) else {
+        return (v, g);
     };
     if GRAD {
         for x in g.iter_mut() {

@@ -68,7 +68,7 @@ use crate::lanes::clamp;
 use crate::lanes::{Lane, LaneJob, Scalar};
 use crate::lattice::Gradients;
 use crate::lattice::{Axis, Words, blend_x, corner_hashes, neighbour_words, split, words};
-use crate::recipe::{CellularReturn, FractalKind, OutputRange};
+use crate::recipe::{CellularReturn, FractalKind};
 
 /// The x axis of one octave, split once for the whole fill. Per-lane vectors hold
 /// `batches * N` entries; lanes past the end of the row repeat its last sample.
@@ -1083,11 +1083,10 @@ impl Finish {
     /// the two differ only at `v = -0`, where both are `+-0 + c = c` (`c` is never 0).
     fn new(f: &Field, plus_zero: bool) -> Finish {
         let l = &f.main;
-        let (scale, offset) = match (l.fractal.native, f.recipe.range) {
-            (OutputRange::Unit, OutputRange::Signed) => (2.0, -1.0),
-            (OutputRange::Signed, OutputRange::Unit) => (0.5, 0.5),
-            _ if plus_zero => (1.0, 0.0),
-            _ => (1.0, -0.0),
+        let (scale, offset) = match super::range_map(l.fractal.native, f.recipe.range) {
+            Some(map) => map,
+            None if plus_zero => (1.0, 0.0),
+            None => (1.0, -0.0),
         };
         let clamp = if l.fractal.unbounded {
             (f32::NEG_INFINITY, f32::INFINITY)
