@@ -48,8 +48,8 @@
 //!
 //! Cost, measured with callgrind at frequency 0.01 (AVX2 instructions per sample, whole fills:
 //! `examples/count_fill WORKLOAD avx2 REPS SHAPE`, reps 3 minus reps 1, at 1024 x 1024 or
-//! 128^3): value 2D 3.8, perlin 2D 6.0, cellular 2D 32.0, 8-octave perlin fBm 111, perlin 3D
-//! 10.4, simplex 2D 22.1 (512 x 512) (the per-point perlin 2D path: about 190). Per row and x
+//! 128^3): value 2D 4.3, perlin 2D 6.5, cellular 2D 32.3, 8-octave perlin fBm 111, perlin 3D
+//! 10.8, simplex 2D 22.1 (512 x 512) (the per-point perlin 2D path: about 190). Per row and x
 //! cell add the outer blends (value, perlin; the `2^(D-1)` hash steps only where the outer
 //! cells change) or `3^(D-1)` hash steps (cellular),
 //! on `N` lanes.
@@ -912,21 +912,6 @@ trait Sink<L: Lane> {
     /// Take the octave's value `v` (native range) of batch `b`. A row loop puts every batch of
     /// the row once, in order from 0 ([`ToRow`] relies on it).
     fn put(&mut self, b: usize, v: L::F);
-
-    /// Run a table kind's batches of one row octave into the sink, batch by batch.
-    #[inline(always)]
-    fn put_row<K: RowKind, const D: usize>(
-        mut self,
-        state: &K::State,
-        t: &K::View<'_>,
-        batches: &[XBatch<L>],
-    ) where
-        Self: Sized,
-    {
-        for (b, xb) in batches.iter().enumerate() {
-            self.put(b, row_batch::<L, D, K>(state, xb, t));
-        }
-    }
 }
 
 /// One batch of a table kind: a batch whose lanes all lie within `N` cells (the common window)
@@ -972,12 +957,9 @@ impl<L: Lane, const D: usize> Sink<L> for ToAcc<'_, L, D> {
 
 /// A single-octave layer straight into the output row: range, clamp, store, as
 /// [`finish_batch`] does after a fractal sum of one octave (which returns the octave's value).
-/// Its `put` (the simplex loops' and the partial batch's) takes the row's batches in order,
-/// from the first, each once (what every row loop does), and stores each into the front of
-/// what is left of the row: a length test and a pointer step per batch instead of the bounds
-/// of `b N..(b + 1) N`. The table kinds' loops zip the whole batches with the row's chunks
-/// instead ([`Sink::put_row`]), at the cost of a second copy of the kind's batch code for
-/// the partial batch (1.7 KB of the simd128 module gzipped, 5 KB of the npm package).
+/// Its `put` takes the row's batches in order, from the first, each once (what every row loop
+/// does), and stores each into the front of what is left of the row: a length test and a
+/// pointer step per batch instead of the bounds of `b N..(b + 1) N`.
 struct ToRow<'a> {
     fin: Finish,
     /// The samples after the batches put so far.
@@ -995,27 +977,6 @@ impl ToRow<'_> {
 }
 
 impl<L: Lane> Sink<L> for ToRow<'_> {
-    /// The row's whole batches zipped with its chunks of `N` (one loop count, no length test
-    /// per batch), then the partial one.
-    #[inline(always)]
-    fn put_row<K: RowKind, const D: usize>(
-        self,
-        state: &K::State,
-        t: &K::View<'_>,
-        batches: &[XBatch<L>],
-    ) {
-        let whole = self.row.len() / L::N;
-        let fin = self.fin;
-        let (body, tail) = self.row.split_at_mut(whole * L::N);
-        for (xb, chunk) in batches[..whole].iter().zip(body.chunks_exact_mut(L::N)) {
-            L::store(fin.apply::<L>(row_batch::<L, D, K>(state, xb, t)), chunk);
-        }
-        let mut rest = ToRow { fin, row: tail };
-        for (b, xb) in batches[whole..].iter().enumerate() {
-            Sink::<L>::put(&mut rest, whole + b, row_batch::<L, D, K>(state, xb, t));
-        }
-    }
-
     #[inline(always)]
     fn put(&mut self, _b: usize, v: L::F) {
         let v = self.fin.apply::<L>(v);
@@ -1318,13 +1279,15 @@ struct RowsJob<'a, L: Lane, const D: usize, S, K> {
 
 impl<L: Lane, const D: usize, S: Sink<L>, K: RowKind> LaneJob<L> for RowsJob<'_, L, D, S, K> {
     type Output = ();
-    /// The batches by iterator (no index check per batch), through the sink's loop
-    /// ([`Sink::put_row`]).
+    /// The batches by iterator (no index check per batch).
     #[inline(always)]
     fn call(self) {
         let state = K::state(self.form);
         let t = K::view(self.t);
-        self.sink.put_row::<K, D>(&state, &t, &self.xa.batches);
+        let mut sink = self.sink;
+        for (b, xb) in self.xa.batches.iter().enumerate() {
+            sink.put(b, row_batch::<L, D, K>(&state, xb, &t));
+        }
     }
 }
 
