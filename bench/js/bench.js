@@ -1,6 +1,7 @@
 // noisefield's npm package against the JavaScript noise packages, in one Node process: grids of
 // 2048^2 (value, perlin, simplex 2D, 8-octave simplex fBm) and 256^3 (simplex 3D), 1 thread and
-// with workers; prints ns per sample and the ratio to the fastest peer. Not a test: the numbers
+// with workers (the values copied back to this thread, and written into a SharedArrayBuffer in
+// place); prints ns per sample and the ratio to the fastest peer. Not a test: the numbers
 // depend on the machine and its load.
 //   cd bench/js && npm install && node bench.js [--quick]
 // (`npm install` here installs the peers and ../../js, whose dist/*.wasm `bash js/build.sh` builds.)
@@ -145,10 +146,15 @@ for (const w of workloads) {
   warm(() => f.grid(w.shape, { out }));
   const one = ns(time(() => f.grid(w.shape, { out }), 5), n);
   await pool.grid(f, w.shape, { out });
-  const par = ns(await timeAsync(() => pool.grid(f, w.shape, { out })), n);
+  const copied = ns(await timeAsync(() => pool.grid(f, w.shape, { out })), n);
+  // Into a SharedArrayBuffer the workers write in place: no copy back on this thread.
+  const shared = new Float32Array(new SharedArrayBuffer(n * 4));
+  await pool.grid(f, w.shape, { out: shared });
+  const par = ns(await timeAsync(() => pool.grid(f, w.shape, { out: shared })), n);
   console.log(`\n${w.name}`);
   console.log(`  noisefield, 1 thread            ${one.toFixed(2).padStart(8)} ns/sample`);
-  console.log(`  noisefield, ${String(cores).padEnd(2)} workers          ${par.toFixed(2).padStart(8)} ns/sample`);
+  console.log(`  noisefield, ${String(cores).padEnd(2)} workers, copied  ${copied.toFixed(2).padStart(8)} ns/sample`);
+  console.log(`  noisefield, ${String(cores).padEnd(2)} workers, shared  ${par.toFixed(2).padStart(8)} ns/sample`);
   let fastest = Infinity;
   for (const [name, run] of Object.entries(w.peers)) {
     run(); // warm up (the JIT)
@@ -156,7 +162,7 @@ for (const w of workloads) {
     fastest = Math.min(fastest, t);
     console.log(`  ${name.padEnd(31)} ${t.toFixed(2).padStart(8)} ns/sample`);
   }
-  console.log(`  fastest peer / noisefield: ${(fastest / one).toFixed(1)}x on 1 thread, ${(fastest / par).toFixed(1)}x with workers`);
+  console.log(`  fastest peer / noisefield: ${(fastest / one).toFixed(1)}x on 1 thread, ${(fastest / par).toFixed(1)}x with workers (shared out)`);
   f.free();
 }
 await pool.close();

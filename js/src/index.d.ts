@@ -158,7 +158,10 @@ export class Field {
   grid(shape: number | ArrayLike<number>, options?: GridOptions & { out?: Float32Array }): Float32Array;
   /** Values and gradients of a grid (fields with `hasGradient`). */
   gridGradient(shape: number | ArrayLike<number>, options?: GridOptions): ValuesAndGradient;
-  /** `grid` on workers (worker_threads in Node, Web Workers in browsers): the same bits. */
+  /**
+   * `grid` on workers (worker_threads in Node, Web Workers in browsers): the same bits. With an
+   * `out` over a `SharedArrayBuffer` the workers write into it and nothing is copied back.
+   */
   gridParallel(
     shape: number | ArrayLike<number>,
     options?: GridOptions & { out?: Float32Array; pool?: Pool; pieces?: number },
@@ -176,7 +179,10 @@ export class Pool {
   constructor(options?: ModuleOption & { workers?: number });
   /** The number of workers: the machine's cores unless given (known once started). */
   readonly size: number | undefined;
-  /** `field.grid(shape, options)` cut into `pieces` regions (default 4 per worker). */
+  /**
+   * `field.grid(shape, options)` cut into `pieces` regions (default 4 per worker); with an `out`
+   * over a `SharedArrayBuffer` the workers write their regions into it in place.
+   */
   grid(
     field: Field,
     shape: number | ArrayLike<number>,

@@ -227,7 +227,11 @@ export class Pool {
 
   /**
    * Fill `field`'s grid as `field.grid` does, cut into up to `pieces` regions along the outermost
-   * axis with more than one sample, filled by the workers; bit-identical to one fill.
+   * axis with more than one sample, filled by the workers; bit-identical to one fill. Each
+   * worker sends its region's values back and this thread copies them into `out`, unless `out`
+   * is a view of a `SharedArrayBuffer`: then the workers write their regions into it themselves
+   * and this thread copies nothing (in browsers `SharedArrayBuffer` needs a cross-origin
+   * isolated page).
    */
   async grid(field, shape, opts = {}) {
     if (!(field instanceof Field)) throw new TypeError(`argument \`field\` is ${show(field)}; allowed a Field`);
@@ -247,6 +251,7 @@ export class Pool {
     if (pieces !== undefined && (!Number.isInteger(pieces) || pieces < 1)) {
       throw new RangeError(`option \`pieces\` is ${show(pieces)}; allowed a whole number from 1`);
     }
+    const shared = typeof SharedArrayBuffer !== 'undefined' && out.buffer instanceof SharedArrayBuffer;
     const lanes = await this.start();
     const d = field.dims;
     if (n === 0) return out;
@@ -265,11 +270,13 @@ export class Pool {
         z[k] = end - begin;
         const offset = begin * inner;
         const lane = lanes[p % lanes.length];
-        jobs.push(
-          lane
-            .run({ json: field.json, shape: full, origin, step, start: s, size: z })
-            .then((values) => out.set(values, offset)),
-        );
+        const job = { json: field.json, shape: full, origin, step, start: s, size: z };
+        if (shared) {
+          // A view of the shared memory: the worker fills it in place and answers no values.
+          jobs.push(lane.run({ ...job, out: out.subarray(offset, offset + (end - begin) * inner) }));
+        } else {
+          jobs.push(lane.run(job).then((values) => out.set(values, offset)));
+        }
       }
       begin = end;
     }

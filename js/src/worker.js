@@ -1,7 +1,8 @@
 // A worker of a noisefield Pool (src/index.js), in Node (worker_threads) or a browser (a module
 // Web Worker). It gets the compiled module once, instantiates it, and fills regions of grids:
 // each job is a recipe (its JSON, compiled once and kept while the next job has the same one)
-// and a region of a grid, answered with the region's values.
+// and a region of a grid, answered with the region's values, or written into the job's `out`
+// (a view of a SharedArrayBuffer) and answered with none.
 
 import { Field, Native } from './core.js';
 
@@ -17,13 +18,14 @@ function fill(m) {
     if (field) field.free();
     field = Field.fromRecipe(m.json, { module: native });
   }
-  return field.grid(m.shape, { origin: m.origin, step: m.step, start: m.start, size: m.size });
+  return field.grid(m.shape, { origin: m.origin, step: m.step, start: m.start, size: m.size, out: m.out });
 }
 
 function answer(post, m) {
   try {
     const values = fill(m);
-    post({ id: m.id, values }, [values.buffer]);
+    if (m.out) post({ id: m.id, values: null });
+    else post({ id: m.id, values }, [values.buffer]);
   } catch (e) {
     post({ id: m.id, error: { name: e.name, message: e.message } });
   }

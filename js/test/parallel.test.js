@@ -27,6 +27,18 @@ for (const [build, module] of Object.entries(BUILDS)) {
         expect(hex(many)).toEqual(hex(one));
       }
       expect(hex(await f.gridParallel(shape, { ...opts, pool }))).toEqual(hex(one));
+      // Into shared memory: the workers write their regions in place, at an offset into the
+      // buffer, and leave the values around it as they were.
+      const n = one.length;
+      const sab = new Float32Array(new SharedArrayBuffer((n + 5) * 4)).fill(-7);
+      const out = sab.subarray(3, 3 + n);
+      for (const pieces of [1, 7]) {
+        out.fill(2);
+        const got = await pool.grid(f, shape, { ...opts, pieces, out });
+        expect(got).toBe(out);
+        expect(hex(got)).toEqual(hex(one));
+        expect([...sab.subarray(0, 3), ...sab.subarray(3 + n)]).toEqual([-7, -7, -7, -7, -7]);
+      }
       f.free();
     }
   });
