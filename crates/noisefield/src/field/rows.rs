@@ -49,7 +49,7 @@
 //! Cost, measured with callgrind at frequency 0.01 (AVX2 instructions per sample, whole fills:
 //! `examples/count_fill WORKLOAD avx2 REPS SHAPE`, reps 3 minus reps 1, at 1024 x 1024 or
 //! 128^3): value 2D 4.3, perlin 2D 6.5, cellular 2D 32.3, 8-octave perlin fBm 111, perlin 3D
-//! 10.8, simplex 2D 22.1 (512 x 512) (the per-point perlin 2D path: about 190). Per row and x
+//! 10.8, simplex 2D 20.4 (512 x 512) (the per-point perlin 2D path: about 190). Per row and x
 //! cell add the outer blends (value, perlin; the `2^(D-1)` hash steps only where the outer
 //! cells change) or `3^(D-1)` hash steps (cellular),
 //! on `N` lanes.
@@ -67,7 +67,7 @@ use crate::kinds::{Octave, RowForm};
 use crate::lanes::clamp;
 use crate::lanes::{Lane, LaneJob, Scalar};
 use crate::lattice::Gradients;
-use crate::lattice::{Axis, Words, blend_x, corner_hashes, neighbour_words, split, words};
+use crate::lattice::{Axis, Words, blend_x, neighbour_words, split, words};
 use crate::recipe::{CellularReturn, FractalKind};
 
 /// The x axis of one octave, split once for the whole fill. Per-lane vectors hold
@@ -1591,7 +1591,8 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
         let g = Corners::Gradients(&cache.grads);
         return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, g, &p).0;
     }
-    // A miss: the last lane's cell becomes the cached one, hashed once in scalar code.
+    // A miss: the last lane's cell becomes the cached one, its corners hashed once, one corner
+    // per lane ([`simplex::cell_corner_grads`]).
     let last = L::N - 1;
     let mut one = [Axis::<Scalar> {
         frac: 0.0,
@@ -1610,17 +1611,13 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
         one[a].cells[2] = words(k.wrapping_add(1), 0, wm);
         key[a] = L::splat_u(k as u32);
     }
-    let hs = match tiling {
-        Some(tl) if TILED && !tl.wrap.holds::<D>(&cell) => cache.edge_hashes(h, tl, &cell, wm),
-        _ => corner_hashes::<Scalar, H, D>(h, &one),
-    };
-    let mut fresh = [[L::splat(0.0); D]; 16];
-    for (g, &c) in fresh.iter_mut().zip(hs.iter()).take(1 << D) {
-        let gc = grads.pick::<Scalar, D>(h.bits::<Scalar>(c));
-        for (ga, &x) in g.iter_mut().zip(gc.iter()) {
-            *ga = L::splat(x);
+    let fresh = match tiling {
+        Some(tl) if TILED && !tl.wrap.holds::<D>(&cell) => {
+            let hs = cache.edge_hashes(h, tl, &cell, wm);
+            simplex::splat_corner_grads::<L, H, D>(h, grads, &hs)
         }
-    }
+        _ => simplex::cell_corner_grads::<L, H, D>(h, grads, &one),
+    };
     let in_new = RowCache::<L, D>::lanes_in(&id, &key);
     let was_valid = cache.valid;
     cache.valid = true;

@@ -133,16 +133,92 @@ impl Kernel for Simplex {
     }
 }
 
+/// Each corner's gradient from its hash state `hs[c]` (corner `c` has offset `(c >> a) & 1` on
+/// axis `a`), on every lane of entry `c`.
+#[inline(always)]
+pub(crate) fn splat_corner_grads<L: Lane, H: LatticeHash, const D: usize>(
+    h: &H,
+    grads: &Gradients,
+    hs: &[u32; 16],
+) -> [[L::F; D]; 16] {
+    let mut fresh = [[L::splat(0.0); D]; 16];
+    for (g, &c) in fresh.iter_mut().zip(hs.iter()).take(1 << D) {
+        let gc = grads.pick::<Scalar, D>(h.bits::<Scalar>(c));
+        for (ga, &x) in g.iter_mut().zip(gc.iter()) {
+            *ga = L::splat(x);
+        }
+    }
+    fresh
+}
+
+/// The gradients of the 2^D corners of one cell (`one[a]`: the cell's words on axis `a` at
+/// offset 0, `cells[1]`, and +1, `cells[2]`), each on every lane of its entry, for the simplex
+/// caches' misses. The same states as [`corner_hashes`]: on SIMD backends one corner per lane,
+/// lane `i` of pass `p` taking corner `c = p N + i` and stepping its hash innermost axis first
+/// with the words of offset `(c >> a) & 1`, so `D` steps a pass and `2^D / N` passes (2D and
+/// 3D: one pass with AVX2); on the scalar backend [`corner_hashes`] itself, whose corners share
+/// their prefixes (`2 + 4 + ... + 2^D` steps). A step is one MurmurHash3 block per word. At
+/// frequency 0.01 one simplex 2D row batch in seven misses: simplex 2D 21.4 -> 19.8 AVX2
+/// instructions per sample, simplex 3D 45.5 -> 41.9 (`examples/count_fill`, 2048 x 256 and
+/// 256 x 32 x 8).
+#[inline(always)]
+pub(crate) fn cell_corner_grads<L: Lane, H: LatticeHash, const D: usize>(
+    h: &H,
+    grads: &Gradients,
+    one: &[Axis<Scalar>; D],
+) -> [[L::F; D]; 16] {
+    if L::N == 1 {
+        return splat_corner_grads::<L, H, D>(h, grads, &corner_hashes::<Scalar, H, D>(h, one));
+    }
+    let corners = 1usize << D;
+    let mut fresh = [[L::splat(0.0); D]; 16];
+    let mut lane = L::scratch(0u32);
+    for (i, x) in lane.as_mut().iter_mut().enumerate() {
+        *x = i as u32;
+    }
+    let lane = L::load_u(lane.as_ref());
+    let bit = L::splat_u(1);
+    // A `while` over the passes and index loops: no iterator adapters or closures around lane
+    // operations (compiled outside the backend's target-feature context, or as calls).
+    let mut pass = 0;
+    while pass < corners {
+        let c = L::add_u(lane, L::splat_u(pass as u32));
+        let mut st = h.start::<L>();
+        for a in (0..D).rev() {
+            let up = L::eq_u(L::shr_u(c, a as u32) & bit, bit);
+            let (c0, c1) = (one[a].cell(0), one[a].cell(1));
+            let cell = Cell {
+                lo: L::select_u(up, L::splat_u(c1.lo), L::splat_u(c0.lo)),
+                hi: L::select_u(up, L::splat_u(c1.hi), L::splat_u(c0.hi)),
+            };
+            st = h.step::<L>(st, cell);
+        }
+        let g = grads.pick::<L, D>(h.bits::<L>(st));
+        for (a, &ga) in g.iter().enumerate() {
+            let mut sc = L::scratch(0.0f32);
+            L::store(ga, sc.as_mut());
+            let got = sc.as_ref();
+            let mut i = 0;
+            while i < L::N && pass + i < corners {
+                fresh[pass + i][a] = L::splat(got[i]);
+                i += 1;
+            }
+        }
+        pass += L::N;
+    }
+    fresh
+}
+
 /// The corner gradients of one simplex cell, for one octave: the cell the last lane of the
 /// last batch that missed fell in.
 ///
 /// Consecutive batches of a grid row (or of a coherent point array) mostly lie in one cell when
 /// the wavelength spans many samples; they then skip the 2 + 4 + ... + 2^D hash steps of the
 /// cell's corners and their gradient picks. A batch that is not wholly in the cached cell
-/// makes its last lane's cell the cached one, whose corner gradients are computed once, in
-/// scalar code (every lane of them is the same number); where the batch lies in the old and
-/// the new cell (a row crossing one cell boundary), each lane takes its cell's gradients by a
-/// select, so that batch needs no per-lane hashing either. Only a batch over three or more
+/// makes its last lane's cell the cached one, whose corner gradients are computed once, one
+/// corner per lane ([`cell_corner_grads`]; every lane of the result is the same number); where
+/// the batch lies in the old and the new cell (a row crossing one cell boundary), each lane
+/// takes its cell's gradients by a select, so that batch needs no per-lane hashing either. Only a batch over three or more
 /// cells hashes its own vertices' corners lane by lane ([`super::vertex_hashes`]). A lane is in a cell when its cell words
 /// (offset 0) on every axis equal the cell's; that fixes the +1 cells' words too (for table
 /// hashes `(c + 1) mod m` follows from `c mod m`). A tiling octave's batches come here only
@@ -225,7 +301,7 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
         }
         // The last lane's cell becomes the cached one: where a batch crosses a cell boundary,
         // the next batch of a row (in either direction of travel) usually lies wholly in the
-        // cell its last lane reached. Its corners are hashed and picked once, on one lane.
+        // cell its last lane reached. Its corners are hashed and picked once, one per lane.
         let last = L::N - 1;
         let mut one = [Axis::<Scalar> {
             frac: 0.0,
@@ -246,14 +322,7 @@ impl<L: Lane, const D: usize> CellCache<L, D> {
                 L::splat_u(one[a].cells[1].hi),
             ];
         }
-        let hs = corner_hashes::<Scalar, H, D>(h, &one);
-        let mut fresh = [[L::splat(0.0); D]; 16];
-        for (g, &c) in fresh.iter_mut().zip(hs.iter()).take(1 << D) {
-            let gc = grads.pick::<Scalar, D>(h.bits::<Scalar>(c));
-            for (ga, &x) in g.iter_mut().zip(gc.iter()) {
-                *ga = L::splat(x);
-            }
-        }
+        let fresh = cell_corner_grads::<L, H, D>(h, grads, &one);
         let in_new = Self::lanes_in(&words, &key);
         let was_valid = self.valid;
         self.valid = true;

@@ -42,7 +42,10 @@
 
 mod batch;
 
-pub(crate) use batch::{CellCache, canonical_corner_hashes, reduced_corner_hashes};
+pub(crate) use batch::{
+    CellCache, canonical_corner_hashes, cell_corner_grads, reduced_corner_hashes,
+    splat_corner_grads,
+};
 pub use batch::{Simplex, SimplexOctave};
 
 use crate::hash::{Cell, LatticeHash};
