@@ -157,10 +157,10 @@ pub(crate) fn splat_corner_grads<L: Lane, H: LatticeHash, const D: usize>(
 /// lane `i` of pass `p` taking corner `c = p N + i` and stepping its hash innermost axis first
 /// with the words of offset `(c >> a) & 1`, so `D` steps a pass and `2^D / N` passes (2D and
 /// 3D: one pass with AVX2); on the scalar backend [`corner_hashes`] itself, whose corners share
-/// their prefixes (`2 + 4 + ... + 2^D` steps). A step is one MurmurHash3 block per word. At
-/// frequency 0.01 one simplex 2D row batch in seven misses: simplex 2D 21.4 -> 19.8 AVX2
-/// instructions per sample, simplex 3D 45.5 -> 41.9 (`examples/count_fill`, 2048 x 256 and
-/// 256 x 32 x 8).
+/// their prefixes (`2 + 4 + ... + 2^D` steps). A step is one MurmurHash3 block per word. Cost:
+/// about 190 AVX2 instructions for a 2D miss, a third of them fewer than the scalar lane's
+/// (at frequency 0.01 one simplex 2D row batch in seven misses; docs/PERFORMANCE.md, "Simplex,
+/// coarse octaves").
 #[inline(always)]
 pub(crate) fn cell_corner_grads<L: Lane, H: LatticeHash, const D: usize>(
     h: &H,
@@ -218,8 +218,9 @@ pub(crate) fn cell_corner_grads<L: Lane, H: LatticeHash, const D: usize>(
 /// makes its last lane's cell the cached one, whose corner gradients are computed once, one
 /// corner per lane ([`cell_corner_grads`]; every lane of the result is the same number); where
 /// the batch lies in the old and the new cell (a row crossing one cell boundary), each lane
-/// takes its cell's gradients by a select, so that batch needs no per-lane hashing either. Only a batch over three or more
-/// cells hashes its own vertices' corners lane by lane ([`super::vertex_hashes`]). A lane is in a cell when its cell words
+/// takes its cell's gradients by a select, so that batch needs no per-lane hashing either.
+/// Only a batch over three or more cells hashes its own vertices' corners lane by lane
+/// ([`super::vertex_hashes`]). A lane is in a cell when its cell words
 /// (offset 0) on every axis equal the cell's; that fixes the +1 cells' words too (for table
 /// hashes `(c + 1) mod m` follows from `c mod m`). A tiling octave's batches come here only
 /// when the split translated them to their reduced cells ([`PeriodBox::translate`]), whose
