@@ -158,7 +158,7 @@ pub(crate) fn splat_corner_grads<L: Lane, H: LatticeHash, const D: usize>(
 /// with the words of offset `(c >> a) & 1`, so `D` steps a pass and `2^D / N` passes (2D and
 /// 3D: one pass with AVX2); on the scalar backend [`corner_hashes`] itself, whose corners share
 /// their prefixes (`2 + 4 + ... + 2^D` steps). A step is one MurmurHash3 block per word. Cost:
-/// about 190 AVX2 instructions for a 2D miss, a third of them fewer than the scalar lane's
+/// about 190 AVX2 instructions for a 2D miss, about 90 fewer than on one scalar lane
 /// (at frequency 0.01 one simplex 2D row batch in seven misses; docs/PERFORMANCE.md, "Simplex,
 /// coarse octaves").
 #[inline(always)]
