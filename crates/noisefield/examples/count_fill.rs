@@ -7,8 +7,8 @@
 //!
 //! `cargo run --release -p noisefield --example count_fill -- WORKLOAD BACKEND REPS [SHAPE]`
 //! with WORKLOAD one of `value2d perlin2d simplex2d cellular2d fbm8-simplex2d fbm8-perlin2d
-//! fbm4-simplex2d tiled-fbm4-simplex2d simplex3d perlin3d` (the tiled one with
-//! `bench_fields`' period of 8 cells at the base frequency)
+//! fbm4-simplex2d tiled-fbm4-simplex2d tiled-simplex2d simplex3d tiled-simplex3d perlin3d`
+//! (the tiled ones with `bench_fields`' periods: 8 cells at the base frequency, 4 in 3D)
 //! (`list` prints them with their sample counts), BACKEND a name of `Backend::name`.
 //! The grids are small (256 x 256, and 64 x 64 x 16 for 3D) so that QEMU's log stays short
 //! (`SHAPE`, as `2048x512`, x first, gives another grid of the same dimensions); the
@@ -28,11 +28,17 @@ fn workloads() -> Vec<(&'static str, String, Vec<usize>)> {
                  "fractal": {{"type": "fbm", "octaves": 8, "lacunarity": 2, "gain": 0.5}}}}"#
         )
     };
-    // bench_fields' tiled forms: period 8 cells at the base frequency, fBm with 4 octaves.
+    // bench_fields' tiled forms: period 8 cells at the base frequency (3D: 4), fBm with 4
+    // octaves.
     let tiled = |octaves: u32| {
         format!(
             r#"{{"kind": "simplex", "dims": 2, "seed": 1, "frequency": 0.01, "period": 8,
                  "fractal": {{"type": "fbm", "octaves": {octaves}, "lacunarity": 2, "gain": 0.5}}}}"#
+        )
+    };
+    let tiled_one = |dims: u32, period: u32| {
+        format!(
+            r#"{{"kind": "simplex", "dims": {dims}, "seed": 1, "frequency": 0.01, "period": {period}}}"#
         )
     };
     let fbm4 = r#"{"kind": "simplex", "dims": 2, "seed": 1, "frequency": 0.01,
@@ -46,8 +52,10 @@ fn workloads() -> Vec<(&'static str, String, Vec<usize>)> {
         ("fbm8-simplex2d", fbm("simplex"), n2.clone()),
         ("fbm8-perlin2d", fbm("perlin"), n2.clone()),
         ("fbm4-simplex2d", fbm4.to_string(), n2.clone()),
-        ("tiled-fbm4-simplex2d", tiled(4), n2),
+        ("tiled-fbm4-simplex2d", tiled(4), n2.clone()),
+        ("tiled-simplex2d", tiled_one(2, 8), n2),
         ("simplex3d", one("simplex", 3), n3.clone()),
+        ("tiled-simplex3d", tiled_one(3, 4), n3.clone()),
         ("perlin3d", one("perlin", 3), n3),
     ]
 }

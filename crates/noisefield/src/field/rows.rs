@@ -140,6 +140,8 @@ struct RowTiling {
     wrap: simplex::PeriodBox,
     /// [`simplex::PeriodBox::holds`] on 32-bit lanes, where its numbers fit.
     lanes: Option<LaneHolds>,
+    /// The face batches' corner reduction on 32-bit lanes, where its numbers fit.
+    corners: Option<LaneCorners>,
     /// The octave's hash, for the face batches ([`TiledEdgeJob`]), which are compiled once for
     /// both hash modes.
     hasher: Hasher,
@@ -199,6 +201,134 @@ impl LaneHolds {
             ok &= L::all(L::and_m(L::ge_u(kd, low), L::ge_u(top, L::add_u(kd, rise))));
         }
         ok
+    }
+}
+
+/// [`simplex::canonical_corner_hashes`] of every lane's reduced cell `k` ([`RowTiling`]) in
+/// 32-bit lane arithmetic, for the batches at the period box's faces. Cost: per corner and
+/// axis about 14 lane operations and one hash step; with the kernel, about 750 AVX2
+/// instructions per simplex 2D face batch (callgrind), against about 2,060 through the f64
+/// reduction on half-width lanes ([`simplex::PeriodBox`]), which serves the periods past this
+/// one's range (past about 28,000 cells for equal periods in 2D, where `3 P den` reaches 2^32).
+///
+/// With `S = sum(k)`, `N_a(k) = k_a den - j S` and `M_a = P_a den`, [`simplex::canonical_cell`]
+/// wraps `N_a` into `[0, M_a)` by `m_a = floor(N_a / M_a)` and the representative is `k - T(m)`,
+/// `T_a(m) = m_a P_a + sum_b m_b q_b`, `q_b = j P_b / g` (whole: `g` divides every period). Here
+/// `X_a = N_a + M_a` of each corner `k + e` (`N_a(k) + e_a den - j |e|`) is formed in wrapping
+/// 32-bit arithmetic; where `[0, 3 M_a)` holds it on every lane, `N_a` lies in `[-M_a, 2 M_a)`
+/// and `m_a` is -1, 0 or 1 by two comparisons. The bounds [`LaneCorners::new`] checks make that
+/// test exact: the true `X_a` lies in `[M_a - j D (k_max + 1), M_a + (k_max + 1) den]`, below
+/// 2^32, and a negative one wraps to at least `3 M_a`. A lane outside it (none is, for the
+/// cells of the row split, whose corners lie within about two cells of the box) sends the
+/// batch to the f64 reduction.
+#[derive(Clone, Copy)]
+struct LaneCorners {
+    j: u32,
+    den: u32,
+    modulus: [u32; 4],
+    period: [u32; 4],
+    shift: [u32; 4],
+}
+
+impl LaneCorners {
+    fn new(j: u64, g: u64, period: &[u64]) -> Option<LaneCorners> {
+        let d = period.len() as u128;
+        let (j, g) = (j as u128, g as u128);
+        let den = g + d * j;
+        let pmax = period.iter().copied().max()? as u128;
+        let psum: u128 = period.iter().map(|&p| p as u128).sum();
+        // As `LaneHolds::new`: c'_a < P_a, n <= j sum(P) / g, carry + o_a <= 4; a corner adds 1.
+        let kmax = pmax + (j * psum).div_ceil(g) + 4;
+        let (mmax, low) = (pmax * den, j * d * (kmax + 1));
+        if 3 * mmax >= 1 << 32 || mmax + (kmax + 1) * den >= 1 << 32 || low + 2 * mmax > 1 << 32 {
+            return None;
+        }
+        let mut c = LaneCorners {
+            j: j as u32,
+            den: den as u32,
+            modulus: [0; 4],
+            period: [0; 4],
+            shift: [0; 4],
+        };
+        for (a, &p) in period.iter().enumerate() {
+            let p = p as u128;
+            c.modulus[a] = (p * den) as u32;
+            c.period[a] = p as u32;
+            c.shift[a] = (j * p / g) as u32;
+        }
+        Some(c)
+    }
+
+    /// The hashes of the reduced corners of every lane's cell `k` (corner `c` has `e_a = (c >>
+    /// a) & 1`), hashed innermost axis first as [`simplex::canonical_corner_hashes`] hashes
+    /// them; `None` where a lane is outside the exact range (see the type). The table hash's
+    /// size must be a power of two (the row form's condition).
+    #[inline(always)]
+    fn corner_hashes<L: Lane, H: LatticeHash, const D: usize>(
+        &self,
+        h: &H,
+        k: &[L::U; D],
+        wm: Words,
+    ) -> Option<[L::U; 16]> {
+        let mask = match wm {
+            Words::Prime => None,
+            Words::Table(m) => Some(L::splat_u(m - 1)),
+        };
+        let zero = L::splat_u(0);
+        let mut sum = k[0];
+        for &ka in k.iter().skip(1) {
+            sum = L::add_u(sum, ka);
+        }
+        let js = L::mul_u(L::splat_u(self.j), sum);
+        // X_a of the base corner, `k_a den + M_a - j S`.
+        let mut base = [zero; D];
+        for (a, x) in base.iter_mut().enumerate() {
+            let kd = L::mul_u(k[a], L::splat_u(self.den));
+            *x = L::sub_u(L::add_u(kd, L::splat_u(self.modulus[a])), js);
+        }
+        let mut out = [zero; 16];
+        let mut ok = true;
+        for (c, o) in out.iter_mut().enumerate().take(1 << D) {
+            let ones = (c as u32).count_ones();
+            // Per axis `k_a + e_a - m_a P_a`, and the shift all axes share, `-sum_b m_b q_b`.
+            let mut own = [zero; D];
+            let mut common = zero;
+            for a in 0..D {
+                let ea = ((c >> a) & 1) as u32;
+                let step = (ea * self.den).wrapping_sub(ones * self.j);
+                let x = L::add_u(base[a], L::splat_u(step));
+                let m = self.modulus[a];
+                ok &= L::all(L::ge_u(L::splat_u(3 * m - 1), x));
+                let below = L::ge_u(L::splat_u(m - 1), x); // m_a = -1
+                let above = L::ge_u(x, L::splat_u(2 * m)); // m_a = 1
+                let (p, q) = (L::splat_u(self.period[a]), L::splat_u(self.shift[a]));
+                let ka = L::add_u(k[a], L::splat_u(ea));
+                own[a] = L::sub_u(
+                    L::add_u(ka, L::select_u(below, p, zero)),
+                    L::select_u(above, p, zero),
+                );
+                common = L::sub_u(
+                    L::add_u(common, L::select_u(below, q, zero)),
+                    L::select_u(above, q, zero),
+                );
+            }
+            let mut s = h.start::<L>();
+            for a in (0..D).rev() {
+                let r = L::add_u(own[a], common);
+                s = match mask {
+                    None => h.step_hi::<L>(s, r, 0),
+                    Some(mk) => h.step::<L>(
+                        s,
+                        Cell {
+                            lo: r & mk,
+                            hi: zero,
+                        },
+                    ),
+                };
+            }
+            *o = s;
+        }
+        ok.then_some(out)
     }
 }
 
@@ -526,6 +656,7 @@ fn simplex_x<L: Lane>(
                 period: o.period,
                 wrap,
                 lanes: LaneHolds::new(j, g, &o.period[..dims]),
+                corners: LaneCorners::new(j, g, &o.period[..dims]),
                 hasher: o.hasher.clone(),
             }))
         }
@@ -1563,21 +1694,9 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
         let x = if a == 0 { xb.k0[0] } else { xb.n0[0] };
         *i = L::add_u(L::add_u(x, L::splat_u(row.base[a][0])), sa);
     }
-    // Every lane's cell is its own representative (untiled, always; tiled, surely where the
-    // batch and the row are inside the period box, else by the exact test on the lanes). No
-    // closures here or below: they would be compiled outside the backend's target features.
-    let plain = match tiling {
-        Some(tl) if TILED && !(xb.inside && row.inside) => match &tl.lanes {
-            Some(t) => t.all::<L, D>(&id),
-            None => false,
-        },
-        _ => true,
-    };
-    let edge = match tiling {
-        Some(tl) if TILED && !plain => Some(tl),
-        _ => None,
-    };
+    // No closures here or below: they would be compiled outside the backend's target features.
     let Some(cache) = cache else {
+        let edge = face::<L, D, TILED>(tiling, xb, row, &id);
         let cells = Cells {
             small: &small,
             id: &id,
@@ -1645,12 +1764,34 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
         let p = axes::<L, D>(&frac, &no_cells);
         return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Gradients(g), &p).0;
     }
+    let edge = face::<L, D, TILED>(tiling, xb, row, &id);
     let cells = Cells {
         small: &small,
         id: &id,
         frac: &frac,
     };
     hashed_batch::<L, H, D, TILED>(sp, skew32, grads, h, wm, xb, row, edge, cells)
+}
+
+/// The tiling of a batch some of whose lanes' cells `id` are not their own representatives
+/// (near the period box's faces), for [`hashed_batch`]; `None` where every one is: untiled,
+/// always; tiled, surely where the batch and the row are inside the period box, else by the
+/// exact test on the lanes. Only the batches that hash take it: a row-cache hit reads the
+/// cached cell's gradients, which were reduced when it missed.
+#[inline(always)]
+fn face<'a, L: Lane, const D: usize, const TILED: bool>(
+    tiling: Option<&'a RowTiling>,
+    xb: &SimplexXBatch<L>,
+    row: &SimplexRow,
+    id: &[L::U; D],
+) -> Option<&'a RowTiling> {
+    match tiling {
+        Some(tl) if TILED && !(xb.inside && row.inside) => match &tl.lanes {
+            Some(t) if t.all::<L, D>(id) => None,
+            _ => Some(tl),
+        },
+        _ => None,
+    }
 }
 
 /// A batch's split cells: per axis the small part of every lane's cell (`k_a - x_a - base_a`),
@@ -1729,9 +1870,10 @@ impl<L: Lane, const D: usize> LaneJob<L> for TiledEdgeJob<'_, L, D> {
 }
 
 /// A tiling octave's batch of reduced cells `id` ([`RowTiling`]) of which some may lie near
-/// the period box's faces: the cells are translated to their representatives where every
-/// corner of every lane allows it ([`simplex::PeriodBox::translate`]) and hashed as untiled
-/// ones; else each corner is reduced ([`simplex::reduced_corner_hashes`]).
+/// the period box's faces: each lane's corners reduced on 32-bit lanes ([`LaneCorners`])
+/// where the octave's numbers fit; else the cells are translated to their representatives
+/// where every corner of every lane allows it ([`simplex::PeriodBox::translate`]) and hashed
+/// as untiled ones, or each corner is reduced ([`simplex::reduced_corner_hashes`]).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn tiled_edge<L: Lane, H: LatticeHash, const D: usize>(
@@ -1744,6 +1886,16 @@ fn tiled_edge<L: Lane, H: LatticeHash, const D: usize>(
     frac: &[L::F; D],
     id: &[L::U; D],
 ) -> L::F {
+    // (A match, not a closure: see `simplex_batch`.)
+    let reduced = match &tl.corners {
+        Some(c) => c.corner_hashes::<L, H, D>(h, id, wm),
+        None => None,
+    };
+    if let Some(hashes) = reduced {
+        let p = axes::<L, D>(frac, &no_words::<L, D>());
+        let corners = Corners::Hashes(&hashes);
+        return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, corners, &p).0;
+    }
     let mut kf = [L::scratch(0.0f64); D];
     let mut ks = [L::scratch(0i64); D];
     for a in 0..D {
@@ -1951,6 +2103,73 @@ fn cellular_batch<L: Lane, const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `LaneCorners::corner_hashes` against the 64-bit reduction corner by corner: for every
+    /// cell of the reduced range (`k_a <= k_max` on every axis), it answers exactly where
+    /// every corner's `N_a` lies in `[-M_a, 2 M_a)` (in 128-bit integers here), and then with
+    /// `canonical_corner_hashes`' hashes, for both hash modes and several period sets, tied
+    /// (`g` = the period) and not (`g` smaller), 2D and 3D.
+    #[test]
+    fn lane_corners_are_the_canonical_corners() {
+        fn check<H: LatticeHash, const D: usize>(h: &H, wm: Words, period: [u64; D]) -> usize {
+            let (j, g) = simplex::tiling_skew(&period);
+            let lc = LaneCorners::new(j, g, &period).expect("small periods fit");
+            let den = (g + D as u64 * j) as i128;
+            let pmax = *period.iter().max().unwrap();
+            let kmax = pmax + (j * period.iter().sum::<u64>()).div_ceil(g) + 4;
+            let mut p4 = [0u64; 4];
+            p4[..D].copy_from_slice(&period);
+            let (mut answered, mut k) = (0, [0i64; D]);
+            loop {
+                let id: [u32; D] = core::array::from_fn(|a| k[a] as u32);
+                let got = lc.corner_hashes::<Scalar, H, D>(h, &id, wm);
+                let in_range = (0..1usize << D).all(|c| {
+                    let e: [i64; D] = core::array::from_fn(|a| ((c >> a) & 1) as i64);
+                    let s: i128 = (0..D).map(|a| (k[a] + e[a]) as i128).sum();
+                    (0..D).all(|a| {
+                        let n = (k[a] + e[a]) as i128 * den - j as i128 * s;
+                        let m = period[a] as i128 * den;
+                        -m <= n && n < 2 * m
+                    })
+                });
+                assert_eq!(got.is_some(), in_range, "cell {k:?}, periods {period:?}");
+                if let Some(hs) = got {
+                    let want = simplex::canonical_corner_hashes::<H, D>(h, &k, j, g, &p4, wm);
+                    assert_eq!(
+                        &hs[..1 << D],
+                        &want[..1 << D],
+                        "cell {k:?}, periods {period:?}"
+                    );
+                    answered += 1;
+                }
+                // The next cell of [0, k_max]^D.
+                let mut a = 0;
+                while a < D && k[a] == kmax as i64 {
+                    k[a] = 0;
+                    a += 1;
+                }
+                if a == D {
+                    return answered;
+                }
+                k[a] += 1;
+            }
+        }
+        let prime = crate::hash::PrimeHash::new(0x1234_5678_9abc_def0);
+        let perm: Vec<u32> = (0..256u32).map(|i| (i * 97 + 31) % 256).collect();
+        let noise: Vec<f32> = (0..256).map(|i| i as f32 / 255.0).collect();
+        let table = crate::hash::TableHash::from_tables(perm, noise).unwrap();
+        for (wm, hasher) in [
+            (Words::Prime, Hasher::Prime(prime)),
+            (Words::Table(256), Hasher::Table(std::sync::Arc::new(table))),
+        ] {
+            for period in [[8, 8], [6, 9], [3, 12], [64, 64]] {
+                assert!(check::<Hasher, 2>(&hasher, wm, period) > 0);
+            }
+            for period in [[4, 4, 4], [8, 8, 16]] {
+                assert!(check::<Hasher, 3>(&hasher, wm, period) > 0);
+            }
+        }
+    }
 
     /// The finish's one multiply-add gives, for every range and fractal, the bits of the
     /// operations it stands for: the per-point path's `to_range` and clamp, after the fractal
