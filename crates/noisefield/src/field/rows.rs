@@ -163,12 +163,7 @@ struct LaneHolds {
 impl LaneHolds {
     fn new(j: u64, g: u64, period: &[u64]) -> Option<LaneHolds> {
         let d = period.len() as u128;
-        let (j, g) = (j as u128, g as u128);
-        let den = g + d * j;
-        let pmax = period.iter().copied().max()? as u128;
-        let psum: u128 = period.iter().map(|&p| p as u128).sum();
-        // c'_a < P_a, n <= j sum(P) / g, carry + o_a <= 4.
-        let kmax = pmax + (j * psum).div_ceil(g) + 4;
+        let (j, den, pmax, kmax) = reduced_range(j, g, period)?;
         let fits = |x: u128| x < 1 << 31;
         if !fits((kmax + 1) * den) || !fits(pmax * den + j * d * kmax) {
             return None;
@@ -204,6 +199,19 @@ impl LaneHolds {
     }
 }
 
+/// What the 32-bit lane tests of reduced cells ([`LaneHolds`], [`LaneCorners`]) are bounded
+/// by, for an octave with skew `j / g` and `D = period.len()` periods: `(j, den, max(P),
+/// k_max)`, with `den = g + D j` and `k_max` the largest reduced cell (`c'_a < P_a`, `n <= j
+/// sum(P) / g`, `carry + o_a <= 4`).
+fn reduced_range(j: u64, g: u64, period: &[u64]) -> Option<(u128, u128, u128, u128)> {
+    let d = period.len() as u128;
+    let (j, g) = (j as u128, g as u128);
+    let den = g + d * j;
+    let pmax = period.iter().copied().max()? as u128;
+    let psum: u128 = period.iter().map(|&p| p as u128).sum();
+    Some((j, den, pmax, pmax + (j * psum).div_ceil(g) + 4))
+}
+
 /// [`simplex::canonical_corner_hashes`] of every lane's reduced cell `k` ([`RowTiling`]) in
 /// 32-bit lane arithmetic, for the batches at the period box's faces. Cost: per corner and
 /// axis about 14 lane operations and one hash step; with the kernel, about 750 AVX2
@@ -233,12 +241,8 @@ struct LaneCorners {
 impl LaneCorners {
     fn new(j: u64, g: u64, period: &[u64]) -> Option<LaneCorners> {
         let d = period.len() as u128;
-        let (j, g) = (j as u128, g as u128);
-        let den = g + d * j;
-        let pmax = period.iter().copied().max()? as u128;
-        let psum: u128 = period.iter().map(|&p| p as u128).sum();
-        // As `LaneHolds::new`: c'_a < P_a, n <= j sum(P) / g, carry + o_a <= 4; a corner adds 1.
-        let kmax = pmax + (j * psum).div_ceil(g) + 4;
+        let (j, den, pmax, kmax) = reduced_range(j, g, period)?;
+        // A corner of a reduced cell is at most `k_max + 1` on every axis.
         let (mmax, low) = (pmax * den, j * d * (kmax + 1));
         if 3 * mmax >= 1 << 32 || mmax + (kmax + 1) * den >= 1 << 32 || low + 2 * mmax > 1 << 32 {
             return None;
@@ -254,7 +258,7 @@ impl LaneCorners {
             let p = p as u128;
             c.modulus[a] = (p * den) as u32;
             c.period[a] = p as u32;
-            c.shift[a] = (j * p / g) as u32;
+            c.shift[a] = (j * p / g as u128) as u32;
         }
         Some(c)
     }
@@ -2114,9 +2118,8 @@ mod tests {
         fn check<H: LatticeHash, const D: usize>(h: &H, wm: Words, period: [u64; D]) -> usize {
             let (j, g) = simplex::tiling_skew(&period);
             let lc = LaneCorners::new(j, g, &period).expect("small periods fit");
-            let den = (g + D as u64 * j) as i128;
-            let pmax = *period.iter().max().unwrap();
-            let kmax = pmax + (j * period.iter().sum::<u64>()).div_ceil(g) + 4;
+            let (_, den, _, kmax) = reduced_range(j, g, &period).unwrap();
+            let den = den as i128;
             let mut p4 = [0u64; 4];
             p4[..D].copy_from_slice(&period);
             let (mut answered, mut k) = (0, [0i64; D]);
