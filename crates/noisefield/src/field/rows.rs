@@ -226,9 +226,9 @@ fn reduced_range(j: u64, g: u64, period: &[u64]) -> Option<(u128, u128, u128, u1
 /// 32-bit arithmetic; where `[0, 3 M_a)` holds it on every lane, `N_a` lies in `[-M_a, 2 M_a)`
 /// and `m_a` is -1, 0 or 1 by two comparisons. The bounds [`LaneCorners::new`] checks make that
 /// test exact: the true `X_a` lies in `[M_a - j D (k_max + 1), M_a + (k_max + 1) den]`, below
-/// 2^32, and a negative one wraps to at least `3 M_a`. A lane outside it (none is, for the
-/// cells of the row split, whose corners lie within about two cells of the box) sends the
-/// batch to the f64 reduction.
+/// 2^32, and a negative one wraps to at least `3 M_a`. A lane outside it sends the batch to
+/// the f64 reduction; with periods of 3 cells or more none is, as the corners of the row
+/// split's cells lie within 2.001 cells of the box ([`inside_period`]), `2.001 den <= M_a`.
 #[derive(Clone, Copy)]
 struct LaneCorners {
     j: u32,
