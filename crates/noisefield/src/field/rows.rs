@@ -138,86 +138,21 @@ struct RowTiling {
     g: u64,
     period: [u64; 4],
     wrap: simplex::PeriodBox,
-    /// [`simplex::PeriodBox::holds`] on 32-bit lanes, where its numbers fit.
-    lanes: Option<LaneHolds>,
-    /// The face batches' corner reduction on 32-bit lanes, where its numbers fit.
-    corners: Option<LaneCorners>,
+    /// The face test and the face batches' corner reduction on 32-bit lanes, where their
+    /// numbers fit.
+    lanes: Option<LaneCorners>,
     /// The octave's hash, for the face batches ([`TiledEdgeJob`]), which are compiled once for
     /// both hash modes.
     hasher: Hasher,
 }
 
-/// [`simplex::PeriodBox::holds`] of every lane's reduced cell `k` in 32-bit lane arithmetic:
-/// with `S = sum(k)`, every corner is its own representative when `k_a den >= j S + (D - 1) j`
-/// and `k_a den + den - j < M_a + j S` on every axis. Used where `(k_max + 1) den` and
-/// `max(M) + j D k_max` are below 2^31 (`k_max` the largest reduced cell, [`RowTiling`]), so no
-/// sum or product wraps: equal periods up to about 2^14 cells (`k_max` and `den` are both
-/// about `(1 + D c) P`), longer unequal ones (a smaller `g`).
-#[derive(Clone, Copy)]
-struct LaneHolds {
-    j: u32,
-    den: u32,
-    modulus: [u32; 4],
-}
-
-impl LaneHolds {
-    fn new(j: u64, g: u64, period: &[u64]) -> Option<LaneHolds> {
-        let d = period.len() as u128;
-        let (j, den, pmax, kmax) = reduced_range(j, g, period)?;
-        let fits = |x: u128| x < 1 << 31;
-        if !fits((kmax + 1) * den) || !fits(pmax * den + j * d * kmax) {
-            return None;
-        }
-        let mut modulus = [0u32; 4];
-        for (m, &p) in modulus.iter_mut().zip(period) {
-            *m = (p as u128 * den) as u32;
-        }
-        Some(LaneHolds {
-            j: j as u32,
-            den: den as u32,
-            modulus,
-        })
-    }
-
-    /// Whether every lane's cell `k` holds (see the type).
-    #[inline(always)]
-    fn all<L: Lane, const D: usize>(&self, k: &[L::U; D]) -> bool {
-        let mut sum = k[0];
-        for &ka in k.iter().skip(1) {
-            sum = L::add_u(sum, ka);
-        }
-        let js = L::mul_u(L::splat_u(self.j), sum);
-        let low = L::add_u(js, L::splat_u((D as u32 - 1) * self.j));
-        let rise = L::splat_u(self.den - self.j + 1);
-        let mut ok = true;
-        for (&ka, &m) in k.iter().zip(&self.modulus) {
-            let kd = L::mul_u(ka, L::splat_u(self.den));
-            let top = L::add_u(L::splat_u(m), js);
-            ok &= L::all(L::and_m(L::ge_u(kd, low), L::ge_u(top, L::add_u(kd, rise))));
-        }
-        ok
-    }
-}
-
-/// What the 32-bit lane tests of reduced cells ([`LaneHolds`], [`LaneCorners`]) are bounded
-/// by, for an octave with skew `j / g` and `D = period.len()` periods: `(j, den, max(P),
-/// k_max)`, with `den = g + D j` and `k_max` the largest reduced cell (`c'_a < P_a`, `n <= j
-/// sum(P) / g`, `carry + o_a <= 4`).
-fn reduced_range(j: u64, g: u64, period: &[u64]) -> Option<(u128, u128, u128, u128)> {
-    let d = period.len() as u128;
-    let (j, g) = (j as u128, g as u128);
-    let den = g + d * j;
-    let pmax = period.iter().copied().max()? as u128;
-    let psum: u128 = period.iter().map(|&p| p as u128).sum();
-    Some((j, den, pmax, pmax + (j * psum).div_ceil(g) + 4))
-}
-
-/// [`simplex::canonical_corner_hashes`] of every lane's reduced cell `k` ([`RowTiling`]) in
-/// 32-bit lane arithmetic, for the batches at the period box's faces. Cost: per corner and
-/// axis about 14 lane operations and one hash step; with the kernel, about 750 AVX2
-/// instructions per simplex 2D face batch (callgrind), against about 2,060 through the f64
-/// reduction on half-width lanes ([`simplex::PeriodBox`]), which serves the periods past this
-/// one's range (past about 28,000 cells for equal periods in 2D, where `3 P den` reaches 2^32).
+/// [`simplex::PeriodBox::holds`] and [`simplex::canonical_corner_hashes`] of every lane's
+/// reduced cell `k` ([`RowTiling`]) in 32-bit lane arithmetic: which batches are at the period
+/// box's faces, and their corners' hashes. The hashes' cost: per corner and axis about 14 lane
+/// operations and one hash step; with the kernel, about 750 AVX2 instructions per simplex 2D
+/// face batch (callgrind), against about 2,060 through the f64 reduction on half-width lanes
+/// ([`simplex::PeriodBox`]), which serves the periods past this one's range (past about 28,000
+/// cells for equal periods in 2D, where `3 P den` reaches 2^32).
 ///
 /// With `S = sum(k)`, `N_a(k) = k_a den - j S` and `M_a = P_a den`, [`simplex::canonical_cell`]
 /// wraps `N_a` into `[0, M_a)` by `m_a = floor(N_a / M_a)` and the representative is `k - T(m)`,
@@ -229,6 +164,11 @@ fn reduced_range(j: u64, g: u64, period: &[u64]) -> Option<(u128, u128, u128, u1
 /// 2^32, and a negative one wraps to at least `3 M_a`. A lane outside it sends the batch to
 /// the f64 reduction; with periods of 3 cells or more none is, as the corners of the row
 /// split's cells lie within 2.001 cells of the box ([`inside_period`]), `2.001 den <= M_a`.
+///
+/// The cell's corners are all their own representatives when `N_a(k) >= (D - 1) j` and
+/// `N_a(k) + den - j < M_a` on every axis ([`simplex::PeriodBox::holds`]), that is when
+/// `M_a + (D - 1) j <= X_a(k) < 2 M_a - den + j`, a range inside `[0, 3 M_a)`, so a wrapped
+/// negative `X_a` fails it too.
 #[derive(Clone, Copy)]
 struct LaneCorners {
     j: u32,
@@ -239,10 +179,17 @@ struct LaneCorners {
 }
 
 impl LaneCorners {
+    /// The tests of an octave with skew `j / g` and `D = period.len()` periods, where their
+    /// numbers fit (see the type).
     fn new(j: u64, g: u64, period: &[u64]) -> Option<LaneCorners> {
         let d = period.len() as u128;
-        let (j, den, pmax, kmax) = reduced_range(j, g, period)?;
-        // A corner of a reduced cell is at most `k_max + 1` on every axis.
+        let (j, g) = (j as u128, g as u128);
+        let den = g + d * j;
+        let pmax = period.iter().copied().max()? as u128;
+        let psum: u128 = period.iter().map(|&p| p as u128).sum();
+        // The largest reduced cell: c'_a < P_a, n <= j sum(P) / g, carry + o_a <= 4. A corner
+        // of a reduced cell is at most `k_max + 1` on every axis.
+        let kmax = pmax + (j * psum).div_ceil(g) + 4;
         let (mmax, low) = (pmax * den, j * d * (kmax + 1));
         if 3 * mmax >= 1 << 32 || mmax + (kmax + 1) * den >= 1 << 32 || low + 2 * mmax > 1 << 32 {
             return None;
@@ -258,7 +205,7 @@ impl LaneCorners {
             let p = p as u128;
             c.modulus[a] = (p * den) as u32;
             c.period[a] = p as u32;
-            c.shift[a] = (j * p / g as u128) as u32;
+            c.shift[a] = (j * p / g) as u32;
         }
         Some(c)
     }
@@ -279,17 +226,7 @@ impl LaneCorners {
             Words::Table(m) => Some(L::splat_u(m - 1)),
         };
         let zero = L::splat_u(0);
-        let mut sum = k[0];
-        for &ka in k.iter().skip(1) {
-            sum = L::add_u(sum, ka);
-        }
-        let js = L::mul_u(L::splat_u(self.j), sum);
-        // X_a of the base corner, `k_a den + M_a - j S`.
-        let mut base = [zero; D];
-        for (a, x) in base.iter_mut().enumerate() {
-            let kd = L::mul_u(k[a], L::splat_u(self.den));
-            *x = L::sub_u(L::add_u(kd, L::splat_u(self.modulus[a])), js);
-        }
+        let base = self.base_x::<L, D>(k);
         let mut out = [zero; 16];
         let mut ok = true;
         for (c, o) in out.iter_mut().enumerate().take(1 << D) {
@@ -333,6 +270,36 @@ impl LaneCorners {
             *o = s;
         }
         ok.then_some(out)
+    }
+
+    /// `X_a = k_a den + M_a - j S` of every lane's cell `k` (its base corner), per axis.
+    #[inline(always)]
+    fn base_x<L: Lane, const D: usize>(&self, k: &[L::U; D]) -> [L::U; D] {
+        let mut sum = k[0];
+        for &ka in k.iter().skip(1) {
+            sum = L::add_u(sum, ka);
+        }
+        let js = L::mul_u(L::splat_u(self.j), sum);
+        let mut x = [L::splat_u(0); D];
+        for (a, xa) in x.iter_mut().enumerate() {
+            let kd = L::mul_u(k[a], L::splat_u(self.den));
+            *xa = L::sub_u(L::add_u(kd, L::splat_u(self.modulus[a])), js);
+        }
+        x
+    }
+
+    /// Whether every corner of every lane's cell `k` is its own representative (see the type).
+    #[inline(always)]
+    fn holds<L: Lane, const D: usize>(&self, k: &[L::U; D]) -> bool {
+        let x = self.base_x::<L, D>(k);
+        let low = (D as u32 - 1) * self.j;
+        let mut ok = true;
+        for (&xa, &m) in x.iter().zip(&self.modulus) {
+            let lowest = L::splat_u(m + low);
+            let highest = L::splat_u(2 * m - self.den + self.j - 1);
+            ok &= L::all(L::and_m(L::ge_u(xa, lowest), L::ge_u(highest, xa)));
+        }
+        ok
     }
 }
 
@@ -659,8 +626,7 @@ fn simplex_x<L: Lane>(
                 g,
                 period: o.period,
                 wrap,
-                lanes: LaneHolds::new(j, g, &o.period[..dims]),
-                corners: LaneCorners::new(j, g, &o.period[..dims]),
+                lanes: LaneCorners::new(j, g, &o.period[..dims]),
                 hasher: o.hasher.clone(),
             }))
         }
@@ -1791,7 +1757,7 @@ fn face<'a, L: Lane, const D: usize, const TILED: bool>(
 ) -> Option<&'a RowTiling> {
     match tiling {
         Some(tl) if TILED && !(xb.inside && row.inside) => match &tl.lanes {
-            Some(t) if t.all::<L, D>(id) => None,
+            Some(t) if t.holds::<L, D>(id) => None,
             _ => Some(tl),
         },
         _ => None,
@@ -1891,7 +1857,7 @@ fn tiled_edge<L: Lane, H: LatticeHash, const D: usize>(
     id: &[L::U; D],
 ) -> L::F {
     // (A match, not a closure: see `simplex_batch`.)
-    let reduced = match &tl.corners {
+    let reduced = match &tl.lanes {
         Some(c) => c.corner_hashes::<L, H, D>(h, id, wm),
         None => None,
     };
@@ -2108,18 +2074,20 @@ fn cellular_batch<L: Lane, const D: usize>(
 mod tests {
     use super::*;
 
-    /// `LaneCorners::corner_hashes` against the 64-bit reduction corner by corner: for every
-    /// cell of the reduced range (`k_a <= k_max` on every axis), it answers exactly where
+    /// `LaneCorners` against the 64-bit reduction corner by corner: for every cell of the
+    /// reduced range (`k_a <= k_max` on every axis), `corner_hashes` answers exactly where
     /// every corner's `N_a` lies in `[-M_a, 2 M_a)` (in 128-bit integers here), and then with
-    /// `canonical_corner_hashes`' hashes, for both hash modes and several period sets, tied
-    /// (`g` = the period) and not (`g` smaller), 2D and 3D.
+    /// `canonical_corner_hashes`' hashes, and `holds` is `PeriodBox::holds`, for both hash
+    /// modes and several period sets, tied (`g` = the period) and not (`g` smaller), 2D and 3D.
     #[test]
     fn lane_corners_are_the_canonical_corners() {
         fn check<H: LatticeHash, const D: usize>(h: &H, wm: Words, period: [u64; D]) -> usize {
             let (j, g) = simplex::tiling_skew(&period);
             let lc = LaneCorners::new(j, g, &period).expect("small periods fit");
-            let (_, den, _, kmax) = reduced_range(j, g, &period).unwrap();
-            let den = den as i128;
+            let den = (g + D as u64 * j) as i128;
+            let pmax = *period.iter().max().unwrap();
+            let kmax = pmax + (j * period.iter().sum::<u64>()).div_ceil(g) + 4;
+            let wrap = simplex::PeriodBox::new(j, g, &period).unwrap();
             let mut p4 = [0u64; 4];
             p4[..D].copy_from_slice(&period);
             let (mut answered, mut k) = (0, [0i64; D]);
@@ -2136,6 +2104,8 @@ mod tests {
                     })
                 });
                 assert_eq!(got.is_some(), in_range, "cell {k:?}, periods {period:?}");
+                let holds = lc.holds::<Scalar, D>(&id);
+                assert_eq!(holds, wrap.holds::<D>(&k), "cell {k:?}, periods {period:?}");
                 if let Some(hs) = got {
                     let want = simplex::canonical_corner_hashes::<H, D>(h, &k, j, g, &p4, wm);
                     assert_eq!(
