@@ -5,7 +5,7 @@
 # WASI (js/wasi-run.mjs). There `Backend::available()` is [Scalar, Simd128], so every test that
 # compares the backends with the scalar reference compares the simd128 lanes. Not part of the
 # test command (the build takes about 4 minutes on 2 cores); js/test.sh's vector replay and grid
-# comparison on the shipped .wasm files are.
+# comparison on the shipped .wasm (both backends) are.
 # A failing test aborts its binary (WebAssembly panics abort): rerun with `-- --nocapture` to
 # see the assertion's message. (Checked: a division written as a * (1 / b) fails backends.rs and
 # rows.rs here.)

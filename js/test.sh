@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
-# The JavaScript package's tests (docs/JAVASCRIPT.md): installs what it needs, builds both
-# WebAssembly modules, checks the types and runs vitest.
+# The JavaScript package's tests (docs/JAVASCRIPT.md): installs what it needs, builds the
+# WebAssembly module, checks the types and runs vitest.
 #   * rustup's wasm32-unknown-unknown target (added where missing);
 #   * the npm packages of package-lock.json (`npm ci`: vitest, typescript, playwright-core),
 #     from the registry;
 #   * the debug CLI (target/debug/noisefield, which `cargo test --workspace` builds in
 #     scripts/test.sh; built here where missing), whose .npy and PNG files the tests compare with;
 #   * in CI (CI=true), Debian's `chromium` for the browser test (test/browser.test.js, skipped
-#     elsewhere when it is missing), `wabt` and `binutils` (c++filt) for js/wasm-order.mjs
-#     (without them the package is 13% larger, and test/package.test.js checks its size limit
-#     only where wabt is there or in CI), by apt-get where missing (through sudo where not root).
+#     elsewhere when it is missing), `wabt` and `binutils` (c++filt), which js/build.sh needs
+#     (js/wasm-order.mjs lays out and checks the module; elsewhere js/build.sh stops with the
+#     command to install them), by apt-get where missing (through sudo where not root).
 # Usage: bash js/test.sh      (from anywhere; scripts/test.sh calls it)
 set -euo pipefail
 cd "$(dirname "$0")/.."

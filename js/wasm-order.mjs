@@ -1,29 +1,37 @@
 // The last step of js/build.sh: lays the functions of a freshly linked .wasm out in an order that
-// gzip compresses well, and drops the function names.
+// gzip compresses well, puts the simd128 backend's functions last and lists them, and drops the
+// function names.
 //   node js/wasm-order.mjs IN.wasm OUT.wasm
 //
-// Why. The package ships each kernel once per kind, lane type, hash mode, dimension and gradient
-// flag (crates/noisefield/src/field.rs, `eval_octave`): hundreds of functions of 5 to 30 KB,
-// many of them near copies of each other (the two hash modes of one kind and dimension differ in
-// a few instructions). gzip finds a repeat only within the last 32 KB, so what it saves depends on
-// which function follows which, and the linker's order (by mangled name, so by hash with Rust's
-// legacy mangling) puts unrelated ones side by side. Sorting the outlined kernels by kind, job,
-// dimension, hash mode and gradient flag, and the rest by name, puts the near copies next to
-// each other: 13% less gzipped code, with the very same functions (docs/PERFORMANCE.md,
-// "JavaScript package size").
+// Why the order. The package ships each kernel once per kind, lane type, hash mode, dimension and
+// gradient flag (crates/noisefield/src/field.rs, `eval_octave`): hundreds of functions of 5 to
+// 30 KB, many of them near copies of each other (the two hash modes of one kind and dimension
+// differ in a few instructions). gzip finds a repeat only within the last 32 KB, so what it saves
+// depends on which function follows which, and the linker's order puts unrelated ones side by
+// side. Sorting the outlined kernels by kind, job, dimension, hash mode and gradient flag, and
+// the rest by name, puts the near copies next to each other: 13% less gzipped code, with the
+// very same functions (docs/PERFORMANCE.md, "JavaScript package size").
+//
+// Why the SIMD functions last. An engine without WebAssembly SIMD refuses the whole module if one
+// function holds a SIMD instruction; src/strip.js then replaces the bodies of the functions this
+// script lists in the custom section `noisefield.simd` (the code-section index of the first and
+// their count), which is only possible if every function with a SIMD instruction is one that
+// only the simd128 backend runs. So each function's text is searched for a `v128` type or a SIMD
+// instruction, and each one found must belong to the backend by its name (generic over `Simd128`,
+// in `noisefield::simd::wasm`, or core's
+// `wasm32::simd128` intrinsics): anything else fails the build, naming it. The stripped module
+// is then checked with `wasm-validate --disable-simd`.
 //
 // How. The module goes to text and back with wabt (`wasm2wat`, `wat2wasm`, Debian's `wabt`), so
 // that every call and table entry, which refer to functions by name in the text, follows its
 // function to its new index; `c++filt` (binutils) demangles the names (Rust's v0 mangling, which
 // js/build.sh asks for, spells out the generic arguments). The instructions and constants are
-// the ones the linker wrote; the vectors (js/test/vectors.test.js) check both builds bit by bit.
-// Where wabt or c++filt is missing, the functions stay in the linker's order and only the names
-// section is dropped (the package is then about 13% larger gzipped; js/test/package.test.js
-// says so).
+// the ones the linker wrote; the vectors (js/test/vectors.test.js) check both backends bit by bit.
 import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
+import { SIMD_SECTION, lebBytes, withoutSimd } from './src/strip.js';
 
 const [input, output] = process.argv.slice(2);
 if (!input || !output) {
@@ -31,50 +39,13 @@ if (!input || !output) {
   process.exit(2);
 }
 
-function have(tool) {
-  try {
-    execFileSync(tool, ['--version'], { stdio: 'ignore' });
-    return true;
-  } catch {
-    return false;
-  }
-}
-
-/** `bytes` without its custom sections named `drop` (section id 0). */
-function withoutCustom(bytes, drop) {
-  const keep = [bytes.subarray(0, 8)];
-  let i = 8;
-  const leb = () => {
-    let r = 0;
-    let s = 0;
-    for (;;) {
-      const b = bytes[i++];
-      r += (b & 0x7f) * 2 ** s;
-      s += 7;
-      if (b < 0x80) return r;
-    }
-  };
-  while (i < bytes.length) {
-    const start = i;
-    const id = bytes[i++];
-    const size = leb();
-    const end = i + size;
-    let name = null;
-    if (id === 0) {
-      const n = leb();
-      name = new TextDecoder().decode(bytes.subarray(i, i + n));
-    }
-    if (!(id === 0 && drop.includes(name))) keep.push(bytes.subarray(start, end));
-    i = end;
-  }
-  return Buffer.concat(keep);
-}
-
-/** The sort key of a function from its demangled name: kernels first, grouped, then the rest by name. */
-function sortKey(name) {
+/** The sort key of a function from its demangled name: the SIMD functions last; within each
+ * part the kernels first, grouped, then the rest by name. */
+function sortKey(name, simd) {
   const d = name.replace(/\[[0-9a-f]{16}\]/g, '');
+  const last = simd ? '1' : '0';
   const m = d.match(/::outline::<(.*)>$/);
-  if (!m) return `1|${d}`;
+  if (!m) return `${last}|1|${d}`;
   const job = m[1];
   const kind = (job.match(/kinds::(?:\w+::)*(\w+)/) ?? [null, '-'])[1];
   const jobName = job.split('<')[0].split('::').pop();
@@ -82,7 +53,7 @@ function sortKey(name) {
   const hash = job.includes('TableHash') ? 't' : 'p';
   const grad = job.includes('true: bool') ? 'g' : 'v';
   const sink = job.includes('ToAcc') ? 'a' : 'r';
-  return `0|${kind}|${jobName}|${dims}|${hash}|${grad}|${sink}|${d}`;
+  return `${last}|0|${kind}|${jobName}|${dims}|${hash}|${grad}|${sink}|${d}`;
 }
 
 function reorder(bytes) {
@@ -116,30 +87,43 @@ function reorder(bytes) {
       .toString()
       .split('\n')
       .slice(0, names.length);
-    const order = funcs.map((f, i) => ({ f, key: sortKey(demangled[i]), i }));
+    // A `v128` type (a local, a parameter, a block's result) or an instruction of the SIMD
+    // proposal's shapes; `simd128` is the backend's own word in every name that may hold one.
+    const SIMD = /\bv128\b|\b[if](?:8x16|16x8|32x4|64x2)\./;
+    const simd = funcs.map((f) => SIMD.test(f.join('\n')));
+    const strays = demangled.filter((d, i) => simd[i] && !/Simd128|wasm32::simd128|::simd::wasm::/.test(d));
+    if (strays.length > 0) {
+      throw new Error(
+        `${strays.length} function(s) outside the simd128 backend hold SIMD instructions, so an ` +
+          `engine without SIMD could not run the module (js/build.sh's LLVM options): ${strays.slice(0, 5).join('; ')}`,
+      );
+    }
+    const order = funcs.map((f, i) => ({ f, key: sortKey(demangled[i], simd[i]), i, simd: simd[i] }));
     order.sort((a, b) => (a.key < b.key ? -1 : a.key > b.key ? 1 : a.i - b.i));
+    const first = order.findIndex((o) => o.simd);
+    const count = simd.filter(Boolean).length;
+    if (count === 0 || order.slice(first).some((o) => !o.simd)) throw new Error('no SIMD functions, or not all last');
     const text = [...head, ...order.flatMap((o) => o.f), ...others.flat(), ')'].join('\n');
     writeFileSync(wat, text);
     execFileSync('wat2wasm', [wat, '-o', outWasm]);
-    const out = readFileSync(outWasm);
-    const count = (b) => WebAssembly.Module.exports(new WebAssembly.Module(b)).length;
-    if (count(out) !== count(bytes)) throw new Error('the reordered module lost exports');
+    const sorted = readFileSync(outWasm);
+    const count_ = (b) => WebAssembly.Module.exports(new WebAssembly.Module(b)).length;
+    if (count_(sorted) !== count_(bytes)) throw new Error('the reordered module lost exports');
+    // Imported functions come first in the index space; the list counts code-section entries.
+    if (WebAssembly.Module.imports(new WebAssembly.Module(sorted)).some((i) => i.kind === 'function')) {
+      throw new Error('the module imports functions; src/strip.js assumes it does not');
+    }
+    const name = new TextEncoder().encode(SIMD_SECTION);
+    const payload = [...lebBytes(name.length), ...name, ...lebBytes(first), ...lebBytes(count)];
+    const out = Buffer.concat([sorted, Buffer.from([0, ...lebBytes(payload.length), ...payload])]);
+    const stripped = join(dir, 'stripped.wasm');
+    writeFileSync(stripped, withoutSimd(out));
+    execFileSync('wasm-validate', ['--disable-simd', stripped]);
+    console.error(`js/wasm-order.mjs: ${count} SIMD functions of ${funcs.length} placed last and listed`);
     return out;
   } finally {
     rmSync(dir, { recursive: true, force: true });
   }
 }
 
-const bytes = readFileSync(input);
-const tools = ['wasm2wat', 'wat2wasm', 'c++filt'].filter((t) => !have(t));
-let out;
-if (tools.length === 0) {
-  out = reorder(bytes);
-} else {
-  console.error(
-    `js/wasm-order.mjs: ${tools.join(', ')} not found (Debian: apt-get install wabt binutils); ` +
-      'the functions stay in the linker\'s order (a larger package)',
-  );
-  out = withoutCustom(bytes, ['name']);
-}
-writeFileSync(output, out);
+writeFileSync(output, reorder(readFileSync(input)));

@@ -12,6 +12,8 @@
 // cuts large fills into bands (regions of the same grid, which the core fills with the very same
 // float64 coordinates, so the bits never depend on the banding).
 
+import { SIMD_SECTION } from './strip.js';
+
 const ERROR_CLASSES = [Error, TypeError, RangeError, SyntaxError];
 
 /** Grid fills are cut into bands of about this many samples, so that the module's memory stays
@@ -59,6 +61,9 @@ export class Native {
     this.memory = /** @type {WebAssembly.Memory} */ (this.x.memory);
     this.scratch = 0;
     this.scratchSize = 0;
+    // The module as shipped lists its SIMD functions; stripped of them (src/strip.js, on an
+    // engine without SIMD or with `simd: false`) it does not, and fills run on the scalar lanes.
+    this.x.nf_set_simd(WebAssembly.Module.customSections(module, SIMD_SECTION).length > 0 ? 1 : 0);
     this.backend = this.text(this.call('nf_info', 1));
     this.version = this.text(this.call('nf_info', 0));
     const params = JSON.parse(this.text(this.call('nf_info', 2)));

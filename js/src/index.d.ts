@@ -30,7 +30,8 @@ export interface RecipeParam {
 }
 
 export interface LoadOptions {
-  /** The simd128 build (true), the scalar build (false), or whichever the engine runs (default). */
+  /** The simd128 lanes (true), the scalar lanes with the SIMD functions stripped as on an engine
+   * without SIMD (false), or whichever the engine runs (default). */
   simd?: boolean;
   /** Where the module's code comes from, instead of the shipped `dist/*.wasm`. */
   wasm?: URL | string | ArrayBuffer | ArrayBufferView | Response | WebAssembly.Module;

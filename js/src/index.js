@@ -1,12 +1,12 @@
 // noisefield for JavaScript: the Rust core compiled to WebAssembly (see docs/JAVASCRIPT.md).
 //
 //   import { init, Field } from 'noisefield';
-//   await init();                                   // loads the simd128 or the scalar .wasm
+//   await init();                                   // loads the module (simd128 lanes where the engine has SIMD)
 //   const f = new Field({ kind: 'perlin', seed: 7, wavelength: 64, octaves: 6 });
 //   const v = f.grid([256, 128]);                   // Float32Array, v[y * 256 + x]
 //
-// This file loads the module (picking the build by feature test) and runs parallel fills on
-// workers; everything else is in core.js, which the workers share.
+// This file loads the module (stripping its SIMD functions on an engine without SIMD, src/strip.js)
+// and runs parallel fills on workers; everything else is in core.js, which the workers share.
 
 import {
   Field,
@@ -22,6 +22,7 @@ import {
   shade,
   show,
 } from './core.js';
+import { SIMD_SECTION, withoutSimd } from './strip.js';
 
 export { Field, colorize, encodeNpy, encodePng, gradientStops, hillshade, normalMap, shade };
 
@@ -41,12 +42,10 @@ export function simdSupported() {
 
 const isNode = typeof process !== 'undefined' && !!process.versions && !!process.versions.node;
 
-/** The URL of one of the shipped builds; `new URL(..., import.meta.url)` is what bundlers
- * (Vite, webpack 5, Parcel, Rollup with its URL plugin) recognise and emit as an asset. */
-function wasmUrl(simd) {
-  return simd
-    ? new URL('../dist/noisefield-simd128.wasm', import.meta.url)
-    : new URL('../dist/noisefield-scalar.wasm', import.meta.url);
+/** The URL of the shipped module; `new URL(..., import.meta.url)` is what bundlers (Vite,
+ * webpack 5, Parcel, Rollup with its URL plugin) recognise and emit as an asset. */
+function wasmUrl() {
+  return new URL('../dist/noisefield.wasm', import.meta.url);
 }
 
 async function nodeImport(name) {
@@ -54,21 +53,20 @@ async function nodeImport(name) {
   return import(/* @vite-ignore */ /* webpackIgnore: true */ name);
 }
 
-async function compileFrom(source) {
+/** The module's bytes from a URL, bytes or a Response (a compiled module is returned as it is). */
+async function bytesFrom(source) {
   if (source instanceof WebAssembly.Module) return source;
-  if (source instanceof ArrayBuffer || ArrayBuffer.isView(source)) return WebAssembly.compile(source);
-  if (typeof Response !== 'undefined' && source instanceof Response) {
-    return WebAssembly.compile(await source.arrayBuffer());
-  }
+  if (source instanceof ArrayBuffer || ArrayBuffer.isView(source)) return source;
+  if (typeof Response !== 'undefined' && source instanceof Response) return source.arrayBuffer();
   if (source instanceof URL || typeof source === 'string') {
     const url = source instanceof URL ? source : new URL(source, import.meta.url);
     if (isNode && url.protocol === 'file:') {
       const fs = await nodeImport('node:fs/promises');
-      return WebAssembly.compile(await fs.readFile(url));
+      return fs.readFile(url);
     }
     const r = await fetch(url);
     if (!r.ok) throw new Error(`noisefield: cannot fetch ${url}: HTTP ${r.status}`);
-    return WebAssembly.compile(await r.arrayBuffer());
+    return r.arrayBuffer();
   }
   throw new TypeError(
     `option \`wasm\` is ${show(source)}; allowed a URL, bytes, a Response or a WebAssembly.Module`,
@@ -82,10 +80,10 @@ export async function instantiate(module) {
 }
 
 /**
- * Load a build of the module: `simd` true (the simd128 build), false (the scalar build), or
- * undefined (simd128 where the engine validates SIMD, else scalar); `wasm` overrides where the
- * bytes come from. Returns the module, for `{ module }` options; `init` also makes it the
- * default.
+ * Load the module: with `simd` true its simd128 lanes run, with false its scalar lanes (its SIMD
+ * functions stripped first, as on an engine without SIMD), undefined picks by feature test;
+ * `wasm` overrides where the bytes come from. Returns the module, for `{ module }` options;
+ * `init` also makes it the default.
  */
 export async function load(opts = {}) {
   if (opts === null || typeof opts !== 'object') {
@@ -96,7 +94,18 @@ export async function load(opts = {}) {
   if (simd && !simdSupported()) {
     throw new RangeError('option `simd` is true but this engine does not run WebAssembly SIMD (simd128)');
   }
-  return instantiate(await compileFrom(opts.wasm ?? wasmUrl(simd)));
+  const source = await bytesFrom(opts.wasm ?? wasmUrl());
+  if (source instanceof WebAssembly.Module) {
+    const hasSimd = WebAssembly.Module.customSections(source, SIMD_SECTION).length > 0;
+    if (hasSimd !== simd) {
+      throw new TypeError(
+        `option \`wasm\` is a compiled module ${hasSimd ? 'with' : 'without'} its SIMD functions, and ` +
+          `option \`simd\` is ${simd}; pass the bytes (a URL, bytes or a Response) to choose`,
+      );
+    }
+    return instantiate(source);
+  }
+  return instantiate(await WebAssembly.compile(simd ? source : withoutSimd(source)));
 }
 
 let initPromise = null;

@@ -1,8 +1,8 @@
 // The package in a real browser: headless Chromium (Debian's `chromium`, driven by playwright-core;
 // no browser is downloaded) opens test/browser/index.html from a static server on 127.0.0.1
 // that serves js/ as a web server would (the .wasm as application/wasm). The page imports the
-// package's ESM source, which fetches the simd128 build after its feature test; it fills the
-// recipes of test/browser/recipes.js with it, with the scalar build and with a pool of two Web
+// package's ESM source, which fetches the module and runs its simd128 lanes after its feature test; it fills the
+// recipes of test/browser/recipes.js with it, with its scalar lanes and with a pool of two Web
 // Workers, and the digests of the float32 bytes must equal Node's for the same recipes; the
 // workers' grid must equal one fill; a bad recipe must throw the RangeError Node throws.
 // Skipped where no Chromium is installed, except in CI (js/test.sh installs it there).
@@ -66,14 +66,14 @@ test.skipIf(!have)('headless Chromium: the same bits as Node, workers, errors', 
     const r = await page.evaluate(() => window.__result);
     expect(r.fatal, log.join('\n')).toBeUndefined();
 
-    // Loaded as a browser loads it: the simd128 build chosen by the feature test, fetched over HTTP.
+    // Loaded as a browser loads it: the module fetched over HTTP, its simd128 lanes chosen by the
+    // feature test; and stripped of its SIMD functions, its scalar lanes.
     expect(r.simd).toBe(true);
     expect(r.backend).toBe('simd128');
     expect(r.scalarBackend).toBe('scalar');
     expect(requested).toContain(normalize('/src/index.js'));
     expect(requested).toContain(normalize('/src/worker.js'));
-    expect(requested).toContain(normalize('/dist/noisefield-simd128.wasm'));
-    expect(requested).toContain(normalize('/dist/noisefield-scalar.wasm'));
+    expect(new Set(requested.filter((u) => u.endsWith('.wasm')))).toEqual(new Set([normalize('/dist/noisefield.wasm')]));
 
     for (const [name, recipe] of Object.entries(RECIPES)) {
       const want = sha256(Field.fromRecipe(recipe, { module: BUILDS.simd128 }).grid(SHAPE));

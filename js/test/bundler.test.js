@@ -1,5 +1,5 @@
 // The package bundles with Vite and no plugin or configuration: `vite build` of a page that
-// imports it emits both .wasm files and the worker as assets (the `new URL(..., import.meta.url)`
+// imports it emits the .wasm file and the worker as assets (the `new URL(..., import.meta.url)`
 // and `new Worker(new URL(...))` forms), and no Node module is pulled into the browser bundle.
 import { mkdtempSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -8,7 +8,7 @@ import { build } from 'vite';
 import { expect, test } from 'vitest';
 import { REPO } from './helpers.js';
 
-test('vite build emits the two modules and the worker', async () => {
+test('vite build emits the module and the worker', async () => {
   const root = mkdtempSync(join(tmpdir(), 'noisefield-vite-'));
   try {
     writeFileSync(join(root, 'index.html'), '<!doctype html><script type="module" src="./main.js"></script>');
@@ -23,8 +23,7 @@ test('vite build emits the two modules and the worker', async () => {
     );
     await build({ root, logLevel: 'silent', build: { outDir: join(root, 'out') }, configFile: false });
     const assets = readdirSync(join(root, 'out', 'assets'));
-    expect(assets.some((a) => /^noisefield-simd128-.*\.wasm$/.test(a))).toBe(true);
-    expect(assets.some((a) => /^noisefield-scalar-.*\.wasm$/.test(a))).toBe(true);
+    expect(assets.filter((a) => a.endsWith('.wasm')).map((a) => a.replace(/-[\w-]+\.wasm$/, '.wasm'))).toEqual(['noisefield.wasm']);
     expect(assets.some((a) => /^worker-.*\.js$/.test(a))).toBe(true);
     const main = assets.find((a) => /^index-.*\.js$/.test(a));
     expect(readFileSync(join(root, 'out', 'assets', main), 'utf8')).not.toMatch(/from ?["']node:/);

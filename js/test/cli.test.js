@@ -29,7 +29,7 @@ function render(field, name, args) {
 }
 
 for (const [name, r] of Object.entries(RECIPES)) {
-  test(`512x512 ${name}: the CLI's .npy, byte for byte, on both builds`, () => {
+  test(`512x512 ${name}: the CLI's .npy, byte for byte, on both backends`, () => {
     const file = render(Field.fromRecipe(r), `${name.replace(/\W+/g, '-')}.npy`, ['-s', '512x512']);
     for (const module of Object.values(BUILDS)) {
       const f = Field.fromRecipe(r, { module });

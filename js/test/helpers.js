@@ -1,4 +1,4 @@
-// Shared by the tests: the two builds of the module, loaded once per test file, and the
+// Shared by the tests: the module loaded for each backend, once per test file, and the
 // repository's paths.
 import { existsSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
@@ -7,7 +7,8 @@ import { init, load } from '../src/index.js';
 
 export const REPO = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
 
-/** Both builds: the simd128 one (on engines with SIMD, as Node 20's V8 is) and the scalar one. */
+/** The module twice: as shipped, on its simd128 lanes (engines with SIMD, as Node 20's V8 is), and
+ * stripped of its SIMD functions as on an engine without SIMD (src/strip.js), on its scalar lanes. */
 export const BUILDS = { simd128: await load({ simd: true }), scalar: await load({ simd: false }) };
 
 // The default module, for calls without `{ module }`.

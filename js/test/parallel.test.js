@@ -14,7 +14,7 @@ const RECIPES = [
 ];
 
 for (const [build, module] of Object.entries(BUILDS)) {
-  test(`parallel fill == one fill (${build} build)`, async () => {
+  test(`parallel fill == one fill (${build} lanes)`, async () => {
     const pool = new Pool({ module, workers: 2 });
     pools.push(pool);
     for (const r of RECIPES) {

@@ -1,6 +1,6 @@
-// Replays every case of spec/vectors/*.json through the package, on the simd128 and the scalar
-// build, comparing float32 bits: the proof that the WebAssembly builds are the Rust scalar
-// reference. Then compares grids of every case's recipe between the two builds (the Simd128
+// Replays every case of spec/vectors/*.json through the package, on the module's simd128 lanes and,
+// stripped of its SIMD functions as on an engine without SIMD, its scalar lanes, comparing float32
+// bits: the proof that the WebAssembly module is the Rust scalar reference on both. Then compares grids of every case's recipe between the two backends (the Simd128
 // backend against Scalar on grid rows, tails and all).
 import { readFileSync, readdirSync } from 'node:fs';
 import { join } from 'node:path';
@@ -42,7 +42,7 @@ test('the vector files are there', () => {
   expect(cases.length).toBeGreaterThan(200);
 });
 
-test('each build runs the backend it is named for', () => {
+test('each load runs the backend it is named for', () => {
   expect(BUILDS.simd128.backend).toBe('simd128');
   expect(BUILDS.scalar.backend).toBe('scalar');
 });
@@ -66,7 +66,7 @@ for (const [build, module] of Object.entries(BUILDS)) {
   });
 }
 
-describe('grids: the simd128 build equals the scalar build', () => {
+describe('grids: the simd128 lanes equal the scalar lanes', () => {
   // Widths that are not multiples of 4 lanes, a far origin, fractional steps.
   const shapes = { 1: [203], 2: [37, 11], 3: [13, 7, 5], 4: [9, 5, 3, 3] };
   test.each(cases.map((c) => [`${c.file}: ${c.name}`, c]))('%s', (_, c) => {

@@ -43,18 +43,6 @@ use serde_json::Value;
 use std::alloc::Layout;
 use std::cell::RefCell;
 
-/// The lane backend every fill of this module runs: [`Backend::Simd128`] in the simd128 build,
-/// [`Backend::Scalar`] in the scalar one. It is what [`Backend::detect`] returns in each (a
-/// WebAssembly module has no environment to force the scalar path with), given as a constant
-/// so that the linker sees that only one lane type is ever run: with the `wasm-release`
-/// profile's whole-program optimisation, the simd128 build then has no copy of the kernels for
-/// the scalar lanes, which was a third of its code. The bits are the same either way.
-pub const BACKEND: Backend = if cfg!(all(target_arch = "wasm32", target_feature = "simd128")) {
-    Backend::Simd128
-} else {
-    Backend::Scalar
-};
-
 /// The JavaScript error class of a failure, as [`nf_error_kind`] returns it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u32)]
@@ -277,7 +265,7 @@ pub const INFO_COLOR: u32 = 3;
 pub extern "C" fn nf_info(what: u32) -> usize {
     let text = match what {
         INFO_VERSION => noisefield::VERSION.to_string(),
-        INFO_BACKEND => BACKEND.name().to_string(),
+        INFO_BACKEND => Backend::detect().name().to_string(),
         INFO_PARAMS => params_json(),
         INFO_COLOR => serde_json::json!({
             "presets": color::PRESETS,
@@ -287,6 +275,16 @@ pub extern "C" fn nf_info(what: u32) -> usize {
         _ => String::new(),
     };
     set_text(text)
+}
+
+/// Whether fills run on the simd128 lanes (`enabled` not 0) or the scalar ones
+/// ([`noisefield::simd::set_simd128`]; until called, the scalar ones). The glue
+/// (`js/src/core.js`) enables them in the module as shipped, which only an engine with SIMD
+/// compiles, and leaves them off in a module whose SIMD functions the loader replaced by
+/// `unreachable` (`js/src/strip.js`). The bits are the same either way.
+#[unsafe(no_mangle)]
+pub extern "C" fn nf_set_simd(enabled: u32) {
+    noisefield::simd::set_simd128(enabled != 0);
 }
 
 /// The parameter table as JSON (see [`nf_info`]).
@@ -474,11 +472,11 @@ pub unsafe extern "C" fn nf_fill_grid(
         Err(e) => return e,
     };
     let r = if grad_len == 0 {
-        field.fill_grid_with(BACKEND, &grid, out)
+        field.fill_grid_with(Backend::detect(), &grid, out)
     } else {
         // SAFETY: the caller's contract.
         let grad = unsafe { slice_mut(grad, grad_len) };
-        field.fill_grid_gradient_with(BACKEND, &grid, out, grad)
+        field.fill_grid_gradient_with(Backend::detect(), &grid, out, grad)
     };
     match r {
         Ok(()) => 0,
@@ -505,11 +503,11 @@ pub unsafe extern "C" fn nf_fill_points(
     // SAFETY: the caller's contract.
     let (field, points, out) = unsafe { (&*f, slice(points, points_len), slice_mut(out, out_len)) };
     let r = if grad_len == 0 {
-        field.fill_points_with(BACKEND, points, out)
+        field.fill_points_with(Backend::detect(), points, out)
     } else {
         // SAFETY: the caller's contract.
         let grad = unsafe { slice_mut(grad, grad_len) };
-        field.fill_points_gradient_with(BACKEND, points, out, grad)
+        field.fill_points_gradient_with(Backend::detect(), points, out, grad)
     };
     match r {
         Ok(()) => 0,

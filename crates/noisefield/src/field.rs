@@ -184,9 +184,6 @@ impl Field {
     }
 
     /// [`Field::fill_points`] on a chosen backend (the result is the same on every backend).
-    // Inlined into the caller on wasm32, where the backend is a constant (noisefield-wasm's
-    // `BACKEND`): the match in `Backend::run` then keeps one lane type's kernels (js/build.sh).
-    #[cfg_attr(target_arch = "wasm32", inline)]
     pub fn fill_points_with(
         &self,
         backend: Backend,
@@ -215,9 +212,6 @@ impl Field {
     }
 
     /// [`Field::fill_points_gradient`] on a chosen backend.
-    // Inlined into the caller on wasm32, where the backend is a constant (noisefield-wasm's
-    // `BACKEND`): the match in `Backend::run` then keeps one lane type's kernels (js/build.sh).
-    #[cfg_attr(target_arch = "wasm32", inline)]
     pub fn fill_points_gradient_with(
         &self,
         backend: Backend,
@@ -275,9 +269,6 @@ impl Field {
     }
 
     /// [`Field::fill_grid`] on a chosen backend (the result is the same on every backend).
-    // Inlined into the caller on wasm32, where the backend is a constant (noisefield-wasm's
-    // `BACKEND`): the match in `Backend::run` then keeps one lane type's kernels (js/build.sh).
-    #[cfg_attr(target_arch = "wasm32", inline)]
     pub fn fill_grid_with(
         &self,
         backend: Backend,
@@ -307,9 +298,6 @@ impl Field {
     }
 
     /// [`Field::fill_grid_gradient`] on a chosen backend.
-    // Inlined into the caller on wasm32, where the backend is a constant (noisefield-wasm's
-    // `BACKEND`): the match in `Backend::run` then keeps one lane type's kernels (js/build.sh).
-    #[cfg_attr(target_arch = "wasm32", inline)]
     pub fn fill_grid_gradient_with(
         &self,
         backend: Backend,

@@ -600,8 +600,9 @@ fn backend_names_and_detection() {
     if cfg!(target_arch = "aarch64") {
         assert_eq!(Backend::best_available(), Backend::Neon);
     }
-    // Only a wasm32 build with the simd128 target feature runs the WebAssembly SIMD backend
-    // (js/ replays the vectors on it and compares it with the scalar build).
+    // The WebAssembly SIMD backend runs only on wasm32, where a build with the simd128 target
+    // feature everywhere (these tests under WASI) starts with it enabled and the npm package's
+    // module is told by its glue (`set_simd128`; js/ replays the vectors on both backends).
     assert_eq!(
         Backend::Simd128.is_available(),
         cfg!(all(target_arch = "wasm32", target_feature = "simd128"))

@@ -1,6 +1,6 @@
 // The browser test's page script: loads the package as a browser does (ESM import; the .wasm
-// fetched over HTTP, the simd128 build picked by the feature test), fills the recipes of
-// recipes.js with the default module, the scalar build and a pool of Web Workers, and leaves
+// fetched over HTTP, its simd128 lanes picked by the feature test), fills the recipes of
+// recipes.js with the default module, the module on its scalar lanes and a pool of Web Workers, and leaves
 // SHA-256 digests of the float32 bytes, the worker-vs-one-fill comparison and the error a bad
 // recipe throws in window.__result, for ../browser.test.js to compare with Node's.
 import { Field, Pool, colorize, info, init, load, simdSupported } from '../../src/index.js';

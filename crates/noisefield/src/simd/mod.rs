@@ -24,14 +24,18 @@
 //!   that lower their clock for 512-bit work). (The one deviation from the AVX2 rules: rustc's
 //!   `avx512f` feature implies `fma`, so FMA cannot be left disabled; Rust never marks float
 //!   operations contractable, so LLVM still does not fuse `a * b + c`.)
-//! * [`Backend::Simd128`]: four samples per lane value (`v128`), WebAssembly builds compiled
-//!   with `-C target-feature=+simd128`. WebAssembly cannot detect features at run time: a
-//!   module with SIMD instructions does not load on an engine without them, so the simd128
-//!   build is a `.wasm` of its own, chosen by the JavaScript loader (`js/`), and inside it
-//!   [`Backend::detect`] picks this backend. The same exactness rules (its module,
+//! * [`Backend::Simd128`]: four samples per lane value (`v128`), wasm32. WebAssembly cannot
+//!   detect features at run time: an engine without SIMD refuses to compile a module that
+//!   holds one SIMD instruction anywhere. So the one module of the npm package compiles this
+//!   backend's entry points with `#[target_feature(enable = "simd128")]` and the rest without,
+//!   and its loader (`js/src/index.js`, `js/src/strip.js`) tells the module whether to run it
+//!   ([`set_simd128`]): on an engine without SIMD it first replaces the bodies of the functions
+//!   that hold SIMD instructions by `unreachable`, and [`Backend::detect`] then picks
+//!   [`Backend::Scalar`]. A wasm32 build with `-C target-feature=+simd128` everywhere (the
+//!   core's tests under WASI) starts with it enabled. The same exactness rules (its module,
 //!   `simd/wasm.rs`, has the instruction table: `f32x4.pmin(b, a)` is `a < b ? a : b`, no
 //!   relaxed SIMD, and WebAssembly has no fused multiply-add); the JavaScript package replays
-//!   every vector and compares grids of every kind with the scalar `.wasm` on it.
+//!   every vector on both backends of the module and compares grids of every kind between them.
 //! * [`Backend::Neon`]: four samples per lane value (`float32x4_t` / `uint32x4_t`), aarch64.
 //!   NEON is part of the AArch64 base architecture, so it needs no run-time check and
 //!   [`Backend::detect`] picks it on every aarch64 build. The same exactness rules (its module,
@@ -100,9 +104,9 @@
 //!
 //! # Not done yet
 //!
-//! wasm32 builds without `simd128` run [`Scalar`] only, as does any other target (32-bit Arm
-//! included). (The driver does batch: `field.rs` fills points and grids through
-//! [`Backend::run`], `L::N` samples at a time.)
+//! Targets other than x86_64, aarch64 and wasm32 run [`Scalar`] only (32-bit Arm included).
+//! (The driver does batch: `field.rs` fills points and grids through [`Backend::run`], `L::N`
+//! samples at a time.)
 
 use crate::lanes::{Lane, Scalar};
 use std::sync::OnceLock;
@@ -117,8 +121,22 @@ mod shape;
 pub(crate) mod avx512;
 #[cfg(all(target_arch = "aarch64", target_feature = "neon"))]
 pub(crate) mod neon;
-#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+#[cfg(target_arch = "wasm32")]
 pub(crate) mod wasm;
+
+/// Whether [`Backend::Simd128`] runs, on wasm32: the module's embedder says whether its engine
+/// runs WebAssembly SIMD (see `simd/wasm.rs`; until called, only a build with the `simd128`
+/// target feature everywhere runs it). Call it before the first fill, with `true` only where
+/// the engine compiled the module's SIMD functions as they were built (the npm package's
+/// loader does). A wrong `true` is not unsound: an engine without SIMD never compiles such a
+/// module, and a SIMD function whose body the loader replaced by `unreachable` traps. No
+/// effect on other targets, whose CPUs are asked ([`Backend::is_available`]).
+pub fn set_simd128(enabled: bool) {
+    #[cfg(target_arch = "wasm32")]
+    wasm::set_enabled(enabled);
+    #[cfg(not(target_arch = "wasm32"))]
+    let _ = enabled;
+}
 
 /// Generic code to run on a lane type chosen at run time (see the module documentation).
 ///
@@ -170,18 +188,26 @@ impl Backend {
 
     /// The best backend this CPU offers, or [`Backend::Scalar`] when `NOISEFIELD_FORCE_SCALAR`
     /// is set (to anything but `""` or `"0"`). Computed once per process (the environment is
-    /// read on the first call). Cost: an atomic load after the first call.
+    /// read on the first call), except on wasm32, where it follows [`set_simd128`]. Cost: an
+    /// atomic load or two.
     pub fn detect() -> Backend {
-        static BEST: OnceLock<Backend> = OnceLock::new();
-        *BEST.get_or_init(|| {
-            let forced = std::env::var_os(FORCE_SCALAR_ENV)
-                .is_some_and(|v| !v.is_empty() && v.as_os_str() != "0");
-            if forced {
-                Backend::Scalar
-            } else {
-                Self::best_available()
-            }
-        })
+        static FORCED: OnceLock<bool> = OnceLock::new();
+        let forced = *FORCED.get_or_init(|| {
+            std::env::var_os(FORCE_SCALAR_ENV)
+                .is_some_and(|v| !v.is_empty() && v.as_os_str() != "0")
+        });
+        if forced {
+            return Backend::Scalar;
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            Self::best_available()
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            static BEST: OnceLock<Backend> = OnceLock::new();
+            *BEST.get_or_init(Self::best_available)
+        }
     }
 
     /// The best backend the CPU offers, ignoring `NOISEFIELD_FORCE_SCALAR`: the last available
@@ -217,8 +243,11 @@ impl Backend {
             }
             #[cfg(not(target_arch = "x86_64"))]
             Backend::Avx2 | Backend::Avx512 => false,
-            // Known when the module is compiled: an engine without SIMD does not load it.
-            Backend::Simd128 => cfg!(all(target_arch = "wasm32", target_feature = "simd128")),
+            // What the embedder said ([`set_simd128`]): a module cannot test its engine.
+            #[cfg(target_arch = "wasm32")]
+            Backend::Simd128 => wasm::enabled(),
+            #[cfg(not(target_arch = "wasm32"))]
+            Backend::Simd128 => false,
             // Part of the AArch64 base architecture, enabled by every aarch64 OS target.
             Backend::Neon => cfg!(all(target_arch = "aarch64", target_feature = "neon")),
         }
@@ -286,15 +315,16 @@ impl Backend {
             Backend::Simd128 => {
                 assert!(
                     self.is_available(),
-                    "noisefield: the simd128 backend was asked for outside a WebAssembly build \
-                     with the simd128 target feature"
+                    "noisefield: the simd128 backend was asked for outside WebAssembly, or in a \
+                     module whose embedder has not enabled it (set_simd128)"
                 );
-                #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+                #[cfg(target_arch = "wasm32")]
                 {
-                    wasm::run(f)
+                    // SAFETY: the embedder runs SIMD (checked just above).
+                    unsafe { wasm::run(f) }
                 }
-                #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
-                unreachable!("simd128 is only available in wasm32 builds with simd128")
+                #[cfg(not(target_arch = "wasm32"))]
+                unreachable!("simd128 is only available on wasm32")
             }
             Backend::Neon => {
                 assert!(

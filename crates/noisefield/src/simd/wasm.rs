@@ -1,11 +1,18 @@
 //! The WebAssembly SIMD backend of [`Lane`]: four `f32` / `u32` samples per lane value
-//! (`v128`), for `wasm32` builds compiled with `-C target-feature=+simd128`.
+//! (`v128`), for `wasm32`.
 //!
-//! WebAssembly has no run-time feature detection inside a module: a module either uses SIMD
-//! instructions (and an engine without them refuses to compile it) or it does not. So this
-//! backend exists only in a separate build, and the JavaScript loader chooses between that
-//! `.wasm` and the scalar one by validating a tiny SIMD module first (`js/src/load.js`). Inside
-//! a simd128 build every function may use the instructions, so [`run`] needs no check.
+//! WebAssembly has no run-time feature detection inside a module, and an engine without SIMD
+//! refuses to compile a module that holds one SIMD instruction anywhere. So [`run`] and
+//! [`outline`] are compiled with `#[target_feature(enable = "simd128")]`, as the x86 backends
+//! enter theirs, and everything else without: the SIMD instructions are all in functions
+//! monomorphised for [`Simd128`] (the fills' row paths and the outlined kernels). The module's
+//! embedder says whether to run them ([`set_simd128`](crate::simd::set_simd128)). The npm
+//! package enables them in the module as shipped, which only an engine with SIMD compiles
+//! (`js/src/core.js`); elsewhere its loader first replaces the body of every function that
+//! holds a SIMD instruction by `unreachable` (`js/wasm-order.mjs` lists them in the module,
+//! `js/src/strip.js` strips them), and fills run on [`crate::lanes::Scalar`] only. A build with
+//! `-C target-feature=+simd128` everywhere (the core's tests under WASI,
+//! `js/rust-tests-on-wasm.sh`) starts with them enabled.
 //!
 //! Each method is an instruction that the WebAssembly specification defines exactly (IEEE 754
 //! round-to-nearest-even for the arithmetic; NaN *payloads* are not specified, but no output
@@ -40,6 +47,7 @@
 use crate::lanes::{FAST_SPLIT_MAX, Lane, LaneJob};
 use core::arch::wasm32::*;
 use core::ops::Neg;
+use core::sync::atomic::{AtomicBool, Ordering};
 
 /// The WebAssembly SIMD lane type (4 lanes). Only instantiated by [`run`]; it exists only in
 /// builds with the `simd128` target feature, where every engine that loaded the module runs
@@ -62,16 +70,40 @@ pub(crate) struct U32x4(v128);
 #[repr(transparent)]
 pub(crate) struct M32x4(v128);
 
-/// Run `f` with the [`Simd128`] lanes. In a simd128 build the instructions are part of every
-/// function, so there is no target-feature context to enter and nothing to check.
-#[inline(always)]
-pub(crate) fn run<F: crate::simd::LaneFn>(f: F) -> F::Output {
+/// Whether [`Backend::Simd128`](crate::simd::Backend::Simd128) runs: set by
+/// [`set_simd128`](crate::simd::set_simd128); at first, whether the whole build has the
+/// `simd128` target feature.
+static ENABLED: AtomicBool = AtomicBool::new(cfg!(target_feature = "simd128"));
+
+/// [`set_simd128`](crate::simd::set_simd128) on wasm32.
+pub(crate) fn set_enabled(enabled: bool) {
+    ENABLED.store(enabled, Ordering::Relaxed);
+}
+
+/// Whether the simd128 backend is enabled ([`set_simd128`](crate::simd::set_simd128)).
+pub(crate) fn enabled() -> bool {
+    ENABLED.load(Ordering::Relaxed)
+}
+
+/// Run `f` with the [`Simd128`] lanes, inside a `simd128` context so every lane method inlines
+/// to its instruction.
+///
+/// # Safety
+///
+/// The engine must run WebAssembly SIMD: [`enabled`].
+#[target_feature(enable = "simd128")]
+pub(crate) unsafe fn run<F: crate::simd::LaneFn>(f: F) -> F::Output {
     f.call::<Simd128>()
 }
 
-/// [`Lane::outline`] for these lanes: `job` as a function of its own.
+/// [`Lane::outline`] for these lanes: `job` as its own function in the `simd128` context.
+///
+/// # Safety
+///
+/// As [`run`] (it holds wherever a lane value exists).
+#[target_feature(enable = "simd128")]
 #[inline(never)]
-fn outline<J: LaneJob<Simd128>>(job: J) -> J::Output {
+unsafe fn outline<J: LaneJob<Simd128>>(job: J) -> J::Output {
     job.call()
 }
 
@@ -144,7 +176,8 @@ fn window(table: &[f32], idx: v128) -> v128 {
 impl Lane for Simd128 {
     #[inline(always)]
     fn outline<J: LaneJob<Simd128>>(job: J) -> J::Output {
-        outline(job)
+        // SAFETY: a Simd128 value exists only inside `run`, which requires the engine's SIMD.
+        unsafe { outline(job) }
     }
 
     type F = F32x4;
