@@ -11,7 +11,7 @@ import { expect, test } from 'vitest';
 import { REPO } from './helpers.js';
 
 const TARGET = 400 * 1024;
-const PACK_LIMIT = 615 * 1024;
+const PACK_LIMIT = 570 * 1024;
 
 test('npm pack ships the source, the types and the module, within the size limit', () => {
   const out = execFileSync('npm', ['pack', '--dry-run', '--json', '--loglevel=error'], {

@@ -796,6 +796,15 @@ fn eval_octave<L: Lane, const D: usize, const GRAD: bool>(
     kernel.with(OctaveFn::<L, D, GRAD> { o, x, nan, cache })
 }
 
+/// Whether the per-point octaves on the scalar lanes are compiled once for both hash modes
+/// (`H = Hasher`, a branch at each hash step) for every kind. In WebAssembly builds, where the
+/// scalar lanes are the fallback for engines without SIMD (`simd::set_simd128`) and each
+/// kernel copy is download size: with `rows::SCALAR_SIMPLEX_ROWS` it makes the npm package
+/// about 44 KB smaller gzipped and scalar simplex grids 3-6% slower (docs/PERFORMANCE.md,
+/// "JavaScript package size"). The simd128 lanes keep a copy per mode: for them it would save
+/// 21 KB more at the cost of every point fill.
+const COMPACT_SCALAR: bool = cfg!(target_arch = "wasm32");
+
 /// The arguments of [`eval_octave`], for any kernel.
 struct OctaveFn<'a, L: Lane, const D: usize, const GRAD: bool> {
     o: &'a Octave,
@@ -826,8 +835,9 @@ impl<L: Lane, const D: usize, const GRAD: bool> KernelFn for OctaveFn<'_, L, D, 
                 cache,
             });
         }
-        // One copy for both modes where the kernel matches the mode itself, once per batch.
-        if const { K::HASH_PER_BATCH } {
+        // One copy for both modes where the kernel matches the mode itself, once per batch,
+        // and on the scalar lanes of a WebAssembly build (`COMPACT_SCALAR`).
+        if const { K::HASH_PER_BATCH || (COMPACT_SCALAR && L::N == 1) } {
             return L::outline(OctaveJob::<K, L, Hasher, D, GRAD> {
                 kernel,
                 h: &o.hasher,

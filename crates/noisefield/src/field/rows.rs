@@ -310,6 +310,19 @@ impl LaneCorners {
 /// slower than the rows).
 const TILED_ROWS: bool = !cfg!(target_arch = "wasm32");
 
+/// Whether simplex grids on the scalar lanes take the row form. Not in WebAssembly builds,
+/// where the scalar lanes are the fallback for engines without SIMD (`simd::set_simd128`) and
+/// every copy of the row code is download size: there simplex grids on the scalar lanes are
+/// filled per point (the same bits, 3-6% slower with `field::COMPACT_SCALAR`'s kernels;
+/// docs/PERFORMANCE.md, "JavaScript package size"). The table kinds' scalar rows stay: without
+/// them value, perlin and cellular grids took 4 to 17 times as long.
+pub(super) const SCALAR_SIMPLEX_ROWS: bool = !cfg!(target_arch = "wasm32");
+
+/// Whether this lane type skips the simplex rows ([`SCALAR_SIMPLEX_ROWS`]).
+const fn no_simplex_rows<L: Lane>() -> bool {
+    !SCALAR_SIMPLEX_ROWS && L::N == 1
+}
+
 /// Tiling octaves take the row form up to this period (and so skew denominator) on every
 /// axis: the skew parts `t 2^24` stay below 2^48 and every sum of two parts below 2^32.
 const ROW_TILING_MAX_PERIOD: u64 = 1 << 24;
@@ -398,6 +411,9 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     let Some(form) = l.kernel.row_form() else {
         return false;
     };
+    if no_simplex_rows::<L>() && matches!(form, RowForm::Simplex(_)) {
+        return false;
+    }
     if f.warp.is_some() {
         return false;
     }
@@ -454,6 +470,9 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                     xa,
                     t,
                 }),
+                Plan::Simplex(_) if const { no_simplex_rows::<L>() } => {
+                    unreachable!("no simplex rows")
+                }
                 Plan::Simplex(sx) => simplex_row::<L, D>(o, sx, &x, t),
                 Plan::General => true,
             };
@@ -1240,6 +1259,7 @@ fn run_octave<L: Lane, const D: usize>(
             RowSink::Acc(sink) => fast_octave::<L, D, _>(form, xa, t, sink.reborrow()),
             RowSink::Row(sink) => fast_octave::<L, D, _>(form, xa, t, sink.reborrow()),
         },
+        Plan::Simplex(_) if const { no_simplex_rows::<L>() } => unreachable!("no simplex rows"),
         Plan::Simplex(sx) => {
             let RowForm::Simplex(Simplex { sp, grads, .. }) = form else {
                 unreachable!("a simplex plan belongs to a simplex layer")
