@@ -33,11 +33,13 @@ export interface LoadOptions {
   /** The simd128 lanes (true), the scalar lanes with the SIMD functions stripped as on an engine
    * without SIMD (false), or whichever the engine runs (default). */
   simd?: boolean;
-  /** Where the module's code comes from, instead of the shipped `dist/*.wasm`. */
+  /** Where the module's code comes from, instead of the shipped `dist/noisefield.wasm`. A
+   * compiled `WebAssembly.Module` is used as it is, so it must match `simd` (a `TypeError`
+   * otherwise). */
   wasm?: URL | string | ArrayBuffer | ArrayBufferView | Response | WebAssembly.Module;
 }
 
-/** Load a build of the module (not made the default; pass it as `{ module }`). */
+/** Load the module (not made the default; pass it as `{ module }`). */
 export function load(options?: LoadOptions): Promise<NoisefieldModule>;
 /** Load the default module, once; every call without options returns the same promise. */
 export function init(options?: LoadOptions): Promise<NoisefieldModule>;
