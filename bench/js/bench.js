@@ -4,7 +4,7 @@
 // place); prints ns per sample and the ratio to the fastest peer. Not a test: the numbers
 // depend on the machine and its load.
 //   cd bench/js && npm install && node bench.js [--quick]
-// (`npm install` here installs the peers and ../../js, whose dist/*.wasm `bash js/build.sh` builds.)
+// (`npm install` here installs the peers and ../../js, whose dist/noisefield.wasm `bash js/build.sh` builds.)
 import { availableParallelism } from 'node:os';
 import { gzipSync } from 'node:zlib';
 import { readFileSync } from 'node:fs';
@@ -138,7 +138,7 @@ const workloads = [
 ];
 
 const ns = (ms, n) => (ms * 1e6) / n;
-console.log(`noisefield ${native.version} (${native.backend} build), Node ${process.versions.node}, ${cores} cores`);
+console.log(`noisefield ${native.version} (${native.backend} lanes), Node ${process.versions.node}, ${cores} cores`);
 for (const w of workloads) {
   const n = w.shape.reduce((a, b) => a * b, 1);
   const f = Field.fromRecipe(w.recipe);
