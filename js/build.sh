@@ -8,10 +8,10 @@
 # (js/src/strip.js) replaces those bodies by `unreachable` on such an engine, and the module
 # runs its scalar lanes. LLVM compiles a WebAssembly module with the union of its functions'
 # target features, so it would otherwise merge neighbouring stores into 128-bit ones in any
-# function: 141 functions outside the backend held `v128` loads and stores (the set-up code,
-# the scalar kernels). `-combiner-store-merging=false` leaves them out; it changes no arithmetic,
-# and the fills run as fast as in the two separate builds this replaced (docs/PERFORMANCE.md,
-# "JavaScript package size"). js/wasm-order.mjs then checks that every function holding a SIMD instruction belongs to
+# function (without it, 141 functions outside the backend hold `v128` loads and stores: the
+# set-up code, the scalar kernels). `-combiner-store-merging=false` leaves them out; it changes
+# no arithmetic and no measured speed (docs/PERFORMANCE.md, "JavaScript package size").
+# js/wasm-order.mjs then checks that every function holding a SIMD instruction belongs to
 # the simd128 backend (by its name), places them last, lists them in the custom section
 # `noisefield.simd`, and checks with wabt's `wasm-validate --disable-simd` that the stripped
 # module is valid without SIMD.

@@ -31,7 +31,7 @@ import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { SIMD_SECTION, lebBytes, withoutSimd } from './src/strip.js';
+import { simdSection, withoutSimd } from './src/strip.js';
 
 const [input, output] = process.argv.slice(2);
 if (!input || !output) {
@@ -88,7 +88,8 @@ function reorder(bytes) {
       .split('\n')
       .slice(0, names.length);
     // A `v128` type (a local, a parameter, a block's result) or an instruction of the SIMD
-    // proposal's shapes; `simd128` is the backend's own word in every name that may hold one.
+    // proposal's shapes. A function that may hold one names the backend: generic over
+    // `Simd128`, in `noisefield::simd::wasm`, or one of core's `wasm32::simd128` intrinsics.
     const SIMD = /\bv128\b|\b[if](?:8x16|16x8|32x4|64x2)\./;
     const simd = funcs.map((f) => SIMD.test(f.join('\n')));
     const strays = demangled.filter((d, i) => simd[i] && !/Simd128|wasm32::simd128|::simd::wasm::/.test(d));
@@ -107,15 +108,10 @@ function reorder(bytes) {
     writeFileSync(wat, text);
     execFileSync('wat2wasm', [wat, '-o', outWasm]);
     const sorted = readFileSync(outWasm);
-    const count_ = (b) => WebAssembly.Module.exports(new WebAssembly.Module(b)).length;
-    if (count_(sorted) !== count_(bytes)) throw new Error('the reordered module lost exports');
-    // Imported functions come first in the index space; the list counts code-section entries.
-    if (WebAssembly.Module.imports(new WebAssembly.Module(sorted)).some((i) => i.kind === 'function')) {
-      throw new Error('the module imports functions; src/strip.js assumes it does not');
-    }
-    const name = new TextEncoder().encode(SIMD_SECTION);
-    const payload = [...lebBytes(name.length), ...name, ...lebBytes(first), ...lebBytes(count)];
-    const out = Buffer.concat([sorted, Buffer.from([0, ...lebBytes(payload.length), ...payload])]);
+    const exportCount = (b) => WebAssembly.Module.exports(new WebAssembly.Module(b)).length;
+    if (exportCount(sorted) !== exportCount(bytes)) throw new Error('the reordered module lost exports');
+    // The functions' text order is the code section's (imported functions are not in it).
+    const out = Buffer.concat([sorted, simdSection(first, count)]);
     const stripped = join(dir, 'stripped.wasm');
     writeFileSync(stripped, withoutSimd(out));
     execFileSync('wasm-validate', ['--disable-simd', stripped]);

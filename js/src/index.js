@@ -22,7 +22,7 @@ import {
   shade,
   show,
 } from './core.js';
-import { SIMD_SECTION, withoutSimd } from './strip.js';
+import { SIMD_SECTION, simdList, withoutSimd } from './strip.js';
 
 export { Field, colorize, encodeNpy, encodePng, gradientStops, hillshade, normalMap, shade };
 
@@ -105,7 +105,21 @@ export async function load(opts = {}) {
     }
     return instantiate(source);
   }
-  return instantiate(await WebAssembly.compile(simd ? source : withoutSimd(source)));
+  if (simd) return instantiate(await WebAssembly.compile(source));
+  let list;
+  try {
+    list = simdList(source);
+  } catch (e) {
+    const why = e.message.replace(/^noisefield: /, '');
+    throw new TypeError(`option \`wasm\` is ${show(opts.wasm)}, whose bytes are not a module: ${why}`);
+  }
+  if (!list) {
+    throw new TypeError(
+      'option `wasm` holds a module without the list of its SIMD functions (the `noisefield.simd` ' +
+        'section of dist/noisefield.wasm); with `simd: false` give the module as shipped',
+    );
+  }
+  return instantiate(await WebAssembly.compile(withoutSimd(source)));
 }
 
 let initPromise = null;

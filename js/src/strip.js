@@ -27,6 +27,7 @@ export function leb(b, i) {
   let r = 0;
   let s = 0;
   for (;;) {
+    if (i >= b.length) throw new RangeError('noisefield: the module ends inside a number');
     const x = b[i++];
     r += (x & 0x7f) * 2 ** s;
     s += 7;
@@ -46,8 +47,23 @@ export function lebBytes(n) {
   return out;
 }
 
-/** The sections of a module: [{ id, start, end, name? }] where `start..end` is the contents. */
+/** `bytes` as a Uint8Array over the same memory. */
+function u8(bytes) {
+  return ArrayBuffer.isView(bytes)
+    ? new Uint8Array(bytes.buffer, bytes.byteOffset, bytes.byteLength)
+    : new Uint8Array(bytes);
+}
+
+/**
+ * The sections of a module (a Uint8Array): [{ id, head, start, end, name?, payload? }], where
+ * `head..end` is the whole section, `start..end` its contents and, for a custom section,
+ * `payload..end` what follows its name.
+ */
 export function sections(bytes) {
+  const magic = [0x00, 0x61, 0x73, 0x6d, 0x01, 0x00, 0x00, 0x00];
+  if (bytes.length < 8 || magic.some((m, k) => bytes[k] !== m)) {
+    throw new RangeError('noisefield: not a WebAssembly module (version 1)');
+  }
   const out = [];
   let i = 8;
   while (i < bytes.length) {
@@ -63,6 +79,25 @@ export function sections(bytes) {
     i = s.end;
   }
   return out;
+}
+
+/** The custom section `noisefield.simd` that lists the SIMD functions: the code-section index of
+ * the first and their count (js/wasm-order.mjs appends it). */
+export function simdSection(first, count) {
+  const name = new TextEncoder().encode(SIMD_SECTION);
+  const payload = [...lebBytes(name.length), ...name, ...lebBytes(first), ...lebBytes(count)];
+  return new Uint8Array([0, ...lebBytes(payload.length), ...payload]);
+}
+
+/** What the module's `noisefield.simd` section lists, `{ first, count }`, or null if it has none
+ * (not the shipped module, or stripped already). Throws a RangeError if `bytes` is not a module. */
+export function simdList(bytes) {
+  const b = u8(bytes);
+  const list = sections(b).find((s) => s.id === 0 && s.name === SIMD_SECTION);
+  if (!list) return null;
+  const [first, j] = leb(b, list.payload);
+  const [count] = leb(b, j);
+  return { first, count };
 }
 
 /** The type section's contents with `v128` written as `i32` (the same length). */
@@ -108,17 +143,13 @@ function section(id, parts) {
  * stripped already).
  */
 export function withoutSimd(bytes) {
-  const b = ArrayBuffer.isView(bytes)
-    ? new Uint8Array(bytes.buffer, bytes.byteOffset, bytes.byteLength)
-    : new Uint8Array(bytes);
-  const all = sections(b);
-  const list = all.find((s) => s.id === 0 && s.name === SIMD_SECTION);
+  const b = u8(bytes);
+  const list = simdList(b);
   if (!list) throw new Error(`noisefield: the module has no \`${SIMD_SECTION}\` section to strip by`);
-  const [first, j] = leb(b, list.payload);
-  const [count] = leb(b, j);
+  const { first, count } = list;
   const parts = [b.subarray(0, 8)];
-  for (const s of all) {
-    if (s === list) continue;
+  for (const s of sections(b)) {
+    if (s.id === 0 && s.name === SIMD_SECTION) continue;
     if (s.id === 1) parts.push(...section(1, [typesWithoutV128(b, s)]));
     else if (s.id === 10) parts.push(...section(10, codeWithoutSimd(b, s, first, count)));
     else parts.push(b.subarray(s.head, s.end));

@@ -9,7 +9,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { describe, expect, test } from 'vitest';
 import { info, load } from '../src/index.js';
-import { SIMD_SECTION, leb, sections, withoutSimd } from '../src/strip.js';
+import { SIMD_SECTION, leb, sections, simdList, withoutSimd } from '../src/strip.js';
 import { BUILDS, REPO } from './helpers.js';
 
 const SHIPPED = readFileSync(join(REPO, 'js', 'dist', 'noisefield.wasm'));
@@ -130,5 +130,13 @@ describe('the module without its SIMD functions', () => {
     await expect(load({ simd: false, wasm: compiled })).rejects.toThrow(/compiled module with its SIMD functions/);
     expect(info(await load({ simd: true, wasm: compiled })).backend).toBe('simd128');
     expect(info(await load({ simd: false, wasm: new WebAssembly.Module(stripped) })).backend).toBe('scalar');
+    // Bytes that cannot be stripped: a TypeError naming the option.
+    await expect(load({ simd: false, wasm: new Uint8Array([1, 2, 3]) })).rejects.toThrow(
+      /option `wasm` is a Uint8Array of 3, whose bytes are not a module/,
+    );
+    await expect(load({ simd: false, wasm: stripped })).rejects.toThrow(TypeError);
+    await expect(load({ simd: false, wasm: stripped })).rejects.toThrow(/without the list of its SIMD functions/);
+    expect(simdList(stripped)).toBe(null);
+    expect(simdList(SHIPPED)).toEqual(listed());
   });
 });

@@ -316,7 +316,7 @@ const TILED_ROWS: bool = !cfg!(target_arch = "wasm32");
 /// filled per point (the same bits, 3-6% slower with `field::COMPACT_SCALAR`'s kernels;
 /// docs/PERFORMANCE.md, "JavaScript package size"). The table kinds' scalar rows stay: without
 /// them value, perlin and cellular grids took 4 to 17 times as long.
-pub(super) const SCALAR_SIMPLEX_ROWS: bool = !cfg!(target_arch = "wasm32");
+const SCALAR_SIMPLEX_ROWS: bool = !cfg!(target_arch = "wasm32");
 
 /// Whether this lane type skips the simplex rows ([`SCALAR_SIMPLEX_ROWS`]).
 const fn no_simplex_rows<L: Lane>() -> bool {
