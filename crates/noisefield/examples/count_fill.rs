@@ -7,7 +7,8 @@
 //!
 //! `cargo run --release -p noisefield --example count_fill -- WORKLOAD BACKEND REPS [SHAPE]`
 //! with WORKLOAD one of `value2d perlin2d simplex2d cellular2d fbm8-simplex2d fbm8-perlin2d
-//! fbm4-simplex2d tiled-fbm4-simplex2d tiled-simplex2d simplex3d tiled-simplex3d perlin3d`
+//! fbm4-simplex2d tiled-fbm4-simplex2d tiled-simplex2d simplex3d tiled-simplex3d perlin3d
+//! cellular3d`, or a recipe in JSON (its grid then from SHAPE, which it needs)
 //! (the tiled ones with `bench_fields`' periods: 8 cells at the base frequency, 4 in 3D)
 //! (`list` prints them with their sample counts), BACKEND a name of `Backend::name`.
 //! The grids are small (256 x 256, and 64 x 64 x 16 for 3D) so that QEMU's log stays short
@@ -56,7 +57,8 @@ fn workloads() -> Vec<(&'static str, String, Vec<usize>)> {
         ("tiled-simplex2d", tiled_one(2, 8), n2),
         ("simplex3d", one("simplex", 3), n3.clone()),
         ("tiled-simplex3d", tiled_one(3, 4), n3.clone()),
-        ("perlin3d", one("perlin", 3), n3),
+        ("perlin3d", one("perlin", 3), n3.clone()),
+        ("cellular3d", one("cellular", 3), n3),
     ]
 }
 
@@ -68,10 +70,16 @@ fn main() {
         }
         return;
     }
-    let (name, recipe, shape) = workloads()
-        .into_iter()
-        .find(|w| w.0 == a[0])
-        .unwrap_or_else(|| panic!("unknown workload {:?} (try `list`)", a[0]));
+    let (name, recipe, shape) = if a[0].starts_with('{') {
+        // A recipe of its own: the grid's dimensions are the recipe's.
+        let dims = Field::from_json(&a[0]).expect("recipe").dims();
+        ("recipe", a[0].clone(), vec![0; dims])
+    } else {
+        workloads()
+            .into_iter()
+            .find(|w| w.0 == a[0])
+            .unwrap_or_else(|| panic!("unknown workload {:?} (try `list`)", a[0]))
+    };
     let backend: Backend = a.get(1).map_or("scalar", |s| s.as_str()).parse().unwrap();
     assert!(backend.is_available(), "{backend} is not available here");
     let reps: usize = a.get(2).map_or(1, |s| s.parse().expect("REPS"));

@@ -48,7 +48,7 @@
 //!
 //! Cost, measured with callgrind at frequency 0.01 (AVX2 instructions per sample, whole fills:
 //! `examples/count_fill WORKLOAD avx2 REPS SHAPE`, reps 3 minus reps 1, at 1024 x 1024 or
-//! 128^3): value 2D 4.3, perlin 2D 6.5, cellular 2D 32.3, 8-octave perlin fBm 111, perlin 3D
+//! 128^3): value 2D 4.3, perlin 2D 6.5, cellular 2D 22.0 (3D 76.2), 8-octave perlin fBm 111, perlin 3D
 //! 10.8, simplex 2D 20.4 (512 x 512) (the per-point perlin 2D path: about 190). Per row and x
 //! cell add the outer blends (value, perlin; the `2^(D-1)` hash steps only where the outer
 //! cells change) or `3^(D-1)` hash steps (cellular),
@@ -1380,14 +1380,21 @@ trait RowKind {
     ) -> L::F;
 }
 
-/// Cellular's row tables as slices ([`RowKind::View`]): its batches read six entries per outer
-/// neighbour.
+/// Cellular's row tables as rows per outer neighbour ([`RowKind::View`]): its batches read six
+/// entries per outer neighbour.
 struct CellularView<'t> {
-    t: &'t [f32],
-    o: &'t [f32],
-    v: &'t [f32],
+    /// Per outer neighbour its rows of the three tables, each `stride` long (`chunks_exact`,
+    /// so the optimiser knows their length; made once per row, as the iterator's set-up
+    /// divides by the stride).
+    rows: CellularRowsIter<'t>,
     stride: usize,
 }
+
+/// The rows of cellular's three tables, outer neighbour by outer neighbour ([`CellularView`]).
+type CellularRowsIter<'t> = core::iter::Zip<
+    core::iter::Zip<core::slice::ChunksExact<'t, f32>, core::slice::ChunksExact<'t, f32>>,
+    core::slice::ChunksExact<'t, f32>,
+>;
 
 /// One kind's fast octave over a row as a function of its own (see [`BuildJob`] for why).
 struct RowsJob<'a, L: Lane, const D: usize, S, K> {
@@ -2001,11 +2008,11 @@ impl RowKind for CellularRows {
     type State = cellular::CellularPlan;
     type View<'t> = CellularView<'t>;
     fn view(t: &Tables) -> CellularView<'_> {
+        let stride = t.stride.max(1);
+        let rows = t.t.chunks_exact(stride).zip(t.o.chunks_exact(stride));
         CellularView {
-            t: &t.t,
-            o: &t.o,
-            v: &t.v,
-            stride: t.stride,
+            rows: rows.zip(t.v.chunks_exact(stride)),
+            stride,
         }
     }
     fn state(form: RowForm) -> cellular::CellularPlan {
@@ -2067,24 +2074,55 @@ fn cellular_batch<L: Lane, const D: usize>(
     win: Option<(u32, u32)>,
 ) -> L::F {
     let (fx, lane) = (xb.frac, xb.lane);
-    let combos = 3usize.pow(D as u32 - 1);
     let mut near = Nearest::<L>::new();
-    // Each neighbour's entries read where they are used (reading the three shifts of a table
-    // at once, as value and perlin do, measured 5-10% slower here on AVX-512).
-    for j in 0..combos {
-        let row = j * t.stride;
-        let (tr, or) = (&t.t[row..], &t.o[row..]);
-        for (sh, off0) in (-1i32..=1).enumerate() {
-            let [tj] = look::<L, 1>(&tr[sh..], win, lane);
-            let [oj] = look::<L, 1>(&or[sh..], win, lane);
-            let dist =
-                cellular::combine::<L>(cp.metric, oj, cellular::feature_x::<L>(off0, tj) - fx);
-            let value = if matches!(cp.returns, CellularReturn::Cell) {
-                look::<L, 1>(&t.v[row + sh..], win, lane)[0]
-            } else {
-                L::splat(0.0)
-            };
-            near.insert(cp, dist, value);
+    let rows = t.rows.clone();
+    let cell = matches!(cp.returns, CellularReturn::Cell);
+    match win {
+        // The window's entries for the three shifts: in bounds once the window is (checked
+        // once per batch; the window's length is a constant and every row is `stride` long).
+        Some((w, n)) => {
+            let (w, n) = (w as usize, n as usize);
+            assert!(w + n + 2 <= t.stride, "the row tables hold every window");
+            for ((tr, or), vr) in rows {
+                let (ts, os, vs) = (&tr[w..w + n + 2], &or[w..w + n + 2], &vr[w..w + n + 2]);
+                // Each entry read where it is used: read at once, an outer neighbour's
+                // entries spill (and reading the three shifts at once measured 5-10% slower
+                // on AVX-512).
+                for (sh, off0) in (-1i32..=1).enumerate() {
+                    let tj = L::window_f(&ts[sh..sh + n], lane);
+                    let oj = L::window_f(&os[sh..sh + n], lane);
+                    let dist = cellular::combine::<L>(
+                        cp.metric,
+                        oj,
+                        cellular::feature_x::<L>(off0, tj) - fx,
+                    );
+                    let value = if cell {
+                        L::window_f(&vs[sh..sh + n], lane)
+                    } else {
+                        L::splat(0.0)
+                    };
+                    near.insert(cp, dist, value);
+                }
+            }
+        }
+        None => {
+            for ((tr, or), vr) in rows {
+                for (sh, off0) in (-1i32..=1).enumerate() {
+                    let tj = L::gather_f(&tr[sh..], lane);
+                    let oj = L::gather_f(&or[sh..], lane);
+                    let dist = cellular::combine::<L>(
+                        cp.metric,
+                        oj,
+                        cellular::feature_x::<L>(off0, tj) - fx,
+                    );
+                    let value = if cell {
+                        L::gather_f(&vr[sh..], lane)
+                    } else {
+                        L::splat(0.0)
+                    };
+                    near.insert(cp, dist, value);
+                }
+            }
         }
     }
     near.finish(cp)

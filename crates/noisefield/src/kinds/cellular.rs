@@ -126,29 +126,53 @@ impl<L: Lane> Nearest<L> {
     /// returns `cell`).
     #[inline(always)]
     pub fn insert(&mut self, cp: &CellularPlan, dist: L::F, value: L::F) {
-        let nearer = L::lt(dist, self.f1);
-        let second = L::lt(dist, self.f2);
-        self.f2 = L::select(nearer, self.f1, L::select(second, dist, self.f2));
         if matches!(cp.returns, CellularReturn::Cell) {
-            self.cell = L::select(nearer, value, self.cell);
+            self.insert_valued(dist, value);
+        } else {
+            self.insert_distance(dist);
         }
-        self.f1 = L::select(nearer, dist, self.f1);
+    }
+
+    /// [`Nearest::insert`] for a plan that returns `cell`, without the branch on the return.
+    #[inline(always)]
+    pub fn insert_valued(&mut self, dist: L::F, value: L::F) {
+        let nearer = L::lt(dist, self.f1);
+        self.cell = L::select(nearer, value, self.cell);
+        self.insert_distance(dist);
+    }
+
+    /// [`Nearest::insert`] for a plan that returns a distance, without the branch on the
+    /// return: the cell value stays 0.
+    ///
+    /// `f2 = min(f2, max(f1, d))`, then `f1 = min(f1, d)`: the two smallest distances so far,
+    /// counted with multiplicity (a tie with F1 makes F2 equal to it), which is what keeping
+    /// them with strict `<` in visiting order gives, to the bit: distances are never NaN or
+    /// -0 (sums and maxima from +0 of squares and absolute values; a lane whose point does
+    /// not split is replaced by NaN after the kernel), so the minimum of equal distances is
+    /// the same bits whichever it returns. Three operations, with a one-operation dependency
+    /// from one neighbour to the next on each of F1 and F2 (the compare-and-select form was
+    /// five, with three on F2's chain, which bound the grid rows' neighbour loop).
+    #[inline(always)]
+    pub fn insert_distance(&mut self, dist: L::F) {
+        self.f2 = L::min(self.f2, L::max(self.f1, dist));
+        self.f1 = L::min(self.f1, dist);
     }
 
     /// The kernel's output from the distances: see the module documentation.
     #[inline(always)]
     pub fn finish(self, cp: &CellularPlan) -> L::F {
-        let (mut f1, mut f2) = (self.f1, self.f2);
-        if matches!(cp.metric, Metric::Euclidean) {
-            f1 = L::sqrt(f1);
-            f2 = L::sqrt(f2);
-        }
+        // Square roots only of the distances returned: F1 or F2 takes one, and so only
+        // F2 - F1 a second (the slowest operation of a grid row's batch; with one root per
+        // distance before the match, the optimiser computed both for every return).
+        let euclidean = matches!(cp.metric, Metric::Euclidean);
+        let root = |d: L::F| if euclidean { L::sqrt(d) } else { d };
+        let second = matches!(cp.returns, CellularReturn::F2);
+        let one_root = root(if second { self.f2 } else { self.f1 });
         let k = L::splat(cp.inv_bound);
         let one = L::splat(1.0);
         match cp.returns {
-            CellularReturn::F1 => L::min(f1 * k, one),
-            CellularReturn::F2 => L::min(f2 * k, one),
-            CellularReturn::F2MinusF1 => L::min((f2 - f1) * k, one),
+            CellularReturn::F1 | CellularReturn::F2 => L::min(one_root * k, one),
+            CellularReturn::F2MinusF1 => L::min((root(self.f2) - one_root) * k, one),
             CellularReturn::Cell => self.cell,
         }
     }
@@ -233,5 +257,38 @@ impl Kernel for CellularPlan {
         let p = b.split(0);
         let value = b.h.with(Eval::<L, D> { cp: self, p: &p });
         (value, [L::splat(0.0); D])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hash::SplitMix64;
+    use crate::lanes::Scalar;
+
+    /// `insert_distance`'s min/max form keeps, to the bit, the two distances that keeping them
+    /// with strict `<` in visiting order keeps, on sequences with ties (distances drawn from
+    /// few values, +0 among them) and without.
+    #[test]
+    fn min_max_insert_is_the_strict_insert() {
+        let mut rng = SplitMix64::new(11);
+        for case in 0..2000 {
+            let values = if case % 2 == 0 { 4 } else { 1 << 20 };
+            let n = 1 + (rng.next_u64() % 81) as usize;
+            let mut near = Nearest::<Scalar>::new();
+            let (mut f1, mut f2) = (f32::MAX, f32::MAX);
+            for _ in 0..n {
+                let d = (rng.next_u64() % values) as f32 * 0.25;
+                near.insert_distance(d);
+                if d < f1 {
+                    f2 = f1;
+                    f1 = d;
+                } else if d < f2 {
+                    f2 = d;
+                }
+            }
+            assert_eq!(near.f1.to_bits(), f1.to_bits(), "case {case}");
+            assert_eq!(near.f2.to_bits(), f2.to_bits(), "case {case}");
+        }
     }
 }
