@@ -40,6 +40,10 @@ fn recipes() -> Vec<Value> {
                 v.push(json!({"kind": "cellular", "dims": dims, "wavelength": 4,
                               "cellular": {"metric": m, "return": r, "jitter": 0.8}}));
             }
+            // Jitter 0: every feature point at its cell's centre, so distances tie exactly
+            // (F2 = F1 on cell faces, the earlier cell's value for `cell`).
+            v.push(json!({"kind": "cellular", "dims": 2, "wavelength": 4,
+                          "cellular": {"metric": m, "return": r, "jitter": 0.0}}));
         }
     }
     // Tiling simplex octaves in the row form (cells reduced modulo the periods, those near the
