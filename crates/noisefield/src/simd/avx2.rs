@@ -150,9 +150,9 @@ unsafe fn lookup(ptr: *const f32, len: usize, idx: __m256i) -> __m256 {
             _mm256_storeu_si256(i.as_mut_ptr().cast(), idx);
             panic!("noisefield: lane table index out of range: {i:?} for length {len}");
         }
-        // Eight scalar loads assembled with `vpinsrd`: on this project's Zen 2 machine that is
-        // 5-20% faster than `vpgatherdd` (microcoded there) on the table-hash kernels
-        // (docs/PERFORMANCE.md). Every index was checked just above, so each read is in the
+        // Eight scalar loads assembled with `vpinsrd`: 5-20% faster than `vpgatherdd` on the
+        // table-hash kernels on Zen 2 (where the gather is microcoded), and up to 7% on Zen 3
+        // (docs/PERFORMANCE.md, Tried and not kept). Every index was checked just above, so each read is in the
         // table.
         let mut i = [0u32; 8];
         _mm256_storeu_si256(i.as_mut_ptr().cast(), idx);
