@@ -106,6 +106,22 @@ pub trait LatticeHash {
             },
         )
     }
+    /// [`step`](Self::step) where `h` is the same on every lane and lane `i`'s cell words are
+    /// lane 0's cell plus `i` in the hash's words (a row table's x cells, on an axis that does
+    /// not wrap): the same state, for less work where the step reads a table (the table hash
+    /// then reads `N` consecutive entries of its permutation, one vector load, instead of
+    /// `N` entries lane by lane).
+    #[inline(always)]
+    fn step_run<L: Lane>(&self, h: L::U, c: Cell<L>) -> L::U {
+        self.step::<L>(h, c)
+    }
+    /// [`unit`](Self::unit) of [`step_run`](Self::step_run): the lattice values of a run of
+    /// consecutive cells on the last axis, the same bits (the table hash reads them as one
+    /// run of a fused table where the run does not wrap).
+    #[inline(always)]
+    fn unit_run<L: Lane>(&self, h: L::U, c: Cell<L>) -> L::F {
+        self.unit::<L>(self.step_run::<L>(h, c))
+    }
     /// 32 random bits for the cell (gradient selection). Table mode: a value below `m`.
     fn bits<L: Lane>(&self, h: L::U) -> L::U;
     /// The cell's lattice value in [0, 1], endpoints included (the lecture's `latticeNoise`).
@@ -209,6 +225,9 @@ pub struct TableHash {
     pub noise_table: Vec<f32>,
     /// `noise_table[i mod n]` for `i < m`: the last two lookups fused into one.
     value_of: Vec<f32>,
+    /// `value_of[hash_table[s]]` for `s < m`: a last axis's step and the value lookup fused,
+    /// for a run of consecutive cells ([`LatticeHash::unit_run`]).
+    run_value: Vec<f32>,
 }
 
 impl TableHash {
@@ -250,11 +269,13 @@ impl TableHash {
                 ));
             }
         }
-        let value_of = (0..m).map(|i| noise_table[i % n]).collect();
+        let value_of: Vec<f32> = (0..m).map(|i| noise_table[i % n]).collect();
+        let run_value = hash_table.iter().map(|&h| value_of[h as usize]).collect();
         Ok(TableHash {
             hash_table,
             noise_table,
             value_of,
+            run_value,
         })
     }
 
@@ -280,6 +301,17 @@ impl TableHash {
     /// The table size `m` (the period of the field in cells).
     pub fn size(&self) -> u32 {
         self.hash_table.len() as u32
+    }
+
+    /// The table indices `s = (h + c) mod m` of a step ([`LatticeHash::step`]) and lane 0's.
+    #[inline(always)]
+    fn run_start<L: Lane>(&self, h: L::U, c: Cell<L>) -> (L::U, usize) {
+        let m = self.size();
+        let s = L::add_u(c.lo, h); // both < m, so s < 2m
+        let s = L::select_u(L::ge_u(s, L::splat_u(m)), L::sub_u(s, L::splat_u(m)), s);
+        let mut lanes = L::scratch(0u32);
+        L::store_u(s, lanes.as_mut());
+        (s, lanes.as_ref()[0] as usize)
     }
 }
 
@@ -310,6 +342,25 @@ impl LatticeHash for TableHash {
         let s = L::add_u(c.lo, h); // both < m, so s < 2m
         let s = L::select_u(L::ge_u(s, L::splat_u(m)), L::sub_u(s, L::splat_u(m)), s);
         L::gather_u(&self.hash_table, s)
+    }
+    /// With `h` the same on every lane and the cells consecutive modulo `m`, lane `i` reads
+    /// entry `(s_0 + i) mod m`: one contiguous run where `s_0 + N <= m`, else lane by lane.
+    #[inline(always)]
+    fn step_run<L: Lane>(&self, h: L::U, c: Cell<L>) -> L::U {
+        let (s, first) = self.run_start::<L>(h, c);
+        match self.hash_table.get(first..first + L::N) {
+            Some(run) => L::load_u(run),
+            None => L::gather_u(&self.hash_table, s),
+        }
+    }
+    /// `run_value[s_0 + i]`, as [`step_run`](LatticeHash::step_run) reads the permutation.
+    #[inline(always)]
+    fn unit_run<L: Lane>(&self, h: L::U, c: Cell<L>) -> L::F {
+        let (s, first) = self.run_start::<L>(h, c);
+        match self.run_value.get(first..first + L::N) {
+            Some(run) => L::load(run),
+            None => L::gather_f(&self.run_value, s),
+        }
     }
     #[inline(always)]
     fn bits<L: Lane>(&self, h: L::U) -> L::U {
@@ -364,6 +415,20 @@ impl LatticeHash for Hasher {
         match self {
             Hasher::Prime(p) => p.step_hi::<L>(h, lo, hi),
             Hasher::Table(t) => t.step_hi::<L>(h, lo, hi),
+        }
+    }
+    #[inline(always)]
+    fn step_run<L: Lane>(&self, h: L::U, c: Cell<L>) -> L::U {
+        match self {
+            Hasher::Prime(p) => p.step_run::<L>(h, c),
+            Hasher::Table(t) => t.step_run::<L>(h, c),
+        }
+    }
+    #[inline(always)]
+    fn unit_run<L: Lane>(&self, h: L::U, c: Cell<L>) -> L::F {
+        match self {
+            Hasher::Prime(p) => p.unit_run::<L>(h, c),
+            Hasher::Table(t) => t.unit_run::<L>(h, c),
         }
     }
     #[inline(always)]

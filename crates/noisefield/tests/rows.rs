@@ -73,6 +73,20 @@ fn recipes() -> Vec<Value> {
             v.push(r);
         }
     }
+    // The table kinds' x-line runs (`LatticeHash::step_run`, `unit_run`): a table size that is
+    // not a power of two, a table shorter than a batch, and a period on axis 0 (no runs).
+    for kind in ["value", "perlin", "cellular"] {
+        for table in [json!({"size": 24, "noise_size": 7}), json!({"size": 6})] {
+            v.push(
+                json!({"kind": kind, "dims": 2, "hash": "table", "wavelength": 2.5,
+                          "table": table.clone()}),
+            );
+        }
+        v.push(
+            json!({"kind": kind, "dims": 2, "hash": "table", "wavelength": 2.5,
+                      "table": {"size": 16}, "period": [5, 3]}),
+        );
+    }
     // Simplex with a table whose size is not a power of two (split lane by lane: per point).
     for dims in [2, 3] {
         v.push(

@@ -867,19 +867,25 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
                 t.corner.resize(nb * per, 0.0);
                 for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
                     let w = x_words::<L>(xa, o, wm, k);
-                    let mut hs = [L::splat_u(0); 8];
-                    for m in 0..corners {
-                        hs[m] = h.step::<L>(pre[m], w);
-                    }
                     let at = &mut t.corner[kb * per..(kb + 1) * per];
                     match form {
+                        // `value::line_values` of the corners' hashes, the step and the
+                        // lookup fused where the cells run on (`LatticeHash::unit_run`).
                         RowForm::Value(_) => {
-                            let v = value::line_values::<L, H, D>(h, &hs);
                             for m in 0..corners {
-                                L::store(v[m], &mut at[m * L::N..]);
+                                let v = if o.period[0] == 0 {
+                                    h.unit_run::<L>(pre[m], w)
+                                } else {
+                                    h.unit::<L>(h.step::<L>(pre[m], w))
+                                };
+                                L::store(v, &mut at[m * L::N..]);
                             }
                         }
                         RowForm::Perlin(Perlin { grads, .. }) => {
+                            let mut hs = [L::splat_u(0); 8];
+                            for m in 0..corners {
+                                hs[m] = x_step::<L, H>(h, o, pre[m], w);
+                            }
                             let g = perlin::line_gradients::<L, H, D>(grads, h, &hs);
                             for m in 0..corners {
                                 for a in 0..D {
@@ -939,7 +945,7 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
                 }
                 let row = j * len;
                 for k in (0..xa.lines).step_by(L::N) {
-                    let hh = h.step::<L>(pre, x_words::<L>(xa, o, wm, k));
+                    let hh = x_step::<L, H>(h, o, pre, x_words::<L>(xa, o, wm, k));
                     let (tj, oj) = cellular::feature_outer::<L, H, D>(cp, h, hh, &off, &p);
                     L::store(tj, &mut t.t[row + k..]);
                     L::store(oj, &mut t.o[row + k..]);
@@ -1024,6 +1030,18 @@ fn x_words<L: Lane>(xa: &XAxis<L>, o: &Octave, wm: Words, k: usize) -> Cell<L> {
     Cell::<L> {
         lo: L::load_u(lo.as_ref()),
         hi: L::load_u(hi.as_ref()),
+    }
+}
+
+/// The hash step of axis 0 for a batch of a row table's x cells ([`x_words`]), from a state
+/// `pre` that is the same on every lane (the outer axes'): where axis 0 does not wrap the
+/// cells are consecutive ([`LatticeHash::step_run`]).
+#[inline(always)]
+fn x_step<L: Lane, H: LatticeHash>(h: &H, o: &Octave, pre: L::U, w: Cell<L>) -> L::U {
+    if o.period[0] == 0 {
+        h.step_run::<L>(pre, w)
+    } else {
+        h.step::<L>(pre, w)
     }
 }
 
