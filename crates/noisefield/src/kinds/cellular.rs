@@ -164,15 +164,23 @@ impl<L: Lane> Nearest<L> {
         // Square roots only of the distances returned: F1 or F2 takes one, and so only
         // F2 - F1 a second (the slowest operation of a grid row's batch; with one root per
         // distance before the match, the optimiser computed both for every return).
+        // (No closure for the root: closures in kernel code can be compiled outside the
+        // backend's target features.)
         let euclidean = matches!(cp.metric, Metric::Euclidean);
-        let root = |d: L::F| if euclidean { L::sqrt(d) } else { d };
-        let second = matches!(cp.returns, CellularReturn::F2);
-        let one_root = root(if second { self.f2 } else { self.f1 });
+        let first = if matches!(cp.returns, CellularReturn::F2) {
+            self.f2
+        } else {
+            self.f1
+        };
+        let first = if euclidean { L::sqrt(first) } else { first };
         let k = L::splat(cp.inv_bound);
         let one = L::splat(1.0);
         match cp.returns {
-            CellularReturn::F1 | CellularReturn::F2 => L::min(one_root * k, one),
-            CellularReturn::F2MinusF1 => L::min((root(self.f2) - one_root) * k, one),
+            CellularReturn::F1 | CellularReturn::F2 => L::min(first * k, one),
+            CellularReturn::F2MinusF1 => {
+                let f2 = if euclidean { L::sqrt(self.f2) } else { self.f2 };
+                L::min((f2 - first) * k, one)
+            }
             CellularReturn::Cell => self.cell,
         }
     }
