@@ -303,12 +303,18 @@ impl TableHash {
         self.hash_table.len() as u32
     }
 
-    /// The table indices `s = (h + c) mod m` of a step ([`LatticeHash::step`]) and lane 0's.
+    /// The table index `s = (h + c) mod m` of a step ([`LatticeHash::step`]).
     #[inline(always)]
-    fn run_start<L: Lane>(&self, h: L::U, c: Cell<L>) -> (L::U, usize) {
+    fn index<L: Lane>(&self, h: L::U, c: Cell<L>) -> L::U {
         let m = self.size();
         let s = L::add_u(c.lo, h); // both < m, so s < 2m
-        let s = L::select_u(L::ge_u(s, L::splat_u(m)), L::sub_u(s, L::splat_u(m)), s);
+        L::select_u(L::ge_u(s, L::splat_u(m)), L::sub_u(s, L::splat_u(m)), s)
+    }
+
+    /// A step's table indices ([`TableHash::index`]) and lane 0's.
+    #[inline(always)]
+    fn run_start<L: Lane>(&self, h: L::U, c: Cell<L>) -> (L::U, usize) {
+        let s = self.index::<L>(h, c);
         let mut lanes = L::scratch(0u32);
         L::store_u(s, lanes.as_mut());
         (s, lanes.as_ref()[0] as usize)
@@ -338,10 +344,7 @@ impl LatticeHash for TableHash {
     }
     #[inline(always)]
     fn step<L: Lane>(&self, h: L::U, c: Cell<L>) -> L::U {
-        let m = self.size();
-        let s = L::add_u(c.lo, h); // both < m, so s < 2m
-        let s = L::select_u(L::ge_u(s, L::splat_u(m)), L::sub_u(s, L::splat_u(m)), s);
-        L::gather_u(&self.hash_table, s)
+        L::gather_u(&self.hash_table, self.index::<L>(h, c))
     }
     /// With `h` the same on every lane and the cells consecutive modulo `m`, lane `i` reads
     /// entry `(s_0 + i) mod m`: one contiguous run where `s_0 + N <= m`, else lane by lane.

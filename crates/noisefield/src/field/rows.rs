@@ -873,12 +873,7 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
                         // lookup fused where the cells run on (`LatticeHash::unit_run`).
                         RowForm::Value(_) => {
                             for m in 0..corners {
-                                let v = if o.period[0] == 0 {
-                                    h.unit_run::<L>(pre[m], w)
-                                } else {
-                                    h.unit::<L>(h.step::<L>(pre[m], w))
-                                };
-                                L::store(v, &mut at[m * L::N..]);
+                                L::store(x_unit::<L, H>(h, o, pre[m], w), &mut at[m * L::N..]);
                             }
                         }
                         RowForm::Perlin(Perlin { grads, .. }) => {
@@ -1042,6 +1037,17 @@ fn x_step<L: Lane, H: LatticeHash>(h: &H, o: &Octave, pre: L::U, w: Cell<L>) -> 
         h.step_run::<L>(pre, w)
     } else {
         h.step::<L>(pre, w)
+    }
+}
+
+/// [`x_step`]'s lattice values ([`LatticeHash::unit`] of it), through
+/// [`LatticeHash::unit_run`] where the cells are consecutive.
+#[inline(always)]
+fn x_unit<L: Lane, H: LatticeHash>(h: &H, o: &Octave, pre: L::U, w: Cell<L>) -> L::F {
+    if o.period[0] == 0 {
+        h.unit_run::<L>(pre, w)
+    } else {
+        h.unit::<L>(h.step::<L>(pre, w))
     }
 }
 
@@ -2082,6 +2088,16 @@ fn perlin_batch<L: Lane, const D: usize>(
     blend_x::<L, D, false>(n0, n1, s, zero).0
 }
 
+/// The entries `row[cell + shift]` of every lane: from the window's span (`row` holds the
+/// window's `n + 2` entries) or, without a window, by a per-lane gather.
+#[inline(always)]
+fn shifted<L: Lane>(row: &[f32], shift: usize, win: Option<(u32, u32)>, lane: L::U) -> L::F {
+    match win {
+        Some((_, n)) => L::window_f(&row[shift..shift + n as usize], lane),
+        None => L::gather_f(&row[shift..], lane),
+    }
+}
+
 /// One batch of a cellular octave from the row tables: the 3^D neighbours in the order of
 /// [`cellular::eval`], the same operations.
 #[inline(always)]
@@ -2093,54 +2109,37 @@ fn cellular_batch<L: Lane, const D: usize>(
 ) -> L::F {
     let (fx, lane) = (xb.frac, xb.lane);
     let mut near = Nearest::<L>::new();
-    let rows = t.rows.clone();
     let cell = matches!(cp.returns, CellularReturn::Cell);
-    match win {
-        // The window's entries for the three shifts: in bounds once the window is (checked
-        // once per batch; the window's length is a constant and every row is `stride` long).
-        Some((w, n)) => {
-            let (w, n) = (w as usize, n as usize);
-            assert!(w + n + 2 <= t.stride, "the row tables hold every window");
-            for ((tr, or), vr) in rows {
-                let (ts, os, vs) = (&tr[w..w + n + 2], &or[w..w + n + 2], &vr[w..w + n + 2]);
-                // Each entry read where it is used: read at once, an outer neighbour's
-                // entries spill (and reading the three shifts at once measured 5-10% slower
-                // on AVX-512).
-                for (sh, off0) in (-1i32..=1).enumerate() {
-                    let tj = L::window_f(&ts[sh..sh + n], lane);
-                    let oj = L::window_f(&os[sh..sh + n], lane);
-                    let dist = cellular::combine::<L>(
-                        cp.metric,
-                        oj,
-                        cellular::feature_x::<L>(off0, tj) - fx,
-                    );
-                    let value = if cell {
-                        L::window_f(&vs[sh..sh + n], lane)
-                    } else {
-                        L::splat(0.0)
-                    };
-                    near.insert(cp, dist, value);
-                }
+    // With a window, its entries for the three shifts: in bounds once the window is (checked
+    // once per batch; the window's length is a constant and every row is `stride` long).
+    if let Some((w, n)) = win {
+        assert!(
+            w as usize + n as usize + 2 <= t.stride,
+            "the row tables hold every window"
+        );
+    }
+    for ((tr, or), vr) in t.rows.clone() {
+        let (ts, os, vs) = match win {
+            Some((w, n)) => {
+                let (w, n) = (w as usize, n as usize);
+                let span = w..w + n + 2;
+                (&tr[span.clone()], &or[span.clone()], &vr[span])
             }
-        }
-        None => {
-            for ((tr, or), vr) in rows {
-                for (sh, off0) in (-1i32..=1).enumerate() {
-                    let tj = L::gather_f(&tr[sh..], lane);
-                    let oj = L::gather_f(&or[sh..], lane);
-                    let dist = cellular::combine::<L>(
-                        cp.metric,
-                        oj,
-                        cellular::feature_x::<L>(off0, tj) - fx,
-                    );
-                    let value = if cell {
-                        L::gather_f(&vr[sh..], lane)
-                    } else {
-                        L::splat(0.0)
-                    };
-                    near.insert(cp, dist, value);
-                }
-            }
+            None => (tr, or, vr),
+        };
+        // Each entry read where it is used: read at once, an outer neighbour's entries spill
+        // (and reading the three shifts at once measured 5-10% slower on AVX-512).
+        for (sh, off0) in (-1i32..=1).enumerate() {
+            let tj = shifted::<L>(ts, sh, win, lane);
+            let oj = shifted::<L>(os, sh, win, lane);
+            let dist =
+                cellular::combine::<L>(cp.metric, oj, cellular::feature_x::<L>(off0, tj) - fx);
+            let value = if cell {
+                shifted::<L>(vs, sh, win, lane)
+            } else {
+                L::splat(0.0)
+            };
+            near.insert(cp, dist, value);
         }
     }
     near.finish(cp)
