@@ -72,7 +72,17 @@ fn main() {
     }
     let (name, recipe, shape) = if a[0].starts_with('{') {
         // A recipe of its own: the grid's dimensions are the recipe's.
-        let dims = Field::from_json(&a[0]).expect("recipe").dims();
+        let dims = match Field::from_json(&a[0]) {
+            Ok(f) => f.dims(),
+            Err(e) => {
+                eprintln!("count_fill: WORKLOAD is not a valid recipe: {e}");
+                std::process::exit(2);
+            }
+        };
+        if a.get(3).is_none() {
+            eprintln!("count_fill: a recipe needs SHAPE ({dims} sizes joined by 'x', as 256x256)");
+            std::process::exit(2);
+        }
         ("recipe", a[0].clone(), vec![0; dims])
     } else {
         workloads()

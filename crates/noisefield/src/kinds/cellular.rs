@@ -150,8 +150,8 @@ impl<L: Lane> Nearest<L> {
     /// -0 (sums and maxima from +0 of squares and absolute values; a lane whose point does
     /// not split is replaced by NaN after the kernel), so the minimum of equal distances is
     /// the same bits whichever it returns. Three operations, with a one-operation dependency
-    /// from one neighbour to the next on each of F1 and F2 (the compare-and-select form was
-    /// five, with three on F2's chain, which bound the grid rows' neighbour loop).
+    /// from one neighbour to the next on each of F1 and F2 (a compare-and-select insert takes
+    /// five, three of them on F2's chain, which bounds the grid rows' neighbour loop).
     #[inline(always)]
     pub fn insert_distance(&mut self, dist: L::F) {
         self.f2 = L::min(self.f2, L::max(self.f1, dist));
@@ -162,8 +162,8 @@ impl<L: Lane> Nearest<L> {
     #[inline(always)]
     pub fn finish(self, cp: &CellularPlan) -> L::F {
         // Square roots only of the distances returned: F1 or F2 takes one, and so only
-        // F2 - F1 a second (the slowest operation of a grid row's batch; with one root per
-        // distance before the match, the optimiser computed both for every return).
+        // F2 - F1 a second (the slowest operation of a grid row's batch; roots written
+        // before the match are hoisted by the optimiser, both computed for every return).
         // (No closure for the root: closures in kernel code can be compiled outside the
         // backend's target features.)
         let euclidean = matches!(cp.metric, Metric::Euclidean);
