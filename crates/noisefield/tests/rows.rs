@@ -44,6 +44,18 @@ fn recipes() -> Vec<Value> {
             // (F2 = F1 on cell faces, the earlier cell's value for `cell`).
             v.push(json!({"kind": "cellular", "dims": 2, "wavelength": 4,
                           "cellular": {"metric": m, "return": r, "jitter": 0.0}}));
+            v.push(json!({"kind": "cellular", "dims": 3, "wavelength": 3,
+                          "cellular": {"metric": m, "return": r, "jitter": 0.0}}));
+        }
+    }
+    // The rows skip outer neighbours that cannot change the return (`cellular_bounds`): in
+    // 4D, where most are skipped, and at full jitter, where the bounds are tightest.
+    for r in ["f1", "f2", "f2-f1", "cell"] {
+        for (dims, wavelength) in [(4, 2.5), (2, 40.0)] {
+            v.push(
+                json!({"kind": "cellular", "dims": dims, "wavelength": wavelength,
+                          "cellular": {"return": r, "jitter": 1.0}}),
+            );
         }
     }
     // Tiling simplex octaves in the row form (cells reduced modulo the periods, those near the

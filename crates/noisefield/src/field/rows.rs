@@ -20,7 +20,8 @@
 //!    entries (one, two or four permutes; a per-lane gather when the batch spans more cells;
 //!    the common window of `N` has its own copy of the batch code with the length a constant)
 //!    and finishes the kernel: value one blend, perlin two multiply-adds and a blend, cellular
-//!    3^D distance updates.
+//!    up to 3^D distance updates (the outer neighbours in an order of their own, and none of
+//!    those whose distances are all at least the one the return needs: [`cellular_bounds`]).
 //!
 //! Every number is computed by the same function, from the same inputs, as on the per-point
 //! path ([`super::eval_octave`]), only once instead of once per sample; the output is the same
@@ -48,7 +49,7 @@
 //!
 //! Cost, measured with callgrind at frequency 0.01 (AVX2 instructions per sample, whole fills:
 //! `examples/count_fill WORKLOAD avx2 REPS SHAPE`, reps 3 minus reps 1, at 1024 x 1024 or
-//! 128^3): value 2D 4.3, perlin 2D 6.5, cellular 2D 21.6 (3D 76.2), 8-octave perlin fBm 111, perlin 3D
+//! 128^3): value 2D 4.3, perlin 2D 6.5, cellular 2D 18.5 (3D 70.5), 8-octave perlin fBm 111, perlin 3D
 //! 10.8, simplex 2D 20.4 (512 x 512) (the per-point perlin 2D path: about 190). Per row and x
 //! cell add the outer blends (value, perlin; the `2^(D-1)` hash steps only where the outer
 //! cells change) or `3^(D-1)` hash steps (cellular),
@@ -384,11 +385,10 @@ struct Tables {
     a: Vec<f32>,
     /// Perlin: `Q`.
     b: Vec<f32>,
-    /// Cellular, per outer neighbour `j` at `[j * stride + k]`: axis-0 jitter, outer metric,
-    /// cell value.
-    t: Vec<f32>,
-    o: Vec<f32>,
-    v: Vec<f32>,
+    /// Cellular's tables: the axis-0 jitter, the outer metric, the skip bound
+    /// ([`cellular_bounds`]) and the cell value; in each, per outer neighbour in visiting order
+    /// ([`cellular_order`]) its row at `[i * stride + k]`.
+    cellular: [Vec<f32>; CELLULAR_TABLES],
     stride: usize,
     /// Simplex: the row's part of the skew.
     simplex: SimplexRow,
@@ -793,6 +793,9 @@ type CellKey = [[u32; 4]; 4];
 /// last entry, and the builder writes whole batches of N entries.
 const PAD: usize = 4 * 16 + 2;
 
+/// Cellular's tables per row ([`Tables::cellular`]).
+const CELLULAR_TABLES: usize = 4;
+
 /// [`build`] as a function of its own per lane type, hash and dimension.
 ///
 /// **Why the row path is cut into outlined jobs.** Everything a grid fill runs is inlined into
@@ -923,10 +926,11 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
         RowForm::Cellular(cp) => {
             let combos = 3usize.pow(D as u32 - 1);
             t.stride = len;
-            for buf in [&mut t.t, &mut t.o, &mut t.v] {
+            for buf in &mut t.cellular {
                 buf.resize(combos * len, 0.0);
             }
-            for j in 0..combos {
+            let order = cellular_order::<D>(cp, o, x);
+            for (at, &j) in order[..combos].iter().enumerate() {
                 // Outer offsets of neighbour j, axis 1 fastest (as `cellular::eval` counts).
                 let mut off = [0i32; D];
                 let mut rest = j;
@@ -938,21 +942,97 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
                 for a in (1..D).rev() {
                     pre = h.step::<L>(pre, p[a].cell(off[a]));
                 }
-                let row = j * len;
+                let row = at * len;
                 for k in (0..xa.lines).step_by(L::N) {
                     let hh = x_step::<L, H>(h, o, pre, x_words::<L>(xa, o, wm, k));
                     let (tj, oj) = cellular::feature_outer::<L, H, D>(cp, h, hh, &off, &p);
-                    L::store(tj, &mut t.t[row + k..]);
-                    L::store(oj, &mut t.o[row + k..]);
+                    L::store(tj, &mut t.cellular[0][row + k..]);
+                    L::store(oj, &mut t.cellular[1][row + k..]);
                     if matches!(cp.returns, CellularReturn::Cell) {
-                        L::store(h.unit::<L>(hh), &mut t.v[row + k..]);
+                        L::store(h.unit::<L>(hh), &mut t.cellular[3][row + k..]);
                     }
                 }
             }
+            cellular_bounds(xa.lines.div_ceil(L::N) * L::N, combos, t);
         }
         RowForm::Simplex(_) => unreachable!("simplex rows have no row tables"),
     }
     true
+}
+
+/// The order in which a row's batches visit the outer neighbours, as indices `j` of
+/// [`cellular::eval`]'s count (axis 1 fastest). `cell` keeps that order: its ties go to the
+/// earlier cell. F1 and F2 are the two smallest distances with multiplicity, the same whatever
+/// the order (`min` and `max` of numbers that are never NaN or -0), so a distance return visits
+/// them nearest first: by the outer part of the distance to the nearest point of each
+/// neighbour cell, `sum_a g_a^2` over the outer axes with `g = 0` for the sample's own cell, its
+/// fraction `f` for the cell below and `1 - f` above. That makes F1 and F2 small early, so that
+/// more neighbours are skipped ([`cellular_bounds`]); the order is a heuristic and the bits do
+/// not depend on it.
+fn cellular_order<const D: usize>(
+    cp: &cellular::CellularPlan,
+    o: &Octave,
+    x: &[f64; D],
+) -> [usize; 27] {
+    let mut order = [0usize; 27];
+    for (j, at) in order.iter_mut().enumerate() {
+        *at = j;
+    }
+    if matches!(cp.returns, CellularReturn::Cell) {
+        return order;
+    }
+    let mut frac = [0.0f32; D];
+    for a in 1..D {
+        frac[a] = split(x[a] * o.freq).map_or(0.0, |(_, f)| f);
+    }
+    let gap = |j: usize| {
+        let mut rest = j;
+        let mut sum = 0.0f32;
+        for f in frac.iter().skip(1) {
+            let g = match rest % 3 {
+                0 => *f,
+                1 => 0.0,
+                _ => 1.0 - f,
+            };
+            sum += g * g;
+            rest /= 3;
+        }
+        sum
+    };
+    order[..3usize.pow(D as u32 - 1)].sort_unstable_by(|&a, &b| gap(a).total_cmp(&gap(b)));
+    order
+}
+
+/// Cellular's skip bounds into `t.cellular[2]`: per row `i` (in visiting order) and table
+/// entry `k`, `bound_i[k] = min over rows i' >= i of min(o_i'[k], o_i'[k + 1], o_i'[k + 2])`.
+///
+/// A lane whose window entry is `k` reads the outer metric `o` of exactly the entries `k`,
+/// `k + 1`, `k + 2` (one per axis-0 shift), and every distance through an entry is at least
+/// its `o` (`o + x^2`, `o + |x|` or `max(o, |x|)`: a float sum or maximum of non-negative
+/// numbers is at least each of them). So a lane's distances through row `i` and every row
+/// after it are at least its `bound_i`. A batch stops at row `i` when the distance its return
+/// needs (F1, or F2 for `f2` and `f2-f1`) is below that bound on every lane: inserting `d >=
+/// F1` leaves F1 and the nearest cell as they are, and `d >= F2 >= F1` leaves both
+/// ([`Nearest::below`]), so the output is the same to the bit. Only the first `written`
+/// entries (every entry a lane of the row reads) get bounds. Cost per row: two passes over the
+/// `3^(D-1)` rows of `written` entries.
+#[inline(always)]
+fn cellular_bounds(written: usize, combos: usize, t: &mut Tables) {
+    let len = t.stride;
+    let [_, outer, bound, _] = &mut t.cellular;
+    for (b, o) in bound.chunks_exact_mut(len).zip(outer.chunks_exact(len)) {
+        let o3 = o.iter().zip(&o[1..]).zip(&o[2..]);
+        for (bk, ((o0, o1), o2)) in b[..written].iter_mut().zip(o3) {
+            *bk = o0.min(*o1).min(*o2);
+        }
+    }
+    for i in (1..combos).rev() {
+        let (before, after) = bound.split_at_mut(i * len);
+        let (prev, next) = (&mut before[(i - 1) * len..][..written], &after[..written]);
+        for (p, n) in prev.iter_mut().zip(next) {
+            *p = p.min(*n);
+        }
+    }
 }
 
 /// A simplex octave's row: the outer axes' part of the skewed split into `t.simplex` (a
@@ -1404,21 +1484,25 @@ trait RowKind {
     ) -> L::F;
 }
 
-/// Cellular's row tables as rows per outer neighbour ([`RowKind::View`]): its batches read six
-/// entries per outer neighbour.
+/// The rows of cellular's four tables (jitter, outer metric, skip bound, cell value), outer
+/// neighbour by outer neighbour ([`CellularView`]).
+type CellularRowsIter<'t> = core::iter::Zip<
+    core::iter::Zip<
+        core::iter::Zip<core::slice::ChunksExact<'t, f32>, core::slice::ChunksExact<'t, f32>>,
+        core::slice::ChunksExact<'t, f32>,
+    >,
+    core::slice::ChunksExact<'t, f32>,
+>;
+
+/// Cellular's row tables as rows per outer neighbour ([`RowKind::View`]): its batches read
+/// seven entries per outer neighbour they visit.
 struct CellularView<'t> {
-    /// Per outer neighbour its rows of the three tables, each `stride` long (`chunks_exact`,
+    /// Per outer neighbour its rows of the four tables, each `stride` long (`chunks_exact`,
     /// so the optimiser knows their length; made once per row, as the iterator's set-up
     /// divides by the stride).
     rows: CellularRowsIter<'t>,
     stride: usize,
 }
-
-/// The rows of cellular's three tables, outer neighbour by outer neighbour ([`CellularView`]).
-type CellularRowsIter<'t> = core::iter::Zip<
-    core::iter::Zip<core::slice::ChunksExact<'t, f32>, core::slice::ChunksExact<'t, f32>>,
-    core::slice::ChunksExact<'t, f32>,
->;
 
 /// One kind's fast octave over a row as a function of its own (see [`BuildJob`] for why).
 struct RowsJob<'a, L: Lane, const D: usize, S, K> {
@@ -2033,9 +2117,11 @@ impl RowKind for CellularRows {
     type View<'t> = CellularView<'t>;
     fn view(t: &Tables) -> CellularView<'_> {
         let stride = t.stride.max(1);
-        let rows = t.t.chunks_exact(stride).zip(t.o.chunks_exact(stride));
+        let [jitter, outer, bound, value] = &t.cellular;
+        let rows = jitter.chunks_exact(stride).zip(outer.chunks_exact(stride));
+        let rows = rows.zip(bound.chunks_exact(stride));
         CellularView {
-            rows: rows.zip(t.v.chunks_exact(stride)),
+            rows: rows.zip(value.chunks_exact(stride)),
             stride,
         }
     }
@@ -2098,8 +2184,18 @@ fn shifted<L: Lane>(row: &[f32], shift: usize, win: Option<(u32, u32)>, lane: L:
     }
 }
 
-/// One batch of a cellular octave from the row tables: the 3^D neighbours in the order of
-/// [`cellular::eval`], the same operations.
+/// The window's `n + 2` entries of a row (all of it without a window).
+#[inline(always)]
+fn span(row: &[f32], win: Option<(u32, u32)>) -> &[f32] {
+    match win {
+        Some((w, n)) => &row[w as usize..w as usize + n as usize + 2],
+        None => row,
+    }
+}
+
+/// One batch of a cellular octave from the row tables: the 3^D neighbours with the same
+/// operations as [`cellular::eval`], the outer neighbours in the order of [`cellular_order`],
+/// stopping where no later one can change the result ([`cellular_bounds`]).
 #[inline(always)]
 fn cellular_batch<L: Lane, const D: usize>(
     cp: &cellular::CellularPlan,
@@ -2118,15 +2214,12 @@ fn cellular_batch<L: Lane, const D: usize>(
             "the row tables hold every window"
         );
     }
-    for ((tr, or), vr) in t.rows.clone() {
-        let (ts, os, vs) = match win {
-            Some((w, n)) => {
-                let (w, n) = (w as usize, n as usize);
-                let span = w..w + n + 2;
-                (&tr[span.clone()], &or[span.clone()], &vr[span])
-            }
-            None => (tr, or, vr),
-        };
+    let needs_f2 = matches!(cp.returns, CellularReturn::F2 | CellularReturn::F2MinusF1);
+    for (((tr, or), br), vr) in t.rows.clone() {
+        if near.below(needs_f2, shifted::<L>(span(br, win), 0, win, lane)) {
+            break;
+        }
+        let (ts, os) = (span(tr, win), span(or, win));
         // Each entry read where it is used: read at once, an outer neighbour's entries spill
         // (and reading the three shifts at once measured 5-10% slower on AVX-512).
         for (sh, off0) in (-1i32..=1).enumerate() {
@@ -2135,7 +2228,7 @@ fn cellular_batch<L: Lane, const D: usize>(
             let dist =
                 cellular::combine::<L>(cp.metric, oj, cellular::feature_x::<L>(off0, tj) - fx);
             let value = if cell {
-                shifted::<L>(vs, sh, win, lane)
+                shifted::<L>(span(vr, win), sh, win, lane)
             } else {
                 L::splat(0.0)
             };

@@ -14,8 +14,9 @@
 //! * Domain: any finite point. Period: none (prime hash); `m` (table hash); `period` if set
 //!   (neighbour cells are wrapped before hashing; the geometry is not).
 //! * Cost: 3^D cells, each D hash steps and D extra hash draws. Along a grid row the feature
-//!   points are shared by every sample of a cell ([`feature_outer`]), leaving 3^D distance
-//!   updates per sample.
+//!   points are shared by every sample of a cell ([`feature_outer`]), leaving at most 3^D
+//!   distance updates per sample (fewer where the nearer neighbours settle the result: see
+//!   `field::rows`).
 //! * Order of operations: the metric accumulates axes 1, 2, ... first and axis 0 last; the
 //!   3^D cells are visited with the offset on axis 0 varying fastest.
 //! * Gradient: not offered.
@@ -156,6 +157,16 @@ impl<L: Lane> Nearest<L> {
     pub fn insert_distance(&mut self, dist: L::F) {
         self.f2 = L::min(self.f2, L::max(self.f1, dist));
         self.f1 = L::min(self.f1, dist);
+    }
+
+    /// Whether the distance the return needs, F2 (`needs_f2`) or F1, is below `bound` on
+    /// every lane: then no distance of at least its lane's `bound` can change the output
+    /// (inserting `d >= F1` leaves F1 and the nearest cell, `d >= F2` both distances, as they
+    /// are).
+    #[inline(always)]
+    pub fn below(&self, needs_f2: bool, bound: L::F) -> bool {
+        let f = if needs_f2 { self.f2 } else { self.f1 };
+        L::all(L::lt(f, bound))
     }
 
     /// The kernel's output from the distances: see the module documentation.
