@@ -929,7 +929,7 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
             for buf in &mut t.cellular {
                 buf.resize(combos * len, 0.0);
             }
-            let order = cellular_order::<D>(cp, o, x);
+            let order = cellular_order::<L, D>(cp, &p);
             for (at, &j) in order[..combos].iter().enumerate() {
                 // Outer offsets of neighbour j, axis 1 fastest (as `cellular::eval` counts).
                 let mut off = [0i32; D];
@@ -964,15 +964,14 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
 /// [`cellular::eval`]'s count (axis 1 fastest). `cell` keeps that order: its ties go to the
 /// earlier cell. F1 and F2 are the two smallest distances with multiplicity, the same whatever
 /// the order (`min` and `max` of numbers that are never NaN or -0), so a distance return visits
-/// them nearest first: by the outer part of the distance to the nearest point of each
-/// neighbour cell, `sum_a g_a^2` over the outer axes with `g = 0` for the sample's own cell, its
-/// fraction `f` for the cell below and `1 - f` above. That makes F1 and F2 small early, so that
-/// more neighbours are skipped ([`cellular_bounds`]); the order is a heuristic and the bits do
-/// not depend on it.
-fn cellular_order<const D: usize>(
+/// them nearest first ([`NEAREST_FIRST`]), with each outer axis' nearer neighbour cell the one
+/// on the side of the row's fraction (below for `f < 1/2`). That makes F1 and F2 small early,
+/// so that more neighbours are skipped ([`cellular_bounds`]); the order is a heuristic and the
+/// bits do not depend on it. Cost: `3^(D-1) (D-1)` steps per row.
+#[inline(always)]
+fn cellular_order<L: Lane, const D: usize>(
     cp: &cellular::CellularPlan,
-    o: &Octave,
-    x: &[f64; D],
+    p: &[Axis<L>; D],
 ) -> [usize; 27] {
     let mut order = [0usize; 27];
     for (j, at) in order.iter_mut().enumerate() {
@@ -981,26 +980,60 @@ fn cellular_order<const D: usize>(
     if matches!(cp.returns, CellularReturn::Cell) {
         return order;
     }
-    let mut frac = [0.0f32; D];
+    // Per outer axis the offset digit (offset + 1) of rank 0, 1, 2: own, nearer, farther
+    // (the row's fraction is the same on every lane).
+    let mut digit = [[1usize, 0, 2]; 4];
     for a in 1..D {
-        frac[a] = split(x[a] * o.freq).map_or(0.0, |(_, f)| f);
-    }
-    let gap = |j: usize| {
-        let mut rest = j;
-        let mut sum = 0.0f32;
-        for f in frac.iter().skip(1) {
-            let g = match rest % 3 {
-                0 => *f,
-                1 => 0.0,
-                _ => 1.0 - f,
-            };
-            sum += g * g;
-            rest /= 3;
+        if !L::all(L::lt(p[a].frac, L::splat(0.5))) {
+            digit[a] = [1, 2, 0];
         }
-        sum
-    };
-    order[..3usize.pow(D as u32 - 1)].sort_unstable_by(|&a, &b| gap(a).total_cmp(&gap(b)));
+    }
+    let combos = 3usize.pow(D as u32 - 1);
+    for (at, ranks) in order.iter_mut().zip(&NEAREST_FIRST[D - 1]).take(combos) {
+        let (mut j, mut place) = (0, 1);
+        for a in 1..D {
+            j += digit[a][ranks[a - 1] as usize] * place;
+            place *= 3;
+        }
+        *at = j;
+    }
     order
+}
+
+/// Per number `m` of outer axes (0 to 3), their `3^m` outer neighbours as per-axis ranks (0
+/// the sample's own cell, 1 the nearer neighbour, 2 the farther) by their typical gap: the sum
+/// over the axes of 0, 1 or 9 for the three ranks (the squares of a nearer gap of about 1/4
+/// cell and a farther of about 3/4), ties in count order.
+const NEAREST_FIRST: [[[u8; 3]; 27]; 4] = [
+    nearest_first(0),
+    nearest_first(1),
+    nearest_first(2),
+    nearest_first(3),
+];
+
+const fn nearest_first(axes: u32) -> [[u8; 3]; 27] {
+    const WEIGHT: [u32; 3] = [0, 1, 9];
+    let mut out = [[0u8; 3]; 27];
+    let mut key = [0u32; 27];
+    let count = 3usize.pow(axes);
+    let mut n = 0;
+    while n < count {
+        let ranks = [(n % 3) as u8, ((n / 3) % 3) as u8, (n / 9) as u8];
+        let weight =
+            WEIGHT[ranks[0] as usize] + WEIGHT[ranks[1] as usize] + WEIGHT[ranks[2] as usize];
+        let k = weight * 32 + n as u32;
+        // Insertion into the sorted prefix.
+        let mut at = n;
+        while at > 0 && key[at - 1] > k {
+            key[at] = key[at - 1];
+            out[at] = out[at - 1];
+            at -= 1;
+        }
+        key[at] = k;
+        out[at] = ranks;
+        n += 1;
+    }
+    out
 }
 
 /// Cellular's skip bounds into `t.cellular[2]`: per row `i` (in visiting order) and table
@@ -1014,23 +1047,29 @@ fn cellular_order<const D: usize>(
 /// needs (F1, or F2 for `f2` and `f2-f1`) is below that bound on every lane: inserting `d >=
 /// F1` leaves F1 and the nearest cell as they are, and `d >= F2 >= F1` leaves both
 /// ([`Nearest::below`]), so the output is the same to the bit. Only the first `written`
-/// entries (every entry a lane of the row reads) get bounds. Cost per row: two passes over the
-/// `3^(D-1)` rows of `written` entries.
+/// entries get bounds (every entry a lane of the row reads, `k + 2 < lines`), and row 0 none
+/// (it is checked with F1 = F2 = `f32::MAX`, which no finite bound exceeds). Cost per row: one
+/// pass over `3^(D-1) - 1` rows of `written` entries.
 #[inline(always)]
 fn cellular_bounds(written: usize, combos: usize, t: &mut Tables) {
     let len = t.stride;
     let [_, outer, bound, _] = &mut t.cellular;
-    for (b, o) in bound.chunks_exact_mut(len).zip(outer.chunks_exact(len)) {
-        let o3 = o.iter().zip(&o[1..]).zip(&o[2..]);
-        for (bk, ((o0, o1), o2)) in b[..written].iter_mut().zip(o3) {
-            *bk = o0.min(*o1).min(*o2);
-        }
-    }
+    // `vminps` (the numbers are never NaN).
+    let least = |a: f32, b: f32| if a < b { a } else { b };
+    // Row 0 needs none: the batch checks it with F1 = F2 = f32::MAX, never below a bound.
     for i in (1..combos).rev() {
-        let (before, after) = bound.split_at_mut(i * len);
-        let (prev, next) = (&mut before[(i - 1) * len..][..written], &after[..written]);
-        for (p, n) in prev.iter_mut().zip(next) {
-            *p = p.min(*n);
+        let o = &outer[i * len..][..written + 2];
+        let o3 = o.iter().zip(&o[1..]).zip(&o[2..]);
+        let (this, after) = bound.split_at_mut((i + 1) * len);
+        let b = &mut this[i * len..][..written];
+        if i + 1 == combos {
+            for (bk, ((o0, o1), o2)) in b.iter_mut().zip(o3) {
+                *bk = least(least(*o0, *o1), *o2);
+            }
+        } else {
+            for ((bk, next), ((o0, o1), o2)) in b.iter_mut().zip(&after[..written]).zip(o3) {
+                *bk = least(least(least(*o0, *o1), *o2), *next);
+            }
         }
     }
 }
