@@ -49,7 +49,7 @@
 //!
 //! Cost, measured with callgrind at frequency 0.01 (AVX2 instructions per sample, whole fills:
 //! `examples/count_fill WORKLOAD avx2 REPS SHAPE`, reps 3 minus reps 1, at 1024 x 1024 or
-//! 128^3): value 2D 4.3, perlin 2D 6.5, cellular 2D 18.5 (3D 70.5), 8-octave perlin fBm 111, perlin 3D
+//! 128^3): value 2D 4.3, perlin 2D 6.5, cellular 2D 18.1 (3D 59.6), 8-octave perlin fBm 111, perlin 3D
 //! 10.8, simplex 2D 20.4 (512 x 512) (the per-point perlin 2D path: about 190). Per row and x
 //! cell add the outer blends (value, perlin; the `2^(D-1)` hash steps only where the outer
 //! cells change) or `3^(D-1)` hash steps (cellular),
