@@ -282,6 +282,31 @@ fn simplex_rows_across_high_word_boundaries_give_the_per_point_bits() {
     }
 }
 
+/// The row tables kept from row to row (value and perlin corners, cellular feature points) are
+/// keyed by the words of the row's outer cells at offsets -1, 0 and +1. With a table of 4 and a
+/// period of 7 on axis 1 the words are `(c mod 7) mod 4`, and rows 4 cells apart step from
+/// cell 0 to 4: the same words at offsets 0 and +1, not at -1 (6 -> 2 against 3), which
+/// cellular's neighbours read.
+#[test]
+fn rows_kept_from_row_to_row_are_keyed_by_every_cell_they_read() {
+    let g = Grid::new(&[64, 16])
+        .unwrap()
+        .with_step(&[0.01, 4.0])
+        .unwrap();
+    let pts = coords(&g, g.shape());
+    for kind in ["value", "perlin", "cellular"] {
+        for ret in ["f1", "cell"] {
+            let mut r = json!({"kind": kind, "dims": 2, "hash": "table", "wavelength": 1,
+                               "table": {"size": 4}, "period": [64, 7]});
+            if kind == "cellular" {
+                r["cellular"] = json!({"return": ret});
+            }
+            let f = Field::from_json(&r.to_string()).unwrap();
+            assert_grid_is_points(&f, &g, &pts, &r.to_string());
+        }
+    }
+}
+
 /// Every backend's grid fill of `g` equals the scalar point fill of its coordinates `pts`, to
 /// the bit (`what` names the case in a failure).
 fn assert_grid_is_points(f: &Field, g: &Grid, pts: &[f64], what: &str) {

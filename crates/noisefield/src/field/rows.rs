@@ -462,14 +462,24 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                 // sample of the cell, so the branches cost little (callgrind, instructions per
                 // sample: value, perlin and cellular 2D rows within 1, cellular 3D 228 -> 231),
                 // and the builds are compiled once instead of twice.
-                Plan::Fast(xa) => L::outline(BuildJob::<L, Hasher, D> {
-                    form,
-                    o,
-                    h: &o.hasher,
-                    x: &x,
-                    xa,
-                    t,
-                }),
+                Plan::Fast(xa) => match form {
+                    RowForm::Cellular(cp) => L::outline(CellularBuildJob::<L, Hasher, D> {
+                        cp,
+                        o,
+                        h: &o.hasher,
+                        x: &x,
+                        xa,
+                        t,
+                    }),
+                    _ => L::outline(BuildJob::<L, Hasher, D> {
+                        form,
+                        o,
+                        h: &o.hasher,
+                        x: &x,
+                        xa,
+                        t,
+                    }),
+                },
                 Plan::Simplex(_) if const { no_simplex_rows::<L>() } => {
                     unreachable!("no simplex rows")
                 }
@@ -758,7 +768,7 @@ fn outer<L: Lane, const D: usize>(
     }; D];
     let mut s = [zero; D];
     let mut ds = [zero; D];
-    let mut key = [[0u32; 4]; 4];
+    let mut key = [[0u32; 6]; 4];
     for a in 1..D {
         let (c, fr) = split(x[a] * o.freq)?;
         p[a].frac = L::splat(fr);
@@ -768,10 +778,8 @@ fn outer<L: Lane, const D: usize>(
                 lo: L::splat_u(w.lo),
                 hi: L::splat_u(w.hi),
             };
-            if k >= 1 {
-                key[a][2 * (k - 1)] = w.lo;
-                key[a][2 * (k - 1) + 1] = w.hi;
-            }
+            key[a][2 * k] = w.lo;
+            key[a][2 * k + 1] = w.hi;
         }
         if let RowForm::Value(Value { interp: cv }) | RowForm::Perlin(Perlin { interp: cv, .. }) =
             form
@@ -782,12 +790,12 @@ fn outer<L: Lane, const D: usize>(
     Some((p, s, ds, key))
 }
 
-/// The hash words (low, high) of a row's outer cells at offsets 0 and +1 (axes 1..), all that
-/// the x-line corners read, so rows with the same key have the same corner hashes. Offset 0's
-/// words alone do not fix those of +1 where a table hash meets a period that the table size
-/// does not divide: the words are `(c mod P) mod m`, and cells 0 and P - 1 can share them while
-/// their +1 cells do not.
-type CellKey = [[u32; 4]; 4];
+/// The hash words (low, high) of a row's outer cells at offsets -1, 0 and +1 (axes 1..), all
+/// that the x-line corners (offsets 0 and +1) and cellular's neighbours read, so rows with the
+/// same key have the same hashes. Offset 0's words alone do not fix those of the others where a
+/// table hash meets a period that the table size does not divide: the words are
+/// `(c mod P) mod m`, and cells 0 and P - 1 can share them while their +1 cells do not.
+type CellKey = [[u32; 6]; 4];
 
 /// Room past the last table entry: a window of up to 4N entries (N <= 16) may start at the
 /// last entry, and the builder writes whole batches of N entries.
@@ -923,40 +931,110 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
                 }
             }
         }
-        RowForm::Cellular(cp) => {
-            let combos = 3usize.pow(D as u32 - 1);
-            t.stride = len;
-            for buf in &mut t.cellular {
-                buf.resize(combos * len, 0.0);
-            }
-            let order = cellular_order::<L, D>(cp, &p);
-            for (at, &j) in order[..combos].iter().enumerate() {
-                // Outer offsets of neighbour j, axis 1 fastest (as `cellular::eval` counts).
-                let mut off = [0i32; D];
-                let mut rest = j;
-                for oa in off.iter_mut().skip(1) {
-                    *oa = (rest % 3) as i32 - 1;
-                    rest /= 3;
-                }
-                let mut pre = h.start::<L>();
-                for a in (1..D).rev() {
-                    pre = h.step::<L>(pre, p[a].cell(off[a]));
-                }
-                let row = at * len;
-                for k in (0..xa.lines).step_by(L::N) {
-                    let hh = x_step::<L, H>(h, o, pre, x_words::<L>(xa, o, wm, k));
-                    let (tj, oj) = cellular::feature_outer::<L, H, D>(cp, h, hh, &off, &p);
-                    L::store(tj, &mut t.cellular[0][row + k..]);
-                    L::store(oj, &mut t.cellular[1][row + k..]);
-                    if matches!(cp.returns, CellularReturn::Cell) {
-                        L::store(h.unit::<L>(hh), &mut t.cellular[3][row + k..]);
-                    }
-                }
-            }
-            cellular_bounds(xa.lines.div_ceil(L::N) * L::N, combos, t);
-        }
+        RowForm::Cellular(_) => unreachable!("cellular rows build in `build_cellular`"),
         RowForm::Simplex(_) => unreachable!("simplex rows have no row tables"),
     }
+    true
+}
+
+/// [`build_cellular`] as a function of its own (a job, as [`BuildJob`]): compiled apart from
+/// the value and perlin builds, whose loops it would otherwise share a function with.
+struct CellularBuildJob<'a, L: Lane, H, const D: usize> {
+    cp: &'a cellular::CellularPlan,
+    o: &'a Octave,
+    h: &'a H,
+    x: &'a [f64; D],
+    xa: &'a XAxis<L>,
+    t: &'a mut Tables,
+}
+
+impl<L: Lane, H: LatticeHash, const D: usize> LaneJob<L> for CellularBuildJob<'_, L, H, D> {
+    type Output = bool;
+    #[inline(always)]
+    fn call(self) -> bool {
+        build_cellular::<L, H, D>(self.cp, self.o, self.h, self.x, self.xa, self.t)
+    }
+}
+
+/// [`build`] for cellular: per outer neighbour in visiting order ([`cellular_order`]) its
+/// axis-0 jitter, outer metric and cell value per x-line, and the skip bounds
+/// ([`cellular_bounds`]). `false` when an outer coordinate does not split.
+#[inline(always)]
+fn build_cellular<L: Lane, H: LatticeHash, const D: usize>(
+    cp: &cellular::CellularPlan,
+    o: &Octave,
+    h: &H,
+    x: &[f64; D],
+    xa: &XAxis<L>,
+    t: &mut Tables,
+) -> bool {
+    let wm = match &o.hasher {
+        Hasher::Table(th) => Words::Table(th.size()),
+        Hasher::Prime(_) => Words::Prime,
+    };
+    let form = RowForm::Cellular(cp);
+    let Some((p, _, _, key)) = outer::<L, D>(form, o, x, wm) else {
+        return false;
+    };
+    let len = xa.lines + PAD;
+    let combos = 3usize.pow(D as u32 - 1);
+    t.stride = len;
+    for buf in &mut t.cellular {
+        buf.resize(combos * len, 0.0);
+    }
+    // The neighbours' feature points depend only on the cells: they are kept from row
+    // to row while the row's outer cells stay the same, and only the outer metric is
+    // redone ([`cellular::feature_point`], [`cellular::outer_metric`]). Per neighbour
+    // `j` in count order, `D + 1` rows of `len`: the axis-0 jitter, the cell value and
+    // the feature point's coordinates on axes 1.. (at `(j * (D + 1) + 1 + a) * len`).
+    let per = (D + 1) * len;
+    if t.key != Some(key) || t.corner.len() != combos * per {
+        t.corner.resize(combos * per, 0.0);
+        for j in 0..combos {
+            // Outer offsets of neighbour j, axis 1 fastest (as `cellular::eval` counts).
+            let mut off = [0i32; D];
+            let mut rest = j;
+            for oa in off.iter_mut().skip(1) {
+                *oa = (rest % 3) as i32 - 1;
+                rest /= 3;
+            }
+            let mut pre = h.start::<L>();
+            for a in (1..D).rev() {
+                pre = h.step::<L>(pre, p[a].cell(off[a]));
+            }
+            let at = &mut t.corner[j * per..(j + 1) * per];
+            for k in (0..xa.lines).step_by(L::N) {
+                let hh = x_step::<L, H>(h, o, pre, x_words::<L>(xa, o, wm, k));
+                let (tj, fj) = cellular::feature_point::<L, H, D>(cp, h, hh, &off);
+                L::store(tj, &mut at[k..]);
+                if matches!(cp.returns, CellularReturn::Cell) {
+                    L::store(h.unit::<L>(hh), &mut at[len + k..]);
+                }
+                for a in 1..D {
+                    L::store(fj[a], &mut at[(1 + a) * len + k..]);
+                }
+            }
+        }
+        t.key = Some(key);
+    }
+    let order = cellular_order::<L, D>(cp, &p);
+    for (at, &j) in order[..combos].iter().enumerate() {
+        let from = &t.corner[j * per..(j + 1) * per];
+        let row = at * len;
+        for k in (0..xa.lines).step_by(L::N) {
+            let mut fj = [L::splat(0.0); D];
+            for a in 1..D {
+                fj[a] = L::load(&from[(1 + a) * len + k..]);
+            }
+            let oj = cellular::outer_metric::<L, D>(cp, &fj, &p);
+            L::store(L::load(&from[k..]), &mut t.cellular[0][row + k..]);
+            L::store(oj, &mut t.cellular[1][row + k..]);
+            if matches!(cp.returns, CellularReturn::Cell) {
+                L::store(L::load(&from[len + k..]), &mut t.cellular[3][row + k..]);
+            }
+        }
+    }
+    cellular_bounds(xa.lines.div_ceil(L::N) * L::N, combos, t);
     true
 }
 

@@ -75,7 +75,8 @@ pub fn combine<L: Lane>(metric: Metric, acc: L::F, d: L::F) -> L::F {
 /// position: `t = jitter (r_0 - 1/2)` (the axis-0 jitter) and the metric accumulated over the
 /// outer axes 1.. (`acc` from 0, axis 1 first). `hh`: the neighbour cell's hash; `off`: its
 /// offsets from the sample's cell. Axis 0 is added last ([`feature_x`], [`combine`]), which
-/// lets a grid row compute this once per x cell (`field::rows`).
+/// lets a grid row compute this once per x cell (`field::rows`), and the feature point
+/// ([`feature_point`]) once per x cell while the row's outer cells stay the same.
 #[inline(always)]
 pub fn feature_outer<L: Lane, H: LatticeHash, const D: usize>(
     cp: &CellularPlan,
@@ -84,16 +85,43 @@ pub fn feature_outer<L: Lane, H: LatticeHash, const D: usize>(
     off: &[i32; D],
     p: &[Axis<L>; D],
 ) -> (L::F, L::F) {
+    let (t, feature) = feature_point::<L, H, D>(cp, h, hh, off);
+    (t, outer_metric::<L, D>(cp, &feature, p))
+}
+
+/// A neighbour cell's feature point relative to the sample's cell: the axis-0 jitter `t =
+/// jitter (r_0 - 1/2)`, and on each outer axis `a` (index 0 unused) `off_a + 1/2 + jitter
+/// (r_a - 1/2)`, with `r_a = unit_k(hh, a + 1)`. Depends on the cells only.
+#[inline(always)]
+pub fn feature_point<L: Lane, H: LatticeHash, const D: usize>(
+    cp: &CellularPlan,
+    h: &H,
+    hh: L::U,
+    off: &[i32; D],
+) -> (L::F, [L::F; D]) {
     let half = L::splat(0.5);
     let jit = L::splat(cp.jitter);
-    let mut acc = L::splat(0.0);
+    let mut feature = [L::splat(0.0); D];
     for a in 1..D {
         let r = h.unit_k::<L>(hh, a as u32 + 1);
-        let feature = L::splat(off[a] as f32) + half + jit * (r - half);
-        acc = combine::<L>(cp.metric, acc, feature - p[a].frac);
+        feature[a] = L::splat(off[a] as f32) + half + jit * (r - half);
     }
-    let t = jit * (h.unit_k::<L>(hh, 1) - half);
-    (t, acc)
+    (jit * (h.unit_k::<L>(hh, 1) - half), feature)
+}
+
+/// The metric over the outer axes from a feature point ([`feature_point`]): `combine`d from 0,
+/// axis 1 first, of `feature_a - frac_a`.
+#[inline(always)]
+pub fn outer_metric<L: Lane, const D: usize>(
+    cp: &CellularPlan,
+    feature: &[L::F; D],
+    p: &[Axis<L>; D],
+) -> L::F {
+    let mut acc = L::splat(0.0);
+    for a in 1..D {
+        acc = combine::<L>(cp.metric, acc, feature[a] - p[a].frac);
+    }
+    acc
 }
 
 /// The axis-0 coordinate of a feature point relative to the sample's cell:
