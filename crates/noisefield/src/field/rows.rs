@@ -11,10 +11,12 @@
 //! 2. per row, splits the outer coordinates once and builds a **row table**, one entry per x
 //!    cell the row touches: value: the outer blend `A` of the x-line ([`value::line`]); perlin:
 //!    `P` and `Q` ([`perlin::line`]); cellular: per outer neighbour, the axis-0 jitter `t`, the
-//!    metric over the outer axes, and the cell value ([`cellular::feature_outer`]). For value
-//!    and perlin the x-line corners' hashes and lattice values or gradients depend only on the
-//!    cells, so they are kept from row to row while the row's outer cells stay the same
-//!    ([`value::line_values`], [`perlin::line_gradients`]), and a row redoes only the blends;
+//!    metric over the outer axes, and the cell value ([`cellular::feature_outer`]). The x-line
+//!    corners' hashes and lattice values or gradients (value, perlin) and the neighbours'
+//!    feature points (cellular) depend only on the cells, so they are kept from row to row
+//!    while the row's outer cells stay the same ([`value::line_values`],
+//!    [`perlin::line_gradients`], [`cellular::feature_point`]), and a row redoes only the
+//!    blends or the outer metric;
 //! 3. per batch of `L::N` samples, reads the table entries of each lane's cell with `vpermps`
 //!    (`i8x16.swizzle` on simd128: [`Lane::window_f`]) from a window of `N`, `2N` or `4N`
 //!    entries (one, two or four permutes; a per-lane gather when the batch spans more cells;
@@ -49,11 +51,10 @@
 //!
 //! Cost, measured with callgrind at frequency 0.01 (AVX2 instructions per sample, whole fills:
 //! `examples/count_fill WORKLOAD avx2 REPS SHAPE`, reps 3 minus reps 1, at 1024 x 1024 or
-//! 128^3): value 2D 4.3, perlin 2D 6.5, cellular 2D 18.1 (3D 59.6), 8-octave perlin fBm 111, perlin 3D
+//! 128^3): value 2D 4.3, perlin 2D 6.5, cellular 2D 17.3 (3D 46.4), 8-octave perlin fBm 111, perlin 3D
 //! 10.8, simplex 2D 20.4 (512 x 512) (the per-point perlin 2D path: about 190). Per row and x
-//! cell add the outer blends (value, perlin; the `2^(D-1)` hash steps only where the outer
-//! cells change) or `3^(D-1)` hash steps (cellular),
-//! on `N` lanes.
+//! cell add the outer blends (value, perlin) or the `3^(D-1)` outer metrics (cellular), and
+//! the `2^(D-1)` or `3^(D-1)` hash steps only where the outer cells change, on `N` lanes.
 
 use super::{Field, eval_octave};
 use crate::fractal::Acc;
