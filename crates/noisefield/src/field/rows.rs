@@ -65,7 +65,7 @@ use crate::kinds::cellular::{self, Nearest};
 use crate::kinds::perlin::{self, Perlin};
 use crate::kinds::simplex::{self, Corners, Simplex, SimplexOctave, SimplexPlan};
 use crate::kinds::value::{self, Value};
-use crate::kinds::{Octave, RowForm, words_mode};
+use crate::kinds::{Octave, RowForm};
 use crate::lanes::clamp;
 use crate::lanes::{Lane, LaneJob, Scalar};
 use crate::lattice::Gradients;
@@ -463,20 +463,24 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                 // sample of the cell, so the branches cost little (callgrind, instructions per
                 // sample: value, perlin and cellular 2D rows within 1, cellular 3D 228 -> 231),
                 // and the builds are compiled once instead of twice.
-                Plan::Fast(xa) => {
-                    let job = BuildJob::<L, Hasher, D, false> {
+                Plan::Fast(xa) => match form {
+                    RowForm::Cellular(cp) => L::outline(CellularBuildJob::<L, Hasher, D> {
+                        cp,
+                        o,
+                        h: &o.hasher,
+                        x: &x,
+                        xa,
+                        t,
+                    }),
+                    _ => L::outline(BuildJob::<L, Hasher, D> {
                         form,
                         o,
                         h: &o.hasher,
                         x: &x,
                         xa,
                         t,
-                    };
-                    match form {
-                        RowForm::Cellular(_) => L::outline(job.cellular()),
-                        _ => L::outline(job),
-                    }
-                }
+                    }),
+                },
                 Plan::Simplex(_) if const { no_simplex_rows::<L>() } => {
                     unreachable!("no simplex rows")
                 }
@@ -811,10 +815,7 @@ const CELLULAR_TABLES: usize = 4;
 /// function, and that one function took most of the crate's release build. So the table build
 /// and each kind's octave over a row are jobs ([`Lane::outline`]): one call per octave and row,
 /// nothing per batch.
-///
-/// `CELLULAR` makes cellular's build ([`build_cellular`]) a function apart from the value and
-/// perlin builds, whose loops it would otherwise share a function (and its registers) with.
-struct BuildJob<'a, L: Lane, H, const D: usize, const CELLULAR: bool> {
+struct BuildJob<'a, L: Lane, H, const D: usize> {
     form: RowForm<'a>,
     o: &'a Octave,
     h: &'a H,
@@ -823,40 +824,11 @@ struct BuildJob<'a, L: Lane, H, const D: usize, const CELLULAR: bool> {
     t: &'a mut Tables,
 }
 
-impl<'a, L: Lane, H, const D: usize> BuildJob<'a, L, H, D, false> {
-    /// The same job as cellular's build.
-    fn cellular(self) -> BuildJob<'a, L, H, D, true> {
-        let BuildJob {
-            form,
-            o,
-            h,
-            x,
-            xa,
-            t,
-        } = self;
-        BuildJob {
-            form,
-            o,
-            h,
-            x,
-            xa,
-            t,
-        }
-    }
-}
-
-impl<L: Lane, H: LatticeHash, const D: usize, const CELLULAR: bool> LaneJob<L>
-    for BuildJob<'_, L, H, D, CELLULAR>
-{
+impl<L: Lane, H: LatticeHash, const D: usize> LaneJob<L> for BuildJob<'_, L, H, D> {
     type Output = bool;
     #[inline(always)]
     fn call(self) -> bool {
-        match self.form {
-            RowForm::Cellular(cp) if CELLULAR => {
-                build_cellular::<L, H, D>(cp, self.o, self.h, self.x, self.xa, self.t)
-            }
-            _ => build::<L, H, D>(self.form, self.o, self.h, self.x, self.xa, self.t),
-        }
+        build::<L, H, D>(self.form, self.o, self.h, self.x, self.xa, self.t)
     }
 }
 
@@ -872,7 +844,10 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     xa: &XAxis<L>,
     t: &mut Tables,
 ) -> bool {
-    let wm = words_mode(o);
+    let wm = match &o.hasher {
+        Hasher::Table(th) => Words::Table(th.size()),
+        Hasher::Prime(_) => Words::Prime,
+    };
     let Some((p, s, ds, key)) = outer::<L, D>(form, o, x, wm) else {
         return false;
     };
@@ -963,6 +938,25 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     true
 }
 
+/// [`build_cellular`] as a function of its own (a job, as [`BuildJob`]): compiled apart from
+/// the value and perlin builds, whose loops it would otherwise share a function with.
+struct CellularBuildJob<'a, L: Lane, H, const D: usize> {
+    cp: &'a cellular::CellularPlan,
+    o: &'a Octave,
+    h: &'a H,
+    x: &'a [f64; D],
+    xa: &'a XAxis<L>,
+    t: &'a mut Tables,
+}
+
+impl<L: Lane, H: LatticeHash, const D: usize> LaneJob<L> for CellularBuildJob<'_, L, H, D> {
+    type Output = bool;
+    #[inline(always)]
+    fn call(self) -> bool {
+        build_cellular::<L, H, D>(self.cp, self.o, self.h, self.x, self.xa, self.t)
+    }
+}
+
 /// [`build`] for cellular: per outer neighbour in visiting order ([`cellular_order`]) its
 /// axis-0 jitter, outer metric and cell value per x-line, and the skip bounds
 /// ([`cellular_bounds`]). `false` when an outer coordinate does not split.
@@ -975,8 +969,12 @@ fn build_cellular<L: Lane, H: LatticeHash, const D: usize>(
     xa: &XAxis<L>,
     t: &mut Tables,
 ) -> bool {
-    let wm = words_mode(o);
-    let Some((p, _, _, key)) = outer::<L, D>(RowForm::Cellular(cp), o, x, wm) else {
+    let wm = match &o.hasher {
+        Hasher::Table(th) => Words::Table(th.size()),
+        Hasher::Prime(_) => Words::Prime,
+    };
+    let form = RowForm::Cellular(cp);
+    let Some((p, _, _, key)) = outer::<L, D>(form, o, x, wm) else {
         return false;
     };
     let len = xa.lines + PAD;
@@ -1660,7 +1658,10 @@ fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
     cache: &mut RowCache<L, D>,
     sink: &mut S,
 ) {
-    let wm = words_mode(o);
+    let wm = match &o.hasher {
+        Hasher::Table(th) => Words::Table(th.size()),
+        Hasher::Prime(_) => Words::Prime,
+    };
     // Locals, so the loop need not reload them after each store.
     let (skew32, sp, row) = (sx.octave.sk.c, sp.clone(), *row);
     // A row's cells are told apart by their low words only (see `RowCache`), so nothing is
