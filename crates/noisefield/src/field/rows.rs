@@ -65,7 +65,7 @@ use crate::kinds::cellular::{self, Nearest};
 use crate::kinds::perlin::{self, Perlin};
 use crate::kinds::simplex::{self, Corners, Simplex, SimplexOctave, SimplexPlan};
 use crate::kinds::value::{self, Value};
-use crate::kinds::{Octave, RowForm};
+use crate::kinds::{Octave, RowForm, words_mode};
 use crate::lanes::clamp;
 use crate::lanes::{Lane, LaneJob, Scalar};
 use crate::lattice::Gradients;
@@ -463,24 +463,28 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                 // sample of the cell, so the branches cost little (callgrind, instructions per
                 // sample: value, perlin and cellular 2D rows within 1, cellular 3D 228 -> 231),
                 // and the builds are compiled once instead of twice.
-                Plan::Fast(xa) => match form {
-                    RowForm::Cellular(cp) => L::outline(CellularBuildJob::<L, Hasher, D> {
-                        cp,
-                        o,
-                        h: &o.hasher,
-                        x: &x,
-                        xa,
-                        t,
-                    }),
-                    _ => L::outline(BuildJob::<L, Hasher, D> {
-                        form,
-                        o,
-                        h: &o.hasher,
-                        x: &x,
-                        xa,
-                        t,
-                    }),
-                },
+                Plan::Fast(xa) => {
+                    let h = &o.hasher;
+                    let x = &x;
+                    match form {
+                        RowForm::Cellular(_) => L::outline(BuildJob::<L, Hasher, D, true> {
+                            form,
+                            o,
+                            h,
+                            x,
+                            xa,
+                            t,
+                        }),
+                        _ => L::outline(BuildJob::<L, Hasher, D, false> {
+                            form,
+                            o,
+                            h,
+                            x,
+                            xa,
+                            t,
+                        }),
+                    }
+                }
                 Plan::Simplex(_) if const { no_simplex_rows::<L>() } => {
                     unreachable!("no simplex rows")
                 }
@@ -815,7 +819,11 @@ const CELLULAR_TABLES: usize = 4;
 /// function, and that one function took most of the crate's release build. So the table build
 /// and each kind's octave over a row are jobs ([`Lane::outline`]): one call per octave and row,
 /// nothing per batch.
-struct BuildJob<'a, L: Lane, H, const D: usize> {
+///
+/// `CELLULAR` picks [`build_cellular`] over [`build`] at compile time, so the cellular build is
+/// a function of its own: in one function with the value and perlin builds, their blend loops
+/// gained 5 instructions per batch. Each instance holds only its own build.
+struct BuildJob<'a, L: Lane, H, const D: usize, const CELLULAR: bool> {
     form: RowForm<'a>,
     o: &'a Octave,
     h: &'a H,
@@ -824,11 +832,20 @@ struct BuildJob<'a, L: Lane, H, const D: usize> {
     t: &'a mut Tables,
 }
 
-impl<L: Lane, H: LatticeHash, const D: usize> LaneJob<L> for BuildJob<'_, L, H, D> {
+impl<L: Lane, H: LatticeHash, const D: usize, const CELLULAR: bool> LaneJob<L>
+    for BuildJob<'_, L, H, D, CELLULAR>
+{
     type Output = bool;
     #[inline(always)]
     fn call(self) -> bool {
-        build::<L, H, D>(self.form, self.o, self.h, self.x, self.xa, self.t)
+        if CELLULAR {
+            let RowForm::Cellular(cp) = self.form else {
+                unreachable!("a cellular build job holds a cellular form")
+            };
+            build_cellular::<L, H, D>(cp, self.o, self.h, self.x, self.xa, self.t)
+        } else {
+            build::<L, H, D>(self.form, self.o, self.h, self.x, self.xa, self.t)
+        }
     }
 }
 
@@ -844,10 +861,7 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     xa: &XAxis<L>,
     t: &mut Tables,
 ) -> bool {
-    let wm = match &o.hasher {
-        Hasher::Table(th) => Words::Table(th.size()),
-        Hasher::Prime(_) => Words::Prime,
-    };
+    let wm = words_mode(o);
     let Some((p, s, ds, key)) = outer::<L, D>(form, o, x, wm) else {
         return false;
     };
@@ -938,25 +952,6 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     true
 }
 
-/// [`build_cellular`] as a function of its own (a job, as [`BuildJob`]): compiled apart from
-/// the value and perlin builds, whose loops it would otherwise share a function with.
-struct CellularBuildJob<'a, L: Lane, H, const D: usize> {
-    cp: &'a cellular::CellularPlan,
-    o: &'a Octave,
-    h: &'a H,
-    x: &'a [f64; D],
-    xa: &'a XAxis<L>,
-    t: &'a mut Tables,
-}
-
-impl<L: Lane, H: LatticeHash, const D: usize> LaneJob<L> for CellularBuildJob<'_, L, H, D> {
-    type Output = bool;
-    #[inline(always)]
-    fn call(self) -> bool {
-        build_cellular::<L, H, D>(self.cp, self.o, self.h, self.x, self.xa, self.t)
-    }
-}
-
 /// [`build`] for cellular: per outer neighbour in visiting order ([`cellular_order`]) its
 /// axis-0 jitter, outer metric and cell value per x-line, and the skip bounds
 /// ([`cellular_bounds`]). `false` when an outer coordinate does not split.
@@ -969,10 +964,7 @@ fn build_cellular<L: Lane, H: LatticeHash, const D: usize>(
     xa: &XAxis<L>,
     t: &mut Tables,
 ) -> bool {
-    let wm = match &o.hasher {
-        Hasher::Table(th) => Words::Table(th.size()),
-        Hasher::Prime(_) => Words::Prime,
-    };
+    let wm = words_mode(o);
     let form = RowForm::Cellular(cp);
     let Some((p, _, _, key)) = outer::<L, D>(form, o, x, wm) else {
         return false;
@@ -1658,10 +1650,7 @@ fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
     cache: &mut RowCache<L, D>,
     sink: &mut S,
 ) {
-    let wm = match &o.hasher {
-        Hasher::Table(th) => Words::Table(th.size()),
-        Hasher::Prime(_) => Words::Prime,
-    };
+    let wm = words_mode(o);
     // Locals, so the loop need not reload them after each store.
     let (skew32, sp, row) = (sx.octave.sk.c, sp.clone(), *row);
     // A row's cells are told apart by their low words only (see `RowCache`), so nothing is
