@@ -768,7 +768,9 @@ fn check_object(
     let names: Vec<String> = object.keys().cloned().collect();
     for name in &names {
         let key = join(prefix, name);
-        let Some(p) = param(&key) else {
+        // A dotted name (`"table.size"` at the top level) is no key: its last part must be the
+        // entry's own name.
+        let Some(p) = param(&key).filter(|p| p.name() == name) else {
             let known: Vec<&str> = children(prefix).map(|p| p.name()).collect();
             let place = if prefix.is_empty() {
                 "recipe keys".to_string()

@@ -286,12 +286,17 @@ impl Recipe {
             m.insert("period".into(), every);
         }
         params::check(&mut m, false)?;
-        let r: Recipe =
-            serde_path_to_error::deserialize(serde_json::Value::Object(m)).map_err(|e| {
-                let path = e.path().to_string();
-                let key = if path == "." { String::new() } else { path };
-                Error::recipe(key, e.into_inner().to_string())
-            })?;
+        // `params::check` has checked every key's name, type and range, so the typed reading
+        // does not fail on an object it passed. Where it did, the table would have a gap:
+        // debug builds (the tests, the fuzz targets) stop there, release builds refuse the
+        // recipe without a key.
+        let r: Recipe = serde_json::from_value(serde_json::Value::Object(m)).map_err(|e| {
+            debug_assert!(false, "the parameter table passed what serde refuses: {e}");
+            Error::recipe(
+                "",
+                format!("the recipe is not one the parameter table allows: {e}"),
+            )
+        })?;
         r.validate_relations()?;
         Ok(r)
     }
@@ -535,6 +540,13 @@ mod tests {
             .unwrap_err();
         let s = e.to_string();
         assert!(s.contains("fractal") && s.contains("octave"), "{s}");
+        // A nested key's dotted name is not a key of the level above.
+        let e = Recipe::from_json(r#"{"kind":"perlin","table.size":256}"#).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("recipe key `table.size` is not a recipe key; allowed"),
+            "{e}"
+        );
     }
 
     #[test]
