@@ -1334,10 +1334,23 @@ impl<L: Lane> Sink<L> for ToRow<'_> {
 /// change within a loop) against a batch of some hundred instructions. A type parameter would
 /// compile each simplex row loop once per sink, about half of the optimiser's time on the row
 /// path (docs/PERFORMANCE.md, "Build"). The table kinds' loops, a few instructions a batch and
-/// cheap to compile, keep one copy per sink.
+/// cheap to compile, keep one copy per sink. Both take the sink by value, a local of the loop
+/// ([`RowSink::reborrow`]): the fractal sums' weights and the row's finish need not be reloaded
+/// after each store (AVX2 instructions per sample, callgrind: 8-octave simplex fBm 2D 293.3 ->
+/// 288.5, simplex 3D 44.6 -> 44.3, simplex 2D 20.23 -> 20.29).
 enum RowSink<'a, L: Lane, const D: usize> {
     Acc(ToAcc<'a, L, D>),
     Row(ToRow<'a>),
+}
+
+impl<L: Lane, const D: usize> RowSink<'_, L, D> {
+    /// The same sink for one simplex octave's loop, taken by value (see [`run_octave`]).
+    fn reborrow(&mut self) -> RowSink<'_, L, D> {
+        match self {
+            RowSink::Acc(s) => RowSink::Acc(s.reborrow()),
+            RowSink::Row(s) => RowSink::Row(s.reborrow()),
+        }
+    }
 }
 
 impl<L: Lane, const D: usize> Sink<L> for RowSink<'_, L, D> {
@@ -1491,7 +1504,7 @@ fn run_octave<L: Lane, const D: usize>(
                     sx,
                     row,
                     cache,
-                    sink,
+                    sink: sink.reborrow(),
                 }),
                 Hasher::Table(h) => L::outline(SimplexRowsJob::<L, _, D, _> {
                     o,
@@ -1501,7 +1514,7 @@ fn run_octave<L: Lane, const D: usize>(
                     sx,
                     row,
                     cache,
-                    sink,
+                    sink: sink.reborrow(),
                 }),
             }
         }
@@ -1553,7 +1566,7 @@ struct SimplexRowsJob<'a, L: Lane, H, const D: usize, S> {
     sx: &'a SimplexX<L>,
     row: &'a SimplexRow,
     cache: &'a mut RowCache<L, D>,
-    sink: &'a mut S,
+    sink: S,
 }
 
 impl<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>> LaneJob<L>
@@ -1648,7 +1661,7 @@ fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
     sx: &SimplexX<L>,
     row: &SimplexRow,
     cache: &mut RowCache<L, D>,
-    sink: &mut S,
+    mut sink: S,
 ) {
     let wm = words_mode(o);
     // Locals, so the loop need not reload them after each store.
