@@ -253,9 +253,10 @@ impl Field {
             }
             self.eval_batch::<L, D, GRAD>(&pts, n, o, g.as_mut(), &mut cache);
             if GRAD {
-                for (i, gi) in g.as_ref().iter().enumerate().take(n) {
-                    let s = (b * L::N + i) * D;
-                    grad[s..s + D].copy_from_slice(gi);
+                // As in `fill_grid_d`: one bounds check per batch.
+                let s = b * L::N * D;
+                for (dst, gi) in grad[s..s + n * D].chunks_exact_mut(D).zip(g.as_ref()) {
+                    dst.copy_from_slice(gi);
                 }
             }
         }
@@ -371,9 +372,11 @@ impl Field {
                 let n = o.len();
                 copy_xs::<L>(&mut pts[0], &xs, b, n);
                 self.eval_batch::<L, D, GRAD>(&pts, n, o, g.as_mut(), &mut cache);
-                for (i, gi) in g.as_ref().iter().enumerate().take(n) {
-                    let s = (r * n0 + b * L::N + i) * D;
-                    grad[s..s + D].copy_from_slice(gi);
+                // One bounds check per batch, and chunks of the constant `D`: a few vector
+                // moves where a bounds check and a copy per lane were 7 instructions each.
+                let s = (r * n0 + b * L::N) * D;
+                for (dst, gi) in grad[s..s + n * D].chunks_exact_mut(D).zip(g.as_ref()) {
+                    dst.copy_from_slice(gi);
                 }
             }
         }
