@@ -751,17 +751,25 @@ fn tiled_skew_parts(tl: &RowTiling, s: i64) -> (i64, u32, u32, u32) {
     (n, t as u32, (t24 / g) as u32, (t24 % g) as u32)
 }
 
+/// A row's outer axes for one octave ([`outer`]): the split axes, their curve weights and
+/// slopes, and the key of the outer cells the row reads.
+type OuterSplit<L, const D: usize> = (
+    [Axis<L>; D],
+    [<L as Lane>::F; D],
+    [<L as Lane>::F; D],
+    CellKey,
+);
+
 /// The outer axes of a row for one octave, split as `eval_octave` splits them (axis 0 is left
 /// empty), with their curve weights, every lane the same; `None` when a coordinate does not
 /// split.
 #[inline(always)]
-#[allow(clippy::type_complexity)]
 fn outer<L: Lane, const D: usize>(
     form: RowForm,
     o: &Octave,
     x: &[f64; D],
     wm: Words,
-) -> Option<([Axis<L>; D], [L::F; D], [L::F; D], CellKey)> {
+) -> Option<OuterSplit<L, D>> {
     let zero = L::splat(0.0);
     let empty = Cell {
         lo: L::splat_u(0),
@@ -838,33 +846,37 @@ impl<L: Lane, H: LatticeHash, const D: usize, const CELLULAR: bool> LaneJob<L>
     type Output = bool;
     #[inline(always)]
     fn call(self) -> bool {
+        let wm = words_mode(self.o);
+        let Some(split) = outer::<L, D>(self.form, self.o, self.x, wm) else {
+            return false;
+        };
         if CELLULAR {
             let RowForm::Cellular(cp) = self.form else {
                 unreachable!("a cellular build job holds a cellular form")
             };
-            build_cellular::<L, H, D>(cp, self.o, self.h, self.x, self.xa, self.t)
+            build_cellular::<L, H, D>(cp, self.o, self.h, wm, &split, self.xa, self.t);
         } else {
-            build::<L, H, D>(self.form, self.o, self.h, self.x, self.xa, self.t)
+            build::<L, H, D>(self.form, self.o, self.h, wm, &split, self.xa, self.t);
         }
+        true
     }
 }
 
-/// Build one octave's row table for the row with outer coordinates `x[1..]`, `L::N` x-lines
-/// at a time (lane `i` computes x-line `k + i`, the same numbers the per-point path computes
-/// for a sample in that cell). `false` when an outer coordinate does not split.
+/// Build one octave's row table for the row whose outer coordinates split as `split`
+/// ([`outer`]), `L::N` x-lines at a time (lane `i` computes x-line `k + i`, the same numbers
+/// the per-point path computes for a sample in that cell).
 #[inline(always)]
 fn build<L: Lane, H: LatticeHash, const D: usize>(
     form: RowForm,
     o: &Octave,
     h: &H,
-    x: &[f64; D],
+    wm: Words,
+    split: &OuterSplit<L, D>,
     xa: &XAxis<L>,
     t: &mut Tables,
-) -> bool {
-    let wm = words_mode(o);
-    let Some((p, s, ds, key)) = outer::<L, D>(form, o, x, wm) else {
-        return false;
-    };
+) {
+    let (p, s, ds, key) = split;
+    let key = *key;
     let len = xa.lines + PAD;
     match form {
         RowForm::Value(_) | RowForm::Perlin(_) => {
@@ -929,7 +941,7 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
                         for m in 0..corners {
                             v[m] = L::load(&at[m * L::N..]);
                         }
-                        L::store(value::line_with::<L, D>(&v, &s), &mut t.a[k..]);
+                        L::store(value::line_with::<L, D>(&v, s), &mut t.a[k..]);
                     }
                     RowForm::Perlin(_) => {
                         let mut g = [[L::splat(0.0); D]; 8];
@@ -938,7 +950,7 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
                                 g[m][a] = L::load(&at[(m * D + a) * L::N..]);
                             }
                         }
-                        let ((pv, _), (qv, _)) = perlin::line_with::<L, D, false>(&g, &p, &s, &ds);
+                        let ((pv, _), (qv, _)) = perlin::line_with::<L, D, false>(&g, p, s, ds);
                         L::store(pv, &mut t.a[k..]);
                         L::store(qv, &mut t.b[k..]);
                     }
@@ -949,26 +961,23 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
         RowForm::Cellular(_) => unreachable!("cellular rows build in `build_cellular`"),
         RowForm::Simplex(_) => unreachable!("simplex rows have no row tables"),
     }
-    true
 }
 
 /// [`build`] for cellular: per outer neighbour in visiting order ([`cellular_order`]) its
 /// axis-0 jitter, outer metric and cell value per x-line, and the skip bounds
-/// ([`cellular_bounds`]). `false` when an outer coordinate does not split.
+/// ([`cellular_bounds`]), for the row whose outer coordinates split as `split` ([`outer`]).
 #[inline(always)]
 fn build_cellular<L: Lane, H: LatticeHash, const D: usize>(
     cp: &cellular::CellularPlan,
     o: &Octave,
     h: &H,
-    x: &[f64; D],
+    wm: Words,
+    split: &OuterSplit<L, D>,
     xa: &XAxis<L>,
     t: &mut Tables,
-) -> bool {
-    let wm = words_mode(o);
-    let form = RowForm::Cellular(cp);
-    let Some((p, _, _, key)) = outer::<L, D>(form, o, x, wm) else {
-        return false;
-    };
+) {
+    let (p, _, _, key) = split;
+    let key = *key;
     let len = xa.lines + PAD;
     let combos = 3usize.pow(D as u32 - 1);
     t.stride = len;
@@ -1010,7 +1019,7 @@ fn build_cellular<L: Lane, H: LatticeHash, const D: usize>(
         }
         t.key = Some(key);
     }
-    let order = cellular_order::<L, D>(cp, &p);
+    let order = cellular_order::<L, D>(cp, p);
     for (at, &j) in order[..combos].iter().enumerate() {
         let from = &t.corner[j * per..(j + 1) * per];
         let row = at * len;
@@ -1019,7 +1028,7 @@ fn build_cellular<L: Lane, H: LatticeHash, const D: usize>(
             for a in 1..D {
                 fj[a] = L::load(&from[(1 + a) * len + k..]);
             }
-            let oj = cellular::outer_metric::<L, D>(cp, &fj, &p);
+            let oj = cellular::outer_metric::<L, D>(cp, &fj, p);
             L::store(L::load(&from[k..]), &mut t.cellular[0][row + k..]);
             L::store(oj, &mut t.cellular[1][row + k..]);
             if matches!(cp.returns, CellularReturn::Cell) {
@@ -1028,7 +1037,6 @@ fn build_cellular<L: Lane, H: LatticeHash, const D: usize>(
         }
     }
     cellular_bounds(xa.lines.div_ceil(L::N) * L::N, combos, t);
-    true
 }
 
 /// The order in which a row's batches visit the outer neighbours, as indices `j` of
