@@ -1,12 +1,13 @@
 //! Time `Field::fill_grid` of any recipe on one thread, for A/B comparisons of two builds.
 //!
-//! `cargo run --release -p noisefield --example bench_recipe -- RECIPE_JSON [SIDE] [RUNS] [points]`
+//! `cargo run --release -p noisefield --example bench_recipe -- RECIPE_JSON [SIDE] [RUNS] [points|gradient]`
 //!
 //! Fills a grid of `SIDE` samples per axis (default 1024; the recipe's `dims` axes) `RUNS`
 //! times (default 5) after one warm-up, and prints the median and the fastest run in ns per
 //! sample, and the sum of the samples (a checksum: two builds that agree to the bit print the
 //! same sum). With `points`, the same samples are given as a point array to
-//! `Field::fill_points` (the per-point path, which never uses row tables). The project machine drifts from minute to minute, so compare two builds by
+//! `Field::fill_points` (the per-point path, which never uses row tables); with `gradient`, the
+//! grid's values and gradients (`Field::fill_grid_gradient`; the sum adds the gradients). The project machine drifts from minute to minute, so compare two builds by
 //! running their binaries alternately, several times each (docs/PERFORMANCE.md, Method).
 
 use noisefield::{Field, Grid};
@@ -15,12 +16,15 @@ use std::time::Instant;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: bench_recipe RECIPE_JSON [SIDE] [RUNS] [points]";
-    let points = match args.get(3).map(String::as_str) {
-        None => false,
-        Some("points") => true,
+    let usage = "usage: bench_recipe RECIPE_JSON [SIDE] [RUNS] [points|gradient]";
+    let (points, gradient) = match args.get(3).map(String::as_str) {
+        None => (false, false),
+        Some("points") => (true, false),
+        Some("gradient") => (false, true),
         Some(other) => {
-            eprintln!("bench_recipe: the fourth argument must be `points`, got {other:?}\n{usage}");
+            eprintln!(
+                "bench_recipe: the fourth argument must be `points` or `gradient`, got {other:?}\n{usage}"
+            );
             return ExitCode::from(2);
         }
     };
@@ -61,6 +65,14 @@ fn main() -> ExitCode {
         }
     };
     let mut out = vec![0.0f32; grid.len()];
+    let mut grad = vec![
+        0.0f32;
+        if gradient {
+            grid.len() * field.dims()
+        } else {
+            0
+        }
+    ];
     // The grid's coordinates, axis 0 fastest, as one point array (only for `points`).
     let d = field.dims();
     let mut pts = Vec::new();
@@ -79,6 +91,8 @@ fn main() -> ExitCode {
         let t = Instant::now();
         let filled = if points {
             field.fill_points(&pts, &mut out)
+        } else if gradient {
+            field.fill_grid_gradient(&grid, &mut out, &mut grad)
         } else {
             field.fill_grid(&grid, &mut out)
         };
@@ -91,7 +105,7 @@ fn main() -> ExitCode {
         }
     }
     ns.sort_by(f64::total_cmp);
-    let sum: f64 = out.iter().map(|&v| v as f64).sum();
+    let sum: f64 = out.iter().chain(&grad).map(|&v| v as f64).sum();
     println!(
         "median {:.3} ns/sample  min {:.3}  sum {sum}",
         ns[ns.len() / 2],

@@ -353,35 +353,48 @@ impl Field {
         if n0 == 0 || out.is_empty() {
             return;
         }
+        if GRAD && rows::fill_gradient::<L, D>(self, grid, out, grad) {
+            return;
+        }
         if !GRAD && rows::fill::<L, D>(self, grid, out) {
             return;
         }
         let rows = out.len() / n0;
         let xs: Vec<f64> = (0..n0).map(|i| grid.coord(0, i)).collect();
-        let mut pts = [L::scratch(0.0f64); D];
-        let mut g = L::scratch([0.0f32; D]);
         let mut cache = self.cell_caches::<L, D>();
         for r in 0..rows {
             let x = grid.row_coords::<D>(r);
             let row = &mut out[r * n0..(r + 1) * n0];
-            if !GRAD {
+            if GRAD {
+                let grad_row = &mut grad[r * n0 * D..(r + 1) * n0 * D];
+                self.fill_row_gradient::<L, D>(&xs, x, row, grad_row, &mut cache);
+            } else {
                 self.fill_row::<L, D>(&xs, x, row, &mut cache);
-                continue;
             }
-            for a in 1..D {
-                pts[a] = L::scratch(x[a]);
-            }
-            for (b, o) in row.chunks_mut(L::N).enumerate() {
-                let n = o.len();
-                copy_xs::<L>(&mut pts[0], &xs, b, n);
-                self.eval_batch::<L, D, GRAD>(&pts, n, o, g.as_mut(), &mut cache);
-                // One bounds check per batch, and chunks of the constant `D`: a few vector
-                // moves where a bounds check and a copy per lane were 7 instructions each.
-                let s = (r * n0 + b * L::N) * D;
-                for (dst, gi) in grad[s..s + n * D].chunks_exact_mut(D).zip(g.as_ref()) {
-                    dst.copy_from_slice(gi);
-                }
-            }
+        }
+    }
+
+    /// One grid row's values and gradients (`grad[i * D + a]`) by the per-point path: x
+    /// coordinates `xs`, outer coordinates `x[1..]`.
+    #[inline(always)]
+    fn fill_row_gradient<L: Lane, const D: usize>(
+        &self,
+        xs: &[f64],
+        x: [f64; D],
+        row: &mut [f32],
+        grad: &mut [f32],
+        cache: &mut [CellCache<L, D>],
+    ) {
+        let mut pts = [L::scratch(0.0f64); D];
+        for a in 1..D {
+            pts[a] = L::scratch(x[a]);
+        }
+        // The gradients as `[f32; D]` per sample, written in place.
+        let grad = grad.as_chunks_mut::<D>().0;
+        for (b, (o, g)) in row.chunks_mut(L::N).zip(grad.chunks_mut(L::N)).enumerate() {
+            let n = o.len();
+            copy_xs::<L>(&mut pts[0], xs, b, n);
+            self.eval_batch::<L, D, true>(&pts, n, o, g, cache);
         }
     }
 
@@ -554,24 +567,51 @@ impl Field {
                 *gb = s;
             }
         }
+        self.store_batch::<L, D, GRAD>(v, g, &nan, false, n, out, grad);
+    }
+
+    /// The end of [`Field::eval_batch`], from the value and gradient in the recipe's range:
+    /// the clamp of the value (unless the fractal is unbounded), then `n` samples into `out`
+    /// and `grad`, NaN where `nan` (not read where the caller knows it clear, `no_nan`).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn store_batch<L: Lane, const D: usize, const GRAD: bool>(
+        &self,
+        v: L::F,
+        g: [L::F; D],
+        nan: &L::Scratch<bool>,
+        no_nan: bool,
+        n: usize,
+        out: &mut [f32],
+        grad: &mut [[f32; D]],
+    ) {
         let v = if self.main.fractal.unbounded {
             v
         } else {
             let (lo, hi) = self.range();
             clamp::<L>(v, lo, hi)
         };
-        if !GRAD && n == L::N && nan.as_ref().iter().all(|&b| !b) {
-            L::store(v, out);
-            return;
-        }
-        let mut vs = L::scratch(0.0f32);
-        L::store(v, vs.as_mut());
         let mut gs = [L::scratch(0.0f32); D];
         if GRAD {
             for a in 0..D {
                 L::store(g[a], gs[a].as_mut());
             }
         }
+        if n == L::N && (no_nan || nan.as_ref().iter().all(|&b| !b)) {
+            L::store(v, out);
+            if GRAD {
+                // A full batch without NaN: the gradients' lanes interleaved, with no test
+                // per lane.
+                for (i, gi) in grad[..L::N].iter_mut().enumerate() {
+                    for a in 0..D {
+                        gi[a] = gs[a].as_ref()[i];
+                    }
+                }
+            }
+            return;
+        }
+        let mut vs = L::scratch(0.0f32);
+        L::store(v, vs.as_mut());
         let (nan, vs) = (nan.as_ref(), vs.as_ref());
         for i in 0..n {
             out[i] = if nan[i] { f32::NAN } else { vs[i] };

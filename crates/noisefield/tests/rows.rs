@@ -192,6 +192,51 @@ fn row_tables_give_the_per_point_bits() {
     assert!(checked > 100_000, "{checked}");
 }
 
+/// Gradient grids (`Field::fill_grid_gradient`) of value and perlin take the row tables too
+/// (`rows::fill_gradient`): values and gradients are the per-point path's bits, for every
+/// recipe above with a gradient (simplex's gradient grids run per point, as the reference).
+#[test]
+fn gradient_rows_give_the_per_point_bits() {
+    let mut checked = 0;
+    for r in recipes() {
+        let f = Field::from_json(&r.to_string()).unwrap();
+        if !f.has_gradient() {
+            continue;
+        }
+        let d = f.dims();
+        for g in grids(d) {
+            let shape = g.shape().to_vec();
+            let n = g.len();
+            let pts = coords(&g, &shape);
+            let (mut want, mut want_g) = (vec![0.0f32; n], vec![0.0f32; n * d]);
+            f.fill_points_gradient_with(Backend::Scalar, &pts, &mut want, &mut want_g)
+                .unwrap();
+            for b in Backend::available() {
+                let (mut got, mut got_g) = (vec![0.0f32; n], vec![0.0f32; n * d]);
+                f.fill_grid_gradient_with(b, &g, &mut got, &mut got_g)
+                    .unwrap();
+                for i in 0..n {
+                    assert_eq!(
+                        got[i].to_bits(),
+                        want[i].to_bits(),
+                        "{b} {r} {g:?} value {i}"
+                    );
+                    for a in 0..d {
+                        let (x, y) = (got_g[i * d + a], want_g[i * d + a]);
+                        assert_eq!(
+                            x.to_bits(),
+                            y.to_bits(),
+                            "{b} {r} {g:?} d/dx{a} {i}: {x} {y}"
+                        );
+                    }
+                }
+                checked += n;
+            }
+        }
+    }
+    assert!(checked > 50_000, "{checked}");
+}
+
 /// A one-octave fBm fills by the one-octave path (`+ 0` aside, see `Finish::new`), every
 /// kind, 1D and 2D, lattice points included (wavelength 1 on a unit grid).
 #[test]

@@ -46,8 +46,9 @@
 //! sample, so a row table is at most 3 times as long as the row) and every x coordinate splits; other
 //! octaves of the same fill (the fine octaves of an fBm, say) use the per-point path batch by
 //! batch. A row whose outer coordinates cannot be split (beyond 2^52 cells) is filled by the
-//! per-point path, which gives NaN there. Gradients, warps and the other kinds always use the
-//! per-point path.
+//! per-point path, which gives NaN there. Value's and perlin's gradient grids take the same
+//! tables with their gradients beside them ([`fill_gradient`]; not in WebAssembly builds);
+//! simplex gradients, warps and the other kinds always use the per-point path.
 //!
 //! Cost, measured with callgrind at frequency 0.01 (AVX2 instructions per sample, whole fills:
 //! `examples/count_fill WORKLOAD avx2 REPS SHAPE`, reps 3 minus reps 1, at 1024 x 1024 or
@@ -56,7 +57,7 @@
 //! cell add the outer blends (value, perlin) or the `3^(D-1)` outer metrics (cellular), and
 //! the `2^(D-1)` or `3^(D-1)` hash steps only where the outer cells change, on `N` lanes.
 
-use super::{Field, eval_octave};
+use super::{Field, eval_octave, to_range};
 use crate::fractal::Acc;
 use crate::grid::Grid;
 use crate::hash::{Cell, Hasher, LatticeHash};
@@ -82,6 +83,9 @@ struct XAxis<L: Lane> {
     first: i64,
     /// Table entries per row: the x-lines from `first` to one past the highest cell.
     lines: usize,
+    /// Per batch the curve's slope at the fraction (value, perlin), for gradient fills only
+    /// ([`fill_gradient`]; empty otherwise).
+    ds: Vec<L::F>,
 }
 
 /// One batch of an octave's x axis.
@@ -386,6 +390,10 @@ struct Tables {
     a: Vec<f32>,
     /// Perlin: `Q`.
     b: Vec<f32>,
+    /// Gradient fills ([`fill_gradient`]): per outer axis `a = 1..D`, at `[a - 1]`, the
+    /// derivative of `A` (value) or `P` (perlin) by the fraction on axis `a`, and of `Q`.
+    ga: [Vec<f32>; 3],
+    gb: [Vec<f32>; 3],
     /// Cellular's tables: the axis-0 jitter, the outer metric, the skip bound
     /// ([`cellular_bounds`]) and the cell value; in each, per outer neighbour in visiting order
     /// ([`cellular_order`]) its row at `[i * stride + k]`.
@@ -427,7 +435,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     let plans: Vec<Plan<L>> = l
         .octaves
         .iter()
-        .map(|o| x_axis::<L>(form, o, D, &xs, grid.step()[0]))
+        .map(|o| x_axis::<L>(form, o, D, &xs, grid.step()[0], false))
         .collect();
     if plans.iter().all(|p| matches!(p, Plan::General)) {
         return false;
@@ -474,6 +482,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                             x,
                             xa,
                             t,
+                            grad: false,
                         }),
                         _ => L::outline(BuildJob::<L, Hasher, D, false> {
                             form,
@@ -482,6 +491,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                             x,
                             xa,
                             t,
+                            grad: false,
                         }),
                     }
                 }
@@ -551,9 +561,152 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     true
 }
 
+/// Whether value and perlin gradient grids take the row tables ([`fill_gradient`]): not in
+/// WebAssembly builds, where their code took the npm package from 515 to 553 KB gzipped
+/// (docs/PERFORMANCE.md, "JavaScript package size"), which has a size target of its own.
+const GRADIENT_ROWS: bool = !cfg!(target_arch = "wasm32");
+
+/// Fill `out` with a value or perlin grid's values and `grad` with their gradients
+/// (`grad[s * D + a]` = d value / d x_a at sample `s`) by row tables. Returns `false`, having
+/// written nothing, where [`fill`] would, and for the other kinds (the caller then fills per
+/// point).
+///
+/// Per octave and row the tables hold, besides [`fill`]'s, the x-lines' derivatives by each
+/// outer fraction ([`build_gradient`]); a batch blends them along axis 0 with the gradient rule
+/// ([`blend_x`], [`perlin::at`]), scales them to input units (times the octave's frequency) and
+/// adds them to the fractal sum, then the range map and the clamp of `Field::eval_batch`: the
+/// per-point path's operations in its order, so the same bits (`tests/rows.rs`). Cost: about
+/// twice a value fill's per sample (one more table lookup per outer axis: value; two: perlin),
+/// where the per-point path hashes every corner of every sample.
+#[inline(always)]
+pub(super) fn fill_gradient<L: Lane, const D: usize>(
+    f: &Field,
+    grid: &Grid,
+    out: &mut [f32],
+    grad: &mut [f32],
+) -> bool {
+    let l = &f.main;
+    let Some(form) = l.kernel.row_form() else {
+        return false;
+    };
+    // The perlin kernel's scale; value has none.
+    let scale = match form {
+        RowForm::Value(_) => None,
+        RowForm::Perlin(Perlin { scale, .. }) => Some(*scale),
+        _ => return false,
+    };
+    let n0 = grid.shape()[0];
+    if !GRADIENT_ROWS || f.warp.is_some() || n0 == 0 || out.is_empty() {
+        return false;
+    }
+    let xs: Vec<f64> = (0..n0).map(|i| grid.coord(0, i)).collect();
+    let plans: Vec<Plan<L>> = l
+        .octaves
+        .iter()
+        .map(|o| x_axis::<L>(form, o, D, &xs, grid.step()[0], true))
+        .collect();
+    if plans.iter().all(|p| matches!(p, Plan::General)) {
+        return false;
+    }
+    // Only the per-point octaves can meet a coordinate beyond the lattice (NaN).
+    let general = plans.iter().any(|p| matches!(p, Plan::General));
+    let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
+    let batches = n0.div_ceil(L::N);
+    let mut accs: Vec<Acc<L, D>> = Vec::with_capacity(batches);
+    let mut nans: Vec<L::Scratch<bool>> = Vec::with_capacity(batches);
+    let mut pts = [L::scratch(0.0f64); D];
+    for r in 0..out.len() / n0 {
+        let x = grid.row_coords::<D>(r);
+        let row = &mut out[r * n0..(r + 1) * n0];
+        let grad_row = &mut grad[r * n0 * D..(r + 1) * n0 * D];
+        let mut ok = true;
+        for ((o, p), t) in l.octaves.iter().zip(&plans).zip(tables.iter_mut()) {
+            if let Plan::Fast(xa) = p {
+                let (h, x) = (&o.hasher, &x);
+                let grad = true;
+                ok &= L::outline(BuildJob::<L, Hasher, D, false> {
+                    form,
+                    o,
+                    h,
+                    x,
+                    xa,
+                    t,
+                    grad,
+                });
+            }
+        }
+        if !ok {
+            // An outer coordinate beyond the lattice: the per-point path (NaN).
+            f.fill_row_gradient::<L, D>(&xs, x, row, grad_row, &mut []);
+            continue;
+        }
+        accs.clear();
+        accs.resize(batches, Acc::<L, D>::new());
+        nans.clear();
+        nans.resize(batches, L::scratch(false));
+        for ((o, p), t) in l.octaves.iter().zip(&plans).zip(&tables) {
+            match p {
+                Plan::Fast(xa) => {
+                    let (accs, freq, amp) = (&mut accs[..], o.freq32, o.amp);
+                    match scale {
+                        None => L::outline(GradRowsJob::<L, D, false> {
+                            xa,
+                            t,
+                            scale: 1.0,
+                            freq,
+                            amp,
+                            l,
+                            accs,
+                        }),
+                        Some(scale) => L::outline(GradRowsJob::<L, D, true> {
+                            xa,
+                            t,
+                            scale,
+                            freq,
+                            amp,
+                            l,
+                            accs,
+                        }),
+                    }
+                }
+                Plan::General => {
+                    for (b, (acc, nan)) in accs.iter_mut().zip(nans.iter_mut()).enumerate() {
+                        for a in 1..D {
+                            pts[a] = L::scratch(x[a]);
+                        }
+                        for (i, p) in pts[0].as_mut().iter_mut().enumerate() {
+                            *p = xs[(b * L::N + i).min(n0 - 1)];
+                        }
+                        let (v, g) = eval_octave::<L, D, true>(&l.kernel, o, &pts, nan, None);
+                        acc.add::<true>(&l.fractal, l.kind_native, o.amp, v, g);
+                    }
+                }
+                Plan::Simplex(_) => unreachable!("gradient rows are value's and perlin's"),
+            }
+        }
+        // The gradients as `[f32; D]` per sample, written in place.
+        let grad_row = grad_row.as_chunks_mut::<D>().0;
+        let chunks = row.chunks_mut(L::N).zip(grad_row.chunks_mut(L::N));
+        for ((chunk, grad_chunk), (acc, nan)) in chunks.zip(accs.iter().zip(&nans)) {
+            let (v, g) = acc.finish::<true>(&l.fractal);
+            let (v, g) = to_range::<L, D, true>(l.fractal.native, f.recipe.range, v, g);
+            let n = chunk.len();
+            f.store_batch::<L, D, true>(v, g, nan, !general, n, chunk, grad_chunk);
+        }
+    }
+    true
+}
+
 /// Split the x coordinates of one octave for the whole fill, or `General` when the octave has
 /// more than one cell per sample or a coordinate does not split.
-fn x_axis<L: Lane>(form: RowForm, o: &Octave, dims: usize, xs: &[f64], step: f64) -> Plan<L> {
+fn x_axis<L: Lane>(
+    form: RowForm,
+    o: &Octave,
+    dims: usize,
+    xs: &[f64],
+    step: f64,
+    grad: bool,
+) -> Plan<L> {
     if let RowForm::Simplex(simplex) = form {
         return simplex_x::<L>(o, simplex.octaves[o.index], dims, xs, step);
     }
@@ -583,13 +736,13 @@ fn x_axis<L: Lane>(form: RowForm, o: &Octave, dims: usize, xs: &[f64], step: f64
         // neighbour cells lowest - 1 ..= highest + 1.
         _ => (lowest - 1, highest - lowest + 3),
     };
-    let s = match form {
-        RowForm::Value(Value { interp: c }) | RowForm::Perlin(Perlin { interp: c, .. }) => frac
-            .iter()
-            .map(|&t| interp::curve::<Scalar>(*c, t).0)
-            .collect(),
+    // The curve's weights and (gradient fills) slopes, as `eval_octave` computes them.
+    let (s, ds): (Vec<f32>, Vec<f32>) = match form {
+        RowForm::Value(Value { interp: c }) | RowForm::Perlin(Perlin { interp: c, .. }) => {
+            frac.iter().map(|&t| interp::curve::<Scalar>(*c, t)).unzip()
+        }
         // Cellular has no curve; zeros keep the per-batch iteration uniform.
-        _ => vec![0.0; frac.len()],
+        _ => (vec![0.0; frac.len()], Vec::new()),
     };
     // Index of each lane's own cell in the table: value/perlin read entries `k` and `k + 1`,
     // cellular `k - 1 ..= k + 1` stored from `k` (the table starts one cell lower).
@@ -622,10 +775,15 @@ fn x_axis<L: Lane>(form: RowForm, o: &Octave, dims: usize, xs: &[f64], step: f64
             }
         })
         .collect();
+    let ds = match grad {
+        true => ds.chunks_exact(L::N).map(|c| L::load(c)).collect(),
+        false => Vec::new(),
+    };
     Plan::Fast(XAxis {
         batches,
         first,
         lines: lines as usize,
+        ds,
     })
 }
 
@@ -838,6 +996,8 @@ struct BuildJob<'a, L: Lane, H, const D: usize, const CELLULAR: bool> {
     x: &'a [f64; D],
     xa: &'a XAxis<L>,
     t: &'a mut Tables,
+    /// Whether to build the gradient tables too (value, perlin: [`fill_gradient`]).
+    grad: bool,
 }
 
 impl<L: Lane, H: LatticeHash, const D: usize, const CELLULAR: bool> LaneJob<L>
@@ -856,7 +1016,8 @@ impl<L: Lane, H: LatticeHash, const D: usize, const CELLULAR: bool> LaneJob<L>
             };
             build_cellular::<L, H, D>(cp, self.o, self.h, wm, &split, self.xa, self.t);
         } else {
-            build::<L, H, D>(self.form, self.o, self.h, wm, &split, self.xa, self.t);
+            let (form, o, h, xa, t) = (self.form, self.o, self.h, self.xa, self.t);
+            build::<L, H, D>(form, o, h, wm, &split, xa, t, self.grad);
         }
         true
     }
@@ -864,8 +1025,10 @@ impl<L: Lane, H: LatticeHash, const D: usize, const CELLULAR: bool> LaneJob<L>
 
 /// Build one octave's row table for the row whose outer coordinates split as `split`
 /// ([`outer`]), `L::N` x-lines at a time (lane `i` computes x-line `k + i`, the same numbers
-/// the per-point path computes for a sample in that cell).
+/// the per-point path computes for a sample in that cell); with `grad`, the gradient tables
+/// too (their outer blends with the gradient rule, [`crate::lattice::blend_outer`]).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn build<L: Lane, H: LatticeHash, const D: usize>(
     form: RowForm,
     o: &Octave,
@@ -874,6 +1037,7 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     split: &OuterSplit<L, D>,
     xa: &XAxis<L>,
     t: &mut Tables,
+    grad: bool,
 ) {
     let (p, s, ds, key) = split;
     let key = *key;
@@ -933,6 +1097,13 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
             }
             t.a.resize(len, 0.0);
             t.b.resize(len, 0.0);
+            if GRADIENT_ROWS && grad {
+                for g in t.ga.iter_mut().chain(t.gb.iter_mut()) {
+                    g.resize(len, 0.0);
+                }
+                build_gradient::<L, D>(form, split, xa, t, per);
+                return;
+            }
             for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
                 let at = &t.corner[kb * per..(kb + 1) * per];
                 match form {
@@ -960,6 +1131,56 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
         }
         RowForm::Cellular(_) => unreachable!("cellular rows build in `build_cellular`"),
         RowForm::Simplex(_) => unreachable!("simplex rows have no row tables"),
+    }
+}
+
+/// [`build`]'s blends for a gradient fill: the tables of [`build`] and, per outer axis `a`,
+/// the outer blends' derivatives by the fraction on axis `a` (`Tables::ga`, `Tables::gb`),
+/// from the x-line corners' values or gradients `t.corner` (`per` numbers per x-line batch).
+/// The same functions as the per-point kernels' with their gradient ([`value::line_with_gradient`],
+/// [`perlin::line_with`]), so the same bits.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // `a` indexes the gradients and their tables together
+fn build_gradient<L: Lane, const D: usize>(
+    form: RowForm,
+    split: &OuterSplit<L, D>,
+    xa: &XAxis<L>,
+    t: &mut Tables,
+    per: usize,
+) {
+    let (p, s, ds, _) = split;
+    let corners = 1usize << (D - 1);
+    for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
+        let at = &t.corner[kb * per..(kb + 1) * per];
+        match form {
+            RowForm::Value(_) => {
+                let mut v = [L::splat(0.0); 8];
+                for m in 0..corners {
+                    v[m] = L::load(&at[m * L::N..]);
+                }
+                let (av, ag) = value::line_with_gradient::<L, D>(&v, s, ds);
+                L::store(av, &mut t.a[k..]);
+                for a in 1..D {
+                    L::store(ag[a], &mut t.ga[a - 1][k..]);
+                }
+            }
+            RowForm::Perlin(_) => {
+                let mut g = [[L::splat(0.0); D]; 8];
+                for m in 0..corners {
+                    for a in 0..D {
+                        g[m][a] = L::load(&at[(m * D + a) * L::N..]);
+                    }
+                }
+                let ((pv, pg), (qv, qg)) = perlin::line_with::<L, D, true>(&g, p, s, ds);
+                L::store(pv, &mut t.a[k..]);
+                L::store(qv, &mut t.b[k..]);
+                for a in 1..D {
+                    L::store(pg[a], &mut t.ga[a - 1][k..]);
+                    L::store(qg[a], &mut t.gb[a - 1][k..]);
+                }
+            }
+            _ => unreachable!("gradient rows are value's and perlin's"),
+        }
     }
 }
 
@@ -2300,6 +2521,84 @@ fn perlin_batch<L: Lane, const D: usize>(
     let n0 = perlin::at::<L, D, false>((p0, [zero; D]), (q0, [zero; D]), fx);
     let n1 = perlin::at::<L, D, false>((p1, [zero; D]), (q1, [zero; D]), fx - one);
     blend_x::<L, D, false>(n0, n1, s, zero).0
+}
+
+/// One value (`PERLIN` false) or perlin octave of a gradient fill over a row
+/// ([`fill_gradient`]): per batch the value and gradient from the row tables
+/// ([`grad_batch`]), the kernel's scale, the gradient in input units (times the octave's
+/// frequency, as `OctaveJob` does), into the batch's fractal sum.
+struct GradRowsJob<'a, L: Lane, const D: usize, const PERLIN: bool> {
+    xa: &'a XAxis<L>,
+    t: &'a Tables,
+    /// The perlin kernel's scale (1 for value, not applied).
+    scale: f32,
+    /// The octave's frequency in float32 and its amplitude.
+    freq: f32,
+    amp: f32,
+    l: &'a super::Layer,
+    accs: &'a mut [Acc<L, D>],
+}
+
+impl<L: Lane, const D: usize, const PERLIN: bool> LaneJob<L> for GradRowsJob<'_, L, D, PERLIN> {
+    type Output = ();
+    #[inline(always)]
+    fn call(self) {
+        let (t, l) = (self.t, self.l);
+        let (k, f) = (L::splat(self.scale), L::splat(self.freq));
+        let batches = self.xa.batches.iter().zip(&self.xa.ds);
+        for ((xb, &ds), acc) in batches.zip(self.accs.iter_mut()) {
+            // The common window with its length a constant, as `row_batch`.
+            let (mut v, mut g) = match xb.win {
+                (w, n) if n as usize == L::N => {
+                    grad_batch::<L, D, PERLIN>(xb, ds, t, Some((w, L::N as u32)))
+                }
+                (_, 0) => grad_batch::<L, D, PERLIN>(xb, ds, t, None),
+                win => grad_batch::<L, D, PERLIN>(xb, ds, t, Some(win)),
+            };
+            if PERLIN {
+                v = v * k;
+                for ga in g.iter_mut() {
+                    *ga = *ga * k;
+                }
+            }
+            for ga in g.iter_mut() {
+                *ga = *ga * f;
+            }
+            acc.add::<true>(&l.fractal, l.kind_native, self.amp, v, g);
+        }
+    }
+}
+
+/// One batch of a value (`PERLIN` false) or perlin octave's value and gradient (lattice
+/// units, before perlin's scale) from the row tables, with the curve slopes `ds` of the
+/// fractions: [`value_batch`] and [`perlin_batch`] with the gradient rule, as [`value::eval`]
+/// and [`perlin::eval`] compute them (an x-line's derivative along axis 0 is 0 for value and
+/// is not read for perlin).
+#[inline(always)]
+fn grad_batch<L: Lane, const D: usize, const PERLIN: bool>(
+    xb: &XBatch<L>,
+    ds: L::F,
+    t: &Tables,
+    win: Option<(u32, u32)>,
+) -> (L::F, [L::F; D]) {
+    let zero = L::splat(0.0);
+    let (fx, s, lane) = (xb.frac, xb.s, xb.lane);
+    let [a0, a1] = look::<L, 2>(&t.a, win, lane);
+    let (mut ga0, mut ga1) = ([zero; D], [zero; D]);
+    for a in 1..D {
+        [ga0[a], ga1[a]] = look::<L, 2>(&t.ga[a - 1], win, lane);
+    }
+    if !PERLIN {
+        return blend_x::<L, D, true>((a0, ga0), (a1, ga1), s, ds);
+    }
+    let [q0, q1] = look::<L, 2>(&t.b, win, lane);
+    let (mut gb0, mut gb1) = ([zero; D], [zero; D]);
+    for a in 1..D {
+        [gb0[a], gb1[a]] = look::<L, 2>(&t.gb[a - 1], win, lane);
+    }
+    let n0 = perlin::at::<L, D, true>((a0, ga0), (q0, gb0), fx);
+    let n1 = perlin::at::<L, D, true>((a1, ga1), (q1, gb1), fx - L::splat(1.0));
+    blend_x::<L, D, true>(n0, n1, s, ds)
 }
 
 /// The entries `row[cell + shift]` of every lane: from the window's span (`row` holds the

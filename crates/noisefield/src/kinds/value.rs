@@ -87,6 +87,19 @@ pub fn line_with<L: Lane, const D: usize>(v: &[L::F; 8], s: &[L::F; D]) -> L::F 
     blend_outer::<L, D, false>(*v, [[zero; D]; 8], s, &[zero; D]).0
 }
 
+/// [`line_with`] and the x-line's gradient by the outer fractions (entry 0, along axis 0, is
+/// 0): the outer blends with the gradient rule, the numbers [`eval`] blends along axis 0 last
+/// when it takes the gradient. `ds`: the outer axes' curve slopes.
+#[inline(always)]
+pub fn line_with_gradient<L: Lane, const D: usize>(
+    v: &[L::F; 8],
+    s: &[L::F; D],
+    ds: &[L::F; D],
+) -> (L::F, [L::F; D]) {
+    let zero = L::splat(0.0);
+    blend_outer::<L, D, true>(*v, [[zero; D]; 8], s, ds)
+}
+
 /// Value noise's compiled form: the interpolation curve.
 #[derive(Clone, Copy, Debug)]
 pub struct Value {
