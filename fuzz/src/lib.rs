@@ -165,6 +165,12 @@ pub fn check_grid(field: &Field, grid: &Grid) {
                 field,
                 &pts,
             );
+            // Gradient grids of value and perlin take row tables; points never do.
+            let mut point_grad = vec![0.0f32; n * d];
+            field
+                .fill_points_gradient_with(Backend::Scalar, &pts, &mut got, &mut point_grad)
+                .unwrap();
+            same_bits("point gradient", Backend::Scalar, &want_grad, &point_grad, field, &pts);
             check_gradients(field, &pts, &want_grad);
         }
     }

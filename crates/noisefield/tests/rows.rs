@@ -204,7 +204,23 @@ fn gradient_rows_give_the_per_point_bits() {
             continue;
         }
         let d = f.dims();
-        for g in grids(d) {
+        let mut gs = grids(d);
+        if d > 1 {
+            // Rows whose outer coordinates lie beyond the lattice (NaN, per point) among rows
+            // that take the tables.
+            let mut step = vec![0.7; d];
+            for far in [4e16, -4e16] {
+                step[d - 1] = far;
+                let g = Grid::new(&[19, 2, 2, 2][..d]).unwrap();
+                gs.push(
+                    g.with_origin(&vec![0.5; d])
+                        .unwrap()
+                        .with_step(&step)
+                        .unwrap(),
+                );
+            }
+        }
+        for g in gs {
             let shape = g.shape().to_vec();
             let n = g.len();
             let pts = coords(&g, &shape);

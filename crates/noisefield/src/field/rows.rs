@@ -431,22 +431,13 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     if n0 == 0 || out.is_empty() {
         return false;
     }
-    let xs: Vec<f64> = (0..n0).map(|i| grid.coord(0, i)).collect();
-    let plans: Vec<Plan<L>> = l
-        .octaves
-        .iter()
-        .map(|o| x_axis::<L>(form, o, D, &xs, grid.step()[0], false))
-        .collect();
-    if plans.iter().all(|p| matches!(p, Plan::General)) {
+    let Some((xs, plans, general)) = plan_fill::<L>(f, form, grid, false) else {
         return false;
-    }
-    let general = plans.iter().any(|p| matches!(p, Plan::General));
+    };
     let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
     // Simplex octaves' corner gradients of the last cell, kept from batch to batch.
     let mut caches: Vec<RowCache<L, D>> = plans.iter().map(|_| RowCache::new()).collect();
     let rows = out.len() / n0;
-    let mut pts = [L::scratch(0.0f64); D];
-    let zero = L::splat(0.0);
     // One octave and no fractal: the octave's value is the layer's (`Acc` returns it as is);
     // a one-octave fBm's is `(0 + 1 v) 1`, which is `v + 0` ([`Finish::new`]).
     let single = l.octaves.len() == 1
@@ -482,7 +473,6 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                             x,
                             xa,
                             t,
-                            grad: false,
                         }),
                         _ => L::outline(BuildJob::<L, Hasher, D, false> {
                             form,
@@ -491,7 +481,6 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                             x,
                             xa,
                             t,
-                            grad: false,
                         }),
                     }
                 }
@@ -537,18 +526,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                     });
                     run_octave::<L, D>(form, o, p, t, cache, &mut sink);
                 }
-                Plan::General => {
-                    for (b, (acc, nan)) in accs.iter_mut().zip(nans.iter_mut()).enumerate() {
-                        for a in 1..D {
-                            pts[a] = L::scratch(x[a]);
-                        }
-                        for (i, p) in pts[0].as_mut().iter_mut().enumerate() {
-                            *p = xs[(b * L::N + i).min(n0 - 1)];
-                        }
-                        let v = eval_octave::<L, D, false>(&l.kernel, o, &pts, nan, None).0;
-                        acc.add::<false>(&l.fractal, l.kind_native, o.amp, v, [zero; D]);
-                    }
-                }
+                Plan::General => general_octave::<L, D, false>(l, o, &xs, &x, &mut accs, &mut nans),
             }
         }
         let no_nan = L::scratch(false);
@@ -599,22 +577,14 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
     if !GRADIENT_ROWS || f.warp.is_some() || n0 == 0 || out.is_empty() {
         return false;
     }
-    let xs: Vec<f64> = (0..n0).map(|i| grid.coord(0, i)).collect();
-    let plans: Vec<Plan<L>> = l
-        .octaves
-        .iter()
-        .map(|o| x_axis::<L>(form, o, D, &xs, grid.step()[0], true))
-        .collect();
-    if plans.iter().all(|p| matches!(p, Plan::General)) {
-        return false;
-    }
     // Only the per-point octaves can meet a coordinate beyond the lattice (NaN).
-    let general = plans.iter().any(|p| matches!(p, Plan::General));
+    let Some((xs, plans, general)) = plan_fill::<L>(f, form, grid, true) else {
+        return false;
+    };
     let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
     let batches = n0.div_ceil(L::N);
     let mut accs: Vec<Acc<L, D>> = Vec::with_capacity(batches);
     let mut nans: Vec<L::Scratch<bool>> = Vec::with_capacity(batches);
-    let mut pts = [L::scratch(0.0f64); D];
     for r in 0..out.len() / n0 {
         let x = grid.row_coords::<D>(r);
         let row = &mut out[r * n0..(r + 1) * n0];
@@ -623,16 +593,15 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
         for ((o, p), t) in l.octaves.iter().zip(&plans).zip(tables.iter_mut()) {
             if let Plan::Fast(xa) = p {
                 let (h, x) = (&o.hasher, &x);
-                let grad = true;
-                ok &= L::outline(BuildJob::<L, Hasher, D, false> {
+                let built = L::outline(BuildJob::<L, Hasher, D, false> {
                     form,
                     o,
                     h,
                     x,
                     xa,
-                    t,
-                    grad,
+                    t: &mut *t,
                 });
+                ok &= built && L::outline(GradientBuildJob::<L, D> { form, o, x, xa, t });
             }
         }
         if !ok {
@@ -669,18 +638,7 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
                         }),
                     }
                 }
-                Plan::General => {
-                    for (b, (acc, nan)) in accs.iter_mut().zip(nans.iter_mut()).enumerate() {
-                        for a in 1..D {
-                            pts[a] = L::scratch(x[a]);
-                        }
-                        for (i, p) in pts[0].as_mut().iter_mut().enumerate() {
-                            *p = xs[(b * L::N + i).min(n0 - 1)];
-                        }
-                        let (v, g) = eval_octave::<L, D, true>(&l.kernel, o, &pts, nan, None);
-                        acc.add::<true>(&l.fractal, l.kind_native, o.amp, v, g);
-                    }
-                }
+                Plan::General => general_octave::<L, D, true>(l, o, &xs, &x, &mut accs, &mut nans),
                 Plan::Simplex(_) => unreachable!("gradient rows are value's and perlin's"),
             }
         }
@@ -695,6 +653,52 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
         }
     }
     true
+}
+
+/// A row fill's x coordinates and each octave's plan ([`x_axis`]; `grad`: with the curve
+/// slopes of a gradient fill), and whether some octave is filled per point; `None` when every
+/// one is.
+fn plan_fill<L: Lane>(
+    f: &Field,
+    form: RowForm,
+    grid: &Grid,
+    grad: bool,
+) -> Option<(Vec<f64>, Vec<Plan<L>>, bool)> {
+    let xs: Vec<f64> = (0..grid.shape()[0]).map(|i| grid.coord(0, i)).collect();
+    let plans: Vec<Plan<L>> = f
+        .main
+        .octaves
+        .iter()
+        .map(|o| x_axis::<L>(form, o, f.dims, &xs, grid.step()[0], grad))
+        .collect();
+    let general = plans.iter().filter(|p| matches!(p, Plan::General)).count();
+    (general < plans.len()).then_some((xs, plans, general > 0))
+}
+
+/// A per-point octave (`Plan::General`) of a row over every batch: the octave at the batch's
+/// points ([`eval_octave`]; lanes past the row's end repeat its last x), with its gradient
+/// when `GRAD`, into the batch's fractal sum, the lanes outside the domain marked in `nans`.
+#[inline(always)]
+fn general_octave<L: Lane, const D: usize, const GRAD: bool>(
+    l: &super::Layer,
+    o: &Octave,
+    xs: &[f64],
+    x: &[f64; D],
+    accs: &mut [Acc<L, D>],
+    nans: &mut [L::Scratch<bool>],
+) {
+    let n0 = xs.len();
+    let mut pts = [L::scratch(0.0f64); D];
+    for a in 1..D {
+        pts[a] = L::scratch(x[a]);
+    }
+    for (b, (acc, nan)) in accs.iter_mut().zip(nans.iter_mut()).enumerate() {
+        for (i, p) in pts[0].as_mut().iter_mut().enumerate() {
+            *p = xs[(b * L::N + i).min(n0 - 1)];
+        }
+        let (v, g) = eval_octave::<L, D, GRAD>(&l.kernel, o, &pts, nan, None);
+        acc.add::<GRAD>(&l.fractal, l.kind_native, o.amp, v, g);
+    }
 }
 
 /// Split the x coordinates of one octave for the whole fill, or `General` when the octave has
@@ -736,13 +740,18 @@ fn x_axis<L: Lane>(
         // neighbour cells lowest - 1 ..= highest + 1.
         _ => (lowest - 1, highest - lowest + 3),
     };
-    // The curve's weights and (gradient fills) slopes, as `eval_octave` computes them.
-    let (s, ds): (Vec<f32>, Vec<f32>) = match form {
-        RowForm::Value(Value { interp: c }) | RowForm::Perlin(Perlin { interp: c, .. }) => {
-            frac.iter().map(|&t| interp::curve::<Scalar>(*c, t)).unzip()
-        }
-        // Cellular has no curve; zeros keep the per-batch iteration uniform.
-        _ => (vec![0.0; frac.len()], Vec::new()),
+    let curve = match form {
+        RowForm::Value(Value { interp }) | RowForm::Perlin(Perlin { interp, .. }) => Some(*interp),
+        _ => None,
+    };
+    // The curve's weights, as `eval_octave` computes them. Cellular has no curve; zeros keep
+    // the per-batch iteration uniform.
+    let s: Vec<f32> = match curve {
+        Some(c) => frac
+            .iter()
+            .map(|&t| interp::curve::<Scalar>(c, t).0)
+            .collect(),
+        None => vec![0.0; frac.len()],
     };
     // Index of each lane's own cell in the table: value/perlin read entries `k` and `k + 1`,
     // cellular `k - 1 ..= k + 1` stored from `k` (the table starts one cell lower).
@@ -775,9 +784,13 @@ fn x_axis<L: Lane>(
             }
         })
         .collect();
-    let ds = match grad {
-        true => ds.chunks_exact(L::N).map(|c| L::load(c)).collect(),
-        false => Vec::new(),
+    // A gradient fill's curve slopes, per batch.
+    let ds = match curve {
+        Some(c) if grad => frac
+            .chunks_exact(L::N)
+            .map(|f| interp::curve::<L>(c, L::load(f)).1)
+            .collect(),
+        _ => Vec::new(),
     };
     Plan::Fast(XAxis {
         batches,
@@ -996,8 +1009,6 @@ struct BuildJob<'a, L: Lane, H, const D: usize, const CELLULAR: bool> {
     x: &'a [f64; D],
     xa: &'a XAxis<L>,
     t: &'a mut Tables,
-    /// Whether to build the gradient tables too (value, perlin: [`fill_gradient`]).
-    grad: bool,
 }
 
 impl<L: Lane, H: LatticeHash, const D: usize, const CELLULAR: bool> LaneJob<L>
@@ -1016,8 +1027,7 @@ impl<L: Lane, H: LatticeHash, const D: usize, const CELLULAR: bool> LaneJob<L>
             };
             build_cellular::<L, H, D>(cp, self.o, self.h, wm, &split, self.xa, self.t);
         } else {
-            let (form, o, h, xa, t) = (self.form, self.o, self.h, self.xa, self.t);
-            build::<L, H, D>(form, o, h, wm, &split, xa, t, self.grad);
+            build::<L, H, D>(self.form, self.o, self.h, wm, &split, self.xa, self.t);
         }
         true
     }
@@ -1025,10 +1035,8 @@ impl<L: Lane, H: LatticeHash, const D: usize, const CELLULAR: bool> LaneJob<L>
 
 /// Build one octave's row table for the row whose outer coordinates split as `split`
 /// ([`outer`]), `L::N` x-lines at a time (lane `i` computes x-line `k + i`, the same numbers
-/// the per-point path computes for a sample in that cell); with `grad`, the gradient tables
-/// too (their outer blends with the gradient rule, [`crate::lattice::blend_outer`]).
+/// the per-point path computes for a sample in that cell).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn build<L: Lane, H: LatticeHash, const D: usize>(
     form: RowForm,
     o: &Octave,
@@ -1037,7 +1045,6 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     split: &OuterSplit<L, D>,
     xa: &XAxis<L>,
     t: &mut Tables,
-    grad: bool,
 ) {
     let (p, s, ds, key) = split;
     let key = *key;
@@ -1097,13 +1104,6 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
             }
             t.a.resize(len, 0.0);
             t.b.resize(len, 0.0);
-            if GRADIENT_ROWS && grad {
-                for g in t.ga.iter_mut().chain(t.gb.iter_mut()) {
-                    g.resize(len, 0.0);
-                }
-                build_gradient::<L, D>(form, split, xa, t, per);
-                return;
-            }
             for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
                 let at = &t.corner[kb * per..(kb + 1) * per];
                 match form {
@@ -1134,10 +1134,35 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     }
 }
 
-/// [`build`]'s blends for a gradient fill: the tables of [`build`] and, per outer axis `a`,
-/// the outer blends' derivatives by the fraction on axis `a` (`Tables::ga`, `Tables::gb`),
-/// from the x-line corners' values or gradients `t.corner` (`per` numbers per x-line batch).
-/// The same functions as the per-point kernels' with their gradient ([`value::line_with_gradient`],
+/// A gradient fill's row tables ([`fill_gradient`]), after [`build`] (a [`BuildJob`]) made
+/// the row's: its blends again with the gradient rule ([`build_gradient`]). Its own job, so
+/// that the value fills' builds stay as they are (within them, the gradient blends cost the
+/// others about 15 AVX2 instructions per row, perlin 3D by callgrind); a gradient fill redoes
+/// the row's blends, once per x cell and row.
+struct GradientBuildJob<'a, L: Lane, const D: usize> {
+    form: RowForm<'a>,
+    o: &'a Octave,
+    x: &'a [f64; D],
+    xa: &'a XAxis<L>,
+    t: &'a mut Tables,
+}
+
+impl<L: Lane, const D: usize> LaneJob<L> for GradientBuildJob<'_, L, D> {
+    type Output = bool;
+    #[inline(always)]
+    fn call(self) -> bool {
+        let Some(split) = outer::<L, D>(self.form, self.o, self.x, words_mode(self.o)) else {
+            return false;
+        };
+        build_gradient::<L, D>(self.form, &split, self.xa, self.t);
+        true
+    }
+}
+
+/// Per outer axis `a`, the x-lines' derivatives by the fraction on axis `a` (`Tables::ga`,
+/// `Tables::gb`), with the tables of [`build`], for the row whose outer coordinates split as
+/// `split`, from the x-line corners' values or gradients in `t.corner` ([`build`]'s). The same
+/// functions as the per-point kernels' with their gradient ([`value::line_with_gradient`],
 /// [`perlin::line_with`]), so the same bits.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // `a` indexes the gradients and their tables together
@@ -1146,10 +1171,18 @@ fn build_gradient<L: Lane, const D: usize>(
     split: &OuterSplit<L, D>,
     xa: &XAxis<L>,
     t: &mut Tables,
-    per: usize,
 ) {
     let (p, s, ds, _) = split;
     let corners = 1usize << (D - 1);
+    let comps = if matches!(form, RowForm::Perlin(_)) {
+        D
+    } else {
+        1
+    };
+    let per = corners * comps * L::N;
+    for g in t.ga.iter_mut().chain(t.gb.iter_mut()) {
+        g.resize(xa.lines + PAD, 0.0);
+    }
     for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
         let at = &t.corner[kb * per..(kb + 1) * per];
         match form {
