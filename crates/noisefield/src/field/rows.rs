@@ -544,6 +544,13 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
 /// (docs/PERFORMANCE.md, "JavaScript package size"), which has a size target of its own.
 const GRADIENT_ROWS: bool = !cfg!(target_arch = "wasm32");
 
+/// Whether lane type `L` in `D` dimensions has gradient rows: SIMD backends (the scalar
+/// reference fills per point), 2D and 3D, the gradient grids that shading and normal maps read.
+/// Each further instance is compiled code; 1D and 4D gradient grids, rarer, fill per point.
+const fn gradient_rows<L: Lane, const D: usize>() -> bool {
+    GRADIENT_ROWS && L::N > 1 && (D == 2 || D == 3)
+}
+
 /// Fill `out` with a value or perlin grid's values and `grad` with their gradients
 /// (`grad[s * D + a]` = d value / d x_a at sample `s`) by row tables. Returns `false`, having
 /// written nothing, where [`fill`] would, and for the other kinds (the caller then fills per
@@ -553,9 +560,10 @@ const GRADIENT_ROWS: bool = !cfg!(target_arch = "wasm32");
 /// outer fraction ([`build_gradient`]); a batch blends them along axis 0 with the gradient rule
 /// ([`blend_x`], [`perlin::at`]), scales them to input units (times the octave's frequency) and
 /// adds them to the fractal sum, then the range map and the clamp of `Field::eval_batch`: the
-/// per-point path's operations in its order, so the same bits (`tests/rows.rs`). Cost: about
-/// twice a value fill's per sample (one more table lookup per outer axis: value; two: perlin),
-/// where the per-point path hashes every corner of every sample.
+/// per-point path's operations in its order, so the same bits (`tests/rows.rs`). Only where
+/// [`gradient_rows`]. Cost: about 4x a value fill's per sample (17.8 against 4.5 AVX2
+/// instructions for value 2D, 45 against 11 for perlin 3D; docs/PERFORMANCE.md), where the
+/// per-point path takes about 5x that, hashing every corner of every sample.
 #[inline(always)]
 pub(super) fn fill_gradient<L: Lane, const D: usize>(
     f: &Field,
@@ -563,6 +571,10 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
     out: &mut [f32],
     grad: &mut [f32],
 ) -> bool {
+    // (A constant condition of its own, so that the other instances compile no rows code.)
+    if const { !gradient_rows::<L, D>() } {
+        return false;
+    }
     let l = &f.main;
     let Some(form) = l.kernel.row_form() else {
         return false;
@@ -574,7 +586,7 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
         _ => return false,
     };
     let n0 = grid.shape()[0];
-    if !GRADIENT_ROWS || f.warp.is_some() || n0 == 0 || out.is_empty() {
+    if f.warp.is_some() || n0 == 0 || out.is_empty() {
         return false;
     }
     // Only the per-point octaves can meet a coordinate beyond the lattice (NaN).
@@ -1108,19 +1120,11 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
                 let at = &t.corner[kb * per..(kb + 1) * per];
                 match form {
                     RowForm::Value(_) => {
-                        let mut v = [L::splat(0.0); 8];
-                        for m in 0..corners {
-                            v[m] = L::load(&at[m * L::N..]);
-                        }
+                        let v = corner_values::<L, D>(at);
                         L::store(value::line_with::<L, D>(&v, s), &mut t.a[k..]);
                     }
                     RowForm::Perlin(_) => {
-                        let mut g = [[L::splat(0.0); D]; 8];
-                        for m in 0..corners {
-                            for a in 0..D {
-                                g[m][a] = L::load(&at[(m * D + a) * L::N..]);
-                            }
-                        }
+                        let g = corner_gradients::<L, D>(at);
                         let ((pv, _), (qv, _)) = perlin::line_with::<L, D, false>(&g, p, s, ds);
                         L::store(pv, &mut t.a[k..]);
                         L::store(qv, &mut t.b[k..]);
@@ -1132,6 +1136,30 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
         RowForm::Cellular(_) => unreachable!("cellular rows build in `build_cellular`"),
         RowForm::Simplex(_) => unreachable!("simplex rows have no row tables"),
     }
+}
+
+/// The lattice values of a batch of x-lines' corners, as [`build`] keeps them (value:
+/// corner `m` at `m N`).
+#[inline(always)]
+fn corner_values<L: Lane, const D: usize>(at: &[f32]) -> [L::F; 8] {
+    let mut v = [L::splat(0.0); 8];
+    for (m, vm) in v.iter_mut().enumerate().take(1 << (D - 1)) {
+        *vm = L::load(&at[m * L::N..]);
+    }
+    v
+}
+
+/// The gradients of a batch of x-lines' corners, as [`build`] keeps them (perlin: corner `m`'s
+/// component `a` at `(m D + a) N`).
+#[inline(always)]
+fn corner_gradients<L: Lane, const D: usize>(at: &[f32]) -> [[L::F; D]; 8] {
+    let mut g = [[L::splat(0.0); D]; 8];
+    for (m, gm) in g.iter_mut().enumerate().take(1 << (D - 1)) {
+        for (a, ga) in gm.iter_mut().enumerate() {
+            *ga = L::load(&at[(m * D + a) * L::N..]);
+        }
+    }
+    g
 }
 
 /// A gradient fill's row tables ([`fill_gradient`]), after [`build`] (a [`BuildJob`]) made
@@ -1187,10 +1215,7 @@ fn build_gradient<L: Lane, const D: usize>(
         let at = &t.corner[kb * per..(kb + 1) * per];
         match form {
             RowForm::Value(_) => {
-                let mut v = [L::splat(0.0); 8];
-                for m in 0..corners {
-                    v[m] = L::load(&at[m * L::N..]);
-                }
+                let v = corner_values::<L, D>(at);
                 let (av, ag) = value::line_with_gradient::<L, D>(&v, s, ds);
                 L::store(av, &mut t.a[k..]);
                 for a in 1..D {
@@ -1198,12 +1223,7 @@ fn build_gradient<L: Lane, const D: usize>(
                 }
             }
             RowForm::Perlin(_) => {
-                let mut g = [[L::splat(0.0); D]; 8];
-                for m in 0..corners {
-                    for a in 0..D {
-                        g[m][a] = L::load(&at[(m * D + a) * L::N..]);
-                    }
-                }
+                let g = corner_gradients::<L, D>(at);
                 let ((pv, pg), (qv, qg)) = perlin::line_with::<L, D, true>(&g, p, s, ds);
                 L::store(pv, &mut t.a[k..]);
                 L::store(qv, &mut t.b[k..]);
