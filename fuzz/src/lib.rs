@@ -165,7 +165,8 @@ pub fn check_grid(field: &Field, grid: &Grid) {
                 field,
                 &pts,
             );
-            // Gradient grids of value and perlin take row tables; points never do.
+            // The reference's gradient grid against its points (the SIMD backends' gradient
+            // grids, from row tables, are compared with this grid above).
             let mut point_grad = vec![0.0f32; n * d];
             field
                 .fill_points_gradient_with(Backend::Scalar, &pts, &mut got, &mut point_grad)

@@ -245,9 +245,9 @@ impl Field {
         let mut cache = self.cell_caches::<L, D>();
         for (b, o) in out.chunks_mut(L::N).enumerate() {
             let n = o.len();
-            // The batch's points under one bounds check, in chunks of the constant `D` (two
-            // bounds checks per lane and axis before: 104 of a value 2D batch's 241
-            // instructions around the octave, AVX2).
+            // The batch's points under one bounds check, in chunks of the constant `D` (checks
+            // per lane and axis would be 104 of a value 2D batch's 241 instructions around the
+            // octave, AVX2).
             let s = b * L::N * D;
             for (i, p) in points[s..s + n * D].chunks_exact(D).enumerate() {
                 for (pa, &c) in pts.iter_mut().zip(p) {

@@ -540,7 +540,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
 }
 
 /// Whether value and perlin gradient grids take the row tables ([`fill_gradient`]): not in
-/// WebAssembly builds, where their code took the npm package from 515 to 553 KB gzipped
+/// WebAssembly builds, where their code would take the npm package from 515 to 553 KB gzipped
 /// (docs/PERFORMANCE.md, "JavaScript package size"), which has a size target of its own.
 const GRADIENT_ROWS: bool = !cfg!(target_arch = "wasm32");
 
@@ -561,8 +561,8 @@ const fn gradient_rows<L: Lane, const D: usize>() -> bool {
 /// ([`blend_x`], [`perlin::at`]), scales them to input units (times the octave's frequency) and
 /// adds them to the fractal sum, then the range map and the clamp of `Field::eval_batch`: the
 /// per-point path's operations in its order, so the same bits (`tests/rows.rs`). Only where
-/// [`gradient_rows`]. Cost: about 4x a value fill's per sample (17.8 against 4.5 AVX2
-/// instructions for value 2D, 45 against 11 for perlin 3D; docs/PERFORMANCE.md), where the
+/// [`gradient_rows`]. Cost: about 4x a value fill's per sample (17.7 against 4.5 AVX2
+/// instructions for value 2D, 42 against 11 for perlin 3D; docs/PERFORMANCE.md), where the
 /// per-point path takes about 5x that, hashing every corner of every sample.
 #[inline(always)]
 pub(super) fn fill_gradient<L: Lane, const D: usize>(
@@ -604,16 +604,8 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
         let mut ok = true;
         for ((o, p), t) in l.octaves.iter().zip(&plans).zip(tables.iter_mut()) {
             if let Plan::Fast(xa) = p {
-                let (h, x) = (&o.hasher, &x);
-                let built = L::outline(BuildJob::<L, Hasher, D, false> {
-                    form,
-                    o,
-                    h,
-                    x,
-                    xa,
-                    t: &mut *t,
-                });
-                ok &= built && L::outline(GradientBuildJob::<L, D> { form, o, x, xa, t });
+                let x = &x;
+                ok &= L::outline(GradientBuildJob::<L, D> { form, o, x, xa, t });
             }
         }
         if !ok {
@@ -1058,84 +1050,96 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     xa: &XAxis<L>,
     t: &mut Tables,
 ) {
-    let (p, s, ds, key) = split;
-    let key = *key;
+    let (p, s, ds, _) = split;
+    let per = corner_table::<L, H, D>(form, o, h, wm, split, xa, t);
     let len = xa.lines + PAD;
-    match form {
-        RowForm::Value(_) | RowForm::Perlin(_) => {
-            // The x-line corners' lattice values (value) or gradients (perlin) depend only on
-            // the cells: they are kept from row to row while the outer cells stay the same
-            // (about 100 rows at a wavelength of 100 samples), and only the blends over the
-            // outer fractions are redone. Per x-line batch `kb`, corner `m` and (perlin) axis
-            // `a`, one lane vector at `((kb * M + m) * A + a) * N`.
-            let corners = 1usize << (D - 1);
-            let comps = if matches!(form, RowForm::Perlin(_)) {
-                D
-            } else {
-                1
-            };
-            let per = corners * comps * L::N;
-            let nb = xa.lines.div_ceil(L::N);
-            if t.key != Some(key) || t.corner.len() != nb * per {
-                // Hash prefixes of the x-line corners: outer axes, outermost first, as
-                // `corner_hashes` builds them; corner m has offset (m >> (a - 1)) & 1 on axis a.
-                let mut pre = [h.start::<L>(); 8];
-                for (m, pm) in pre.iter_mut().enumerate().take(corners) {
-                    for a in (1..D).rev() {
-                        *pm = h.step::<L>(*pm, p[a].cell(((m >> (a - 1)) & 1) as i32));
-                    }
-                }
-                t.corner.resize(nb * per, 0.0);
-                for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
-                    let w = x_words::<L>(xa, o, wm, k);
-                    let at = &mut t.corner[kb * per..(kb + 1) * per];
-                    match form {
-                        // `value::line_values` of the corners' hashes, the step and the
-                        // lookup fused where the cells run on (`LatticeHash::unit_run`).
-                        RowForm::Value(_) => {
-                            for m in 0..corners {
-                                L::store(x_unit::<L, H>(h, o, pre[m], w), &mut at[m * L::N..]);
-                            }
-                        }
-                        RowForm::Perlin(Perlin { grads, .. }) => {
-                            let mut hs = [L::splat_u(0); 8];
-                            for m in 0..corners {
-                                hs[m] = x_step::<L, H>(h, o, pre[m], w);
-                            }
-                            let g = perlin::line_gradients::<L, H, D>(grads, h, &hs);
-                            for m in 0..corners {
-                                for a in 0..D {
-                                    L::store(g[m][a], &mut at[(m * D + a) * L::N..]);
-                                }
-                            }
-                        }
-                        _ => unreachable!(),
-                    }
-                }
-                t.key = Some(key);
+    t.a.resize(len, 0.0);
+    t.b.resize(len, 0.0);
+    for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
+        let at = &t.corner[kb * per..(kb + 1) * per];
+        match form {
+            RowForm::Value(_) => {
+                let v = corner_values::<L, D>(at);
+                L::store(value::line_with::<L, D>(&v, s), &mut t.a[k..]);
             }
-            t.a.resize(len, 0.0);
-            t.b.resize(len, 0.0);
-            for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
-                let at = &t.corner[kb * per..(kb + 1) * per];
-                match form {
-                    RowForm::Value(_) => {
-                        let v = corner_values::<L, D>(at);
-                        L::store(value::line_with::<L, D>(&v, s), &mut t.a[k..]);
-                    }
-                    RowForm::Perlin(_) => {
-                        let g = corner_gradients::<L, D>(at);
-                        let ((pv, _), (qv, _)) = perlin::line_with::<L, D, false>(&g, p, s, ds);
-                        L::store(pv, &mut t.a[k..]);
-                        L::store(qv, &mut t.b[k..]);
-                    }
-                    _ => unreachable!(),
-                }
+            RowForm::Perlin(_) => {
+                let g = corner_gradients::<L, D>(at);
+                let ((pv, _), (qv, _)) = perlin::line_with::<L, D, false>(&g, p, s, ds);
+                L::store(pv, &mut t.a[k..]);
+                L::store(qv, &mut t.b[k..]);
             }
+            RowForm::Cellular(_) => unreachable!("cellular rows build in `build_cellular`"),
+            RowForm::Simplex(_) => unreachable!("simplex rows have no row tables"),
         }
-        RowForm::Cellular(_) => unreachable!("cellular rows build in `build_cellular`"),
-        RowForm::Simplex(_) => unreachable!("simplex rows have no row tables"),
     }
+}
+
+/// The x-line corners' lattice values (value) or gradients (perlin) of a row (`t.corner`),
+/// and their count per x-line batch. They depend only on the cells: they are kept from row to
+/// row while the outer cells stay the same (about 100 rows at a wavelength of 100 samples),
+/// and only the blends over the outer fractions are redone ([`build`], [`build_gradient`]).
+/// Per x-line batch `kb`, corner `m` and (perlin) axis `a`, one lane vector at
+/// `((kb * M + m) * A + a) * N`.
+#[inline(always)]
+fn corner_table<L: Lane, H: LatticeHash, const D: usize>(
+    form: RowForm,
+    o: &Octave,
+    h: &H,
+    wm: Words,
+    split: &OuterSplit<L, D>,
+    xa: &XAxis<L>,
+    t: &mut Tables,
+) -> usize {
+    let (p, _, _, key) = split;
+    let key = *key;
+    let corners = 1usize << (D - 1);
+    let comps = if matches!(form, RowForm::Perlin(_)) {
+        D
+    } else {
+        1
+    };
+    let per = corners * comps * L::N;
+    let nb = xa.lines.div_ceil(L::N);
+    if t.key == Some(key) && t.corner.len() == nb * per {
+        return per;
+    }
+    // Hash prefixes of the x-line corners: outer axes, outermost first, as `corner_hashes`
+    // builds them; corner m has offset (m >> (a - 1)) & 1 on axis a.
+    let mut pre = [h.start::<L>(); 8];
+    for (m, pm) in pre.iter_mut().enumerate().take(corners) {
+        for a in (1..D).rev() {
+            *pm = h.step::<L>(*pm, p[a].cell(((m >> (a - 1)) & 1) as i32));
+        }
+    }
+    t.corner.resize(nb * per, 0.0);
+    for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
+        let w = x_words::<L>(xa, o, wm, k);
+        let at = &mut t.corner[kb * per..(kb + 1) * per];
+        match form {
+            // `value::line_values` of the corners' hashes, the step and the lookup fused
+            // where the cells run on (`LatticeHash::unit_run`).
+            RowForm::Value(_) => {
+                for m in 0..corners {
+                    L::store(x_unit::<L, H>(h, o, pre[m], w), &mut at[m * L::N..]);
+                }
+            }
+            RowForm::Perlin(Perlin { grads, .. }) => {
+                let mut hs = [L::splat_u(0); 8];
+                for m in 0..corners {
+                    hs[m] = x_step::<L, H>(h, o, pre[m], w);
+                }
+                let g = perlin::line_gradients::<L, H, D>(grads, h, &hs);
+                for m in 0..corners {
+                    for a in 0..D {
+                        L::store(g[m][a], &mut at[(m * D + a) * L::N..]);
+                    }
+                }
+            }
+            _ => unreachable!("corner tables are value's and perlin's"),
+        }
+    }
+    t.key = Some(key);
+    per
 }
 
 /// The lattice values of a batch of x-lines' corners, as [`build`] keeps them (value:
@@ -1162,11 +1166,10 @@ fn corner_gradients<L: Lane, const D: usize>(at: &[f32]) -> [[L::F; D]; 8] {
     g
 }
 
-/// A gradient fill's row tables ([`fill_gradient`]), after [`build`] (a [`BuildJob`]) made
-/// the row's: its blends again with the gradient rule ([`build_gradient`]). Its own job, so
-/// that the value fills' builds stay as they are (within them, the gradient blends cost the
-/// others about 15 AVX2 instructions per row, perlin 3D by callgrind); a gradient fill redoes
-/// the row's blends, once per x cell and row.
+/// A gradient fill's row tables ([`fill_gradient`]): [`build`]'s with the gradient rule
+/// ([`corner_table`], then [`build_gradient`]). A job of its own rather than a flag of
+/// [`BuildJob`]: the gradient blends inside the value fills' builds would cost those about 15
+/// AVX2 instructions per row (perlin 3D, callgrind).
 struct GradientBuildJob<'a, L: Lane, const D: usize> {
     form: RowForm<'a>,
     o: &'a Octave,
@@ -1179,19 +1182,23 @@ impl<L: Lane, const D: usize> LaneJob<L> for GradientBuildJob<'_, L, D> {
     type Output = bool;
     #[inline(always)]
     fn call(self) -> bool {
-        let Some(split) = outer::<L, D>(self.form, self.o, self.x, words_mode(self.o)) else {
+        let (form, o, xa, t) = (self.form, self.o, self.xa, self.t);
+        let wm = words_mode(o);
+        let Some(split) = outer::<L, D>(form, o, self.x, wm) else {
             return false;
         };
-        build_gradient::<L, D>(self.form, &split, self.xa, self.t);
+        // One build for both hash modes, as `BuildJob`'s.
+        let per = corner_table::<L, Hasher, D>(form, o, &o.hasher, wm, &split, xa, t);
+        build_gradient::<L, D>(form, &split, xa, t, per);
         true
     }
 }
 
-/// Per outer axis `a`, the x-lines' derivatives by the fraction on axis `a` (`Tables::ga`,
-/// `Tables::gb`), with the tables of [`build`], for the row whose outer coordinates split as
-/// `split`, from the x-line corners' values or gradients in `t.corner` ([`build`]'s). The same
-/// functions as the per-point kernels' with their gradient ([`value::line_with_gradient`],
-/// [`perlin::line_with`]), so the same bits.
+/// The tables of [`build`] and, per outer axis `a`, the x-lines' derivatives by the fraction on
+/// axis `a` (`Tables::ga`, `Tables::gb`), for the row whose outer coordinates split as `split`,
+/// from the x-line corners' values or gradients in `t.corner` ([`corner_table`], `per` numbers
+/// per x-line batch). The same functions as the per-point kernels' with their gradient
+/// ([`value::line_with_gradient`], [`perlin::line_with`]), so the same bits.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // `a` indexes the gradients and their tables together
 fn build_gradient<L: Lane, const D: usize>(
@@ -1199,17 +1206,16 @@ fn build_gradient<L: Lane, const D: usize>(
     split: &OuterSplit<L, D>,
     xa: &XAxis<L>,
     t: &mut Tables,
+    per: usize,
 ) {
     let (p, s, ds, _) = split;
-    let corners = 1usize << (D - 1);
-    let comps = if matches!(form, RowForm::Perlin(_)) {
-        D
-    } else {
-        1
-    };
-    let per = corners * comps * L::N;
-    for g in t.ga.iter_mut().chain(t.gb.iter_mut()) {
-        g.resize(xa.lines + PAD, 0.0);
+    let len = xa.lines + PAD;
+    for g in [&mut t.a, &mut t.b]
+        .into_iter()
+        .chain(&mut t.ga)
+        .chain(&mut t.gb)
+    {
+        g.resize(len, 0.0);
     }
     for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
         let at = &t.corner[kb * per..(kb + 1) * per];
