@@ -192,9 +192,10 @@ fn row_tables_give_the_per_point_bits() {
     assert!(checked > 100_000, "{checked}");
 }
 
-/// Gradient grids (`Field::fill_grid_gradient`) of value and perlin take the row tables too
-/// (`rows::fill_gradient`): values and gradients are the per-point path's bits, for every
-/// recipe above with a gradient (simplex's gradient grids run per point, as the reference).
+/// Gradient grids (`Field::fill_grid_gradient`) of value, perlin and untiled simplex take the
+/// row form too (`rows::fill_gradient`): values and gradients are the per-point path's bits,
+/// for every recipe above with a gradient (tiling simplex octaves run per point, as the
+/// reference does).
 #[test]
 fn gradient_rows_give_the_per_point_bits() {
     let mut checked = 0;

@@ -539,9 +539,10 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     true
 }
 
-/// Whether value and perlin gradient grids take the row tables ([`fill_gradient`]): not in
-/// WebAssembly builds, where their code would take the npm package from 515 to 553 KB gzipped
-/// (docs/PERFORMANCE.md, "JavaScript package size"), which has a size target of its own.
+/// Whether value, perlin and simplex gradient grids take the row form ([`fill_gradient`]): not
+/// in WebAssembly builds, where value's and perlin's alone would take the npm package from 515
+/// to 553 KB gzipped (docs/PERFORMANCE.md, "JavaScript package size"), which has a size target
+/// of its own.
 const GRADIENT_ROWS: bool = !cfg!(target_arch = "wasm32");
 
 /// Whether lane type `L` in `D` dimensions has gradient rows: SIMD backends (the scalar
@@ -551,19 +552,21 @@ const fn gradient_rows<L: Lane, const D: usize>() -> bool {
     GRADIENT_ROWS && L::N > 1 && (D == 2 || D == 3)
 }
 
-/// Fill `out` with a value or perlin grid's values and `grad` with their gradients
-/// (`grad[s * D + a]` = d value / d x_a at sample `s`) by row tables. Returns `false`, having
-/// written nothing, where [`fill`] would, and for the other kinds (the caller then fills per
-/// point).
+/// Fill `out` with a value, perlin or untiled simplex grid's values and `grad` with their
+/// gradients (`grad[s * D + a]` = d value / d x_a at sample `s`) by the row form. Returns
+/// `false`, having written nothing, where [`fill`] would, for cellular and for tiling simplex
+/// octaves (the caller then fills per point).
 ///
-/// Per octave and row the tables hold, besides [`fill`]'s, the x-lines' derivatives by each
-/// outer fraction ([`build_gradient`]); a batch blends them along axis 0 with the gradient rule
-/// ([`blend_x`], [`perlin::at`]), scales them to input units (times the octave's frequency) and
-/// adds them to the fractal sum, then the range map and the clamp of `Field::eval_batch`: the
-/// per-point path's operations in its order, so the same bits (`tests/rows.rs`). Only where
-/// [`gradient_rows`]. Cost: about 4x a value fill's per sample (17.7 against 4.5 AVX2
-/// instructions for value 2D, 42 against 11 for perlin 3D; docs/PERFORMANCE.md), where the
-/// per-point path takes about 5x that, hashing every corner of every sample.
+/// Value and perlin: per octave and row the tables hold, besides [`fill`]'s, the x-lines'
+/// derivatives by each outer fraction ([`build_gradient`]); a batch blends them along axis 0
+/// with the gradient rule ([`blend_x`], [`perlin::at`]). Simplex: [`fill`]'s row loop with the
+/// kernel's gradient (`simplex::eval` with `GRAD`, from the same split and corners). Each
+/// batch's gradient is then scaled to input units (times the octave's frequency) and added to
+/// the fractal sum, then the range map and the clamp of `Field::eval_batch`: the per-point
+/// path's operations in its order, so the same bits (`tests/rows.rs`). Only where
+/// [`gradient_rows`]. Cost, AVX2 instructions per sample (docs/PERFORMANCE.md): value 2D 17.7
+/// against 4.5 for its values, perlin 3D 42 against 11, simplex 2D 36 against 21, where the
+/// per-point path takes 2.4x (simplex 2D) to 5x that, hashing every corner of every sample.
 #[inline(always)]
 pub(super) fn fill_gradient<L: Lane, const D: usize>(
     f: &Field,
@@ -579,11 +582,11 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
     let Some(form) = l.kernel.row_form() else {
         return false;
     };
-    // The perlin kernel's scale; value has none.
+    // The perlin kernel's scale; value has none, and simplex's is the kernel's own.
     let scale = match form {
-        RowForm::Value(_) => None,
+        RowForm::Value(_) | RowForm::Simplex(_) => None,
         RowForm::Perlin(Perlin { scale, .. }) => Some(*scale),
-        _ => return false,
+        RowForm::Cellular(_) => return false,
     };
     let n0 = grid.shape()[0];
     if f.warp.is_some() || n0 == 0 || out.is_empty() {
@@ -593,7 +596,16 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
     let Some((xs, plans, general)) = plan_fill::<L>(f, form, grid, true) else {
         return false;
     };
+    // Tiling simplex octaves fill per point: the batches at their period box's faces reduce
+    // their corners in a job with no gradient form (`TiledEdgeJob`).
+    if plans
+        .iter()
+        .any(|p| matches!(p, Plan::Simplex(sx) if sx.tiling.is_some()))
+    {
+        return false;
+    }
     let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
+    let mut caches: Vec<RowCache<L, D>> = plans.iter().map(|_| RowCache::new()).collect();
     let batches = n0.div_ceil(L::N);
     let mut accs: Vec<Acc<L, D>> = Vec::with_capacity(batches);
     let mut nans: Vec<L::Scratch<bool>> = Vec::with_capacity(batches);
@@ -603,10 +615,14 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
         let grad_row = &mut grad[r * n0 * D..(r + 1) * n0 * D];
         let mut ok = true;
         for ((o, p), t) in l.octaves.iter().zip(&plans).zip(tables.iter_mut()) {
-            if let Plan::Fast(xa) = p {
-                let x = &x;
-                ok &= L::outline(GradientBuildJob::<L, D> { form, o, x, xa, t });
-            }
+            ok &= match p {
+                Plan::Fast(xa) => {
+                    let x = &x;
+                    L::outline(GradientBuildJob::<L, D> { form, o, x, xa, t })
+                }
+                Plan::Simplex(sx) => simplex_row::<L, D>(o, sx, &x, t),
+                Plan::General => true,
+            };
         }
         if !ok {
             // An outer coordinate beyond the lattice: the per-point path (NaN).
@@ -617,7 +633,7 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
         accs.resize(batches, Acc::<L, D>::new());
         nans.clear();
         nans.resize(batches, L::scratch(false));
-        for ((o, p), t) in l.octaves.iter().zip(&plans).zip(&tables) {
+        for (((o, p), t), cache) in l.octaves.iter().zip(&plans).zip(&tables).zip(&mut caches) {
             match p {
                 Plan::Fast(xa) => {
                     let (accs, freq, amp) = (&mut accs[..], o.freq32, o.amp);
@@ -642,8 +658,17 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
                         }),
                     }
                 }
+                Plan::Simplex(sx) => {
+                    let (freq, amp) = (o.freq32, o.amp);
+                    let sink = ToGradAcc {
+                        l,
+                        freq,
+                        amp,
+                        accs: &mut accs,
+                    };
+                    simplex_rows::<L, D, _, true>(form, o, sx, t, cache, sink);
+                }
                 Plan::General => general_octave::<L, D, true>(l, o, &xs, &x, &mut accs, &mut nans),
-                Plan::Simplex(_) => unreachable!("gradient rows are value's and perlin's"),
             }
         }
         // The gradients as `[f32; D]` per sample, written in place.
@@ -1529,11 +1554,17 @@ fn x_unit<L: Lane, H: LatticeHash>(h: &H, o: &Octave, pre: L::U, w: Cell<L>) -> 
     }
 }
 
-/// Where a fast octave's values go, batch by batch.
-trait Sink<L: Lane> {
+/// Where a row octave's values go, batch by batch.
+trait Sink<L: Lane, const D: usize> {
     /// Take the octave's value `v` (native range) of batch `b`. A row loop puts every batch of
     /// the row once, in order from 0 ([`ToRow`] relies on it).
     fn put(&mut self, b: usize, v: L::F);
+    /// Take the octave's value `v` and its gradient `g` (lattice units) of batch `b`, from a
+    /// gradient fill's loop ([`ToGradAcc`]); a value sink keeps the value.
+    #[inline(always)]
+    fn put_gradient(&mut self, b: usize, v: L::F, _g: [L::F; D]) {
+        self.put(b, v);
+    }
 }
 
 /// One batch of a table kind: a batch whose lanes all lie within `N` cells (the common window)
@@ -1569,11 +1600,37 @@ impl<L: Lane, const D: usize> ToAcc<'_, L, D> {
     }
 }
 
-impl<L: Lane, const D: usize> Sink<L> for ToAcc<'_, L, D> {
+impl<L: Lane, const D: usize> Sink<L, D> for ToAcc<'_, L, D> {
     #[inline(always)]
     fn put(&mut self, b: usize, v: L::F) {
         let zero = L::splat(0.0);
         self.accs[b].add::<false>(&self.l.fractal, self.l.kind_native, self.amp, v, [zero; D]);
+    }
+}
+
+/// A gradient fill's simplex octave into the fractal sums of the batches: each batch's
+/// gradient scaled to input units (times the octave's frequency), then value and gradient
+/// into the sum, as `OctaveJob` and [`general_octave`] do per point.
+struct ToGradAcc<'a, L: Lane, const D: usize> {
+    l: &'a super::Layer,
+    /// The octave's frequency in float32 and its amplitude.
+    freq: f32,
+    amp: f32,
+    accs: &'a mut [Acc<L, D>],
+}
+
+impl<L: Lane, const D: usize> Sink<L, D> for ToGradAcc<'_, L, D> {
+    fn put(&mut self, _b: usize, _v: L::F) {
+        unreachable!("a gradient fill's octave puts its gradients")
+    }
+
+    #[inline(always)]
+    fn put_gradient(&mut self, b: usize, v: L::F, mut g: [L::F; D]) {
+        let f = L::splat(self.freq);
+        for ga in g.iter_mut() {
+            *ga = *ga * f;
+        }
+        self.accs[b].add::<true>(&self.l.fractal, self.l.kind_native, self.amp, v, g);
     }
 }
 
@@ -1598,7 +1655,7 @@ impl ToRow<'_> {
     }
 }
 
-impl<L: Lane> Sink<L> for ToRow<'_> {
+impl<L: Lane, const D: usize> Sink<L, D> for ToRow<'_> {
     #[inline(always)]
     fn put(&mut self, _b: usize, v: L::F) {
         let v = self.fin.apply::<L>(v);
@@ -1641,12 +1698,12 @@ impl<L: Lane, const D: usize> RowSink<'_, L, D> {
     }
 }
 
-impl<L: Lane, const D: usize> Sink<L> for RowSink<'_, L, D> {
+impl<L: Lane, const D: usize> Sink<L, D> for RowSink<'_, L, D> {
     #[inline(always)]
     fn put(&mut self, b: usize, v: L::F) {
         match self {
             RowSink::Acc(s) => s.put(b, v),
-            RowSink::Row(s) => Sink::<L>::put(s, b, v),
+            RowSink::Row(s) => Sink::<L, D>::put(s, b, v),
         }
     }
 }
@@ -1775,44 +1832,56 @@ fn run_octave<L: Lane, const D: usize>(
             RowSink::Row(sink) => fast_octave::<L, D, _>(form, xa, t, sink.reborrow()),
         },
         Plan::Simplex(_) if const { no_simplex_rows::<L>() } => unreachable!("no simplex rows"),
-        Plan::Simplex(sx) => {
-            let RowForm::Simplex(Simplex { sp, grads, .. }) = form else {
-                unreachable!("a simplex plan belongs to a simplex layer")
-            };
-            let row = &t.simplex;
-            // Monomorphised per hash, unlike the table builds: a batch that misses the row
-            // cache hashes its corners, and a branch on the mode at each step costs simplex 3D
-            // rows about 15% more instructions (callgrind).
-            match &o.hasher {
-                Hasher::Prime(h) => L::outline(SimplexRowsJob::<L, _, D, _> {
-                    o,
-                    sp,
-                    grads,
-                    h,
-                    sx,
-                    row,
-                    cache,
-                    sink: sink.reborrow(),
-                }),
-                Hasher::Table(h) => L::outline(SimplexRowsJob::<L, _, D, _> {
-                    o,
-                    sp,
-                    grads,
-                    h: h.as_ref(),
-                    sx,
-                    row,
-                    cache,
-                    sink: sink.reborrow(),
-                }),
-            }
-        }
+        Plan::Simplex(sx) => simplex_rows::<L, D, _, false>(form, o, sx, t, cache, sink.reborrow()),
         Plan::General => unreachable!("general octaves are filled per point"),
+    }
+}
+
+/// One simplex octave over a row (`t.simplex` built by [`simplex_row`]), each batch's value,
+/// with its gradient where `GRAD`, into `sink`.
+#[inline(always)]
+fn simplex_rows<L: Lane, const D: usize, S: Sink<L, D>, const GRAD: bool>(
+    form: RowForm,
+    o: &Octave,
+    sx: &SimplexX<L>,
+    t: &Tables,
+    cache: &mut RowCache<L, D>,
+    sink: S,
+) {
+    let RowForm::Simplex(Simplex { sp, grads, .. }) = form else {
+        unreachable!("a simplex plan belongs to a simplex layer")
+    };
+    let row = &t.simplex;
+    // Monomorphised per hash, unlike the table builds: a batch that misses the row cache
+    // hashes its corners, and a branch on the mode at each step costs simplex 3D rows about
+    // 15% more instructions (callgrind).
+    match &o.hasher {
+        Hasher::Prime(h) => L::outline(SimplexRowsJob::<L, _, D, _, GRAD> {
+            o,
+            sp,
+            grads,
+            h,
+            sx,
+            row,
+            cache,
+            sink,
+        }),
+        Hasher::Table(h) => L::outline(SimplexRowsJob::<L, _, D, _, GRAD> {
+            o,
+            sp,
+            grads,
+            h: h.as_ref(),
+            sx,
+            row,
+            cache,
+            sink,
+        }),
     }
 }
 
 /// One octave of a kind with row tables over a row, each batch's value into `sink`.
 #[inline(always)]
-fn fast_octave<L: Lane, const D: usize, S: Sink<L>>(
+fn fast_octave<L: Lane, const D: usize, S: Sink<L, D>>(
     form: RowForm,
     xa: &XAxis<L>,
     t: &Tables,
@@ -1845,8 +1914,9 @@ fn fast_octave<L: Lane, const D: usize, S: Sink<L>>(
 }
 
 /// A simplex octave over a row ([`simplex_octave`]) as a function of its own (see
-/// [`BuildJob`] for why).
-struct SimplexRowsJob<'a, L: Lane, H, const D: usize, S> {
+/// [`BuildJob`] for why), with each batch's gradient where `GRAD` (a gradient fill's, into
+/// [`ToGradAcc`]).
+struct SimplexRowsJob<'a, L: Lane, H, const D: usize, S, const GRAD: bool> {
     o: &'a Octave,
     sp: &'a SimplexPlan,
     grads: &'a Gradients,
@@ -1857,13 +1927,13 @@ struct SimplexRowsJob<'a, L: Lane, H, const D: usize, S> {
     sink: S,
 }
 
-impl<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>> LaneJob<L>
-    for SimplexRowsJob<'_, L, H, D, S>
+impl<L: Lane, H: LatticeHash, const D: usize, S: Sink<L, D>, const GRAD: bool> LaneJob<L>
+    for SimplexRowsJob<'_, L, H, D, S, GRAD>
 {
     type Output = ();
     #[inline(always)]
     fn call(self) {
-        simplex_octave::<L, H, D, S>(
+        simplex_octave::<L, H, D, S, GRAD>(
             self.o, self.sp, self.grads, self.h, self.sx, self.row, self.cache, self.sink,
         );
     }
@@ -1924,7 +1994,7 @@ struct RowsJob<'a, L: Lane, const D: usize, S, K> {
     kind: core::marker::PhantomData<K>,
 }
 
-impl<L: Lane, const D: usize, S: Sink<L>, K: RowKind> LaneJob<L> for RowsJob<'_, L, D, S, K> {
+impl<L: Lane, const D: usize, S: Sink<L, D>, K: RowKind> LaneJob<L> for RowsJob<'_, L, D, S, K> {
     type Output = ();
     /// The batches by iterator (no index check per batch).
     #[inline(always)]
@@ -1938,10 +2008,11 @@ impl<L: Lane, const D: usize, S: Sink<L>, K: RowKind> LaneJob<L> for RowsJob<'_,
     }
 }
 
-/// One simplex octave over a row, batch by batch.
+/// One simplex octave over a row, batch by batch, with the gradients where `GRAD` (untiled
+/// octaves only: [`fill_gradient`] leaves tiling ones to the per-point path).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
+fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L, D>, const GRAD: bool>(
     o: &Octave,
     sp: &SimplexPlan,
     grads: &Gradients,
@@ -1964,14 +2035,20 @@ fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L>>(
         ($tiled:literal, $cached:literal) => {
             for (b, xb) in sx.batches.iter().enumerate() {
                 let c = if $cached { Some(&mut *cache) } else { None };
-                let v =
-                    simplex_batch::<L, H, D, $tiled>(&sp, skew32, grads, h, wm, xb, &row, tl, c);
-                sink.put(b, v);
+                let (v, g) = simplex_batch::<L, H, D, $tiled, GRAD>(
+                    &sp, skew32, grads, h, wm, xb, &row, tl, c,
+                );
+                if GRAD {
+                    sink.put_gradient(b, v, g);
+                } else {
+                    sink.put(b, v);
+                }
             }
         };
     }
-    // `TILED_ROWS` false (WebAssembly) makes the tiling loops dead code, compiled out.
-    match (TILED_ROWS && tl.is_some(), sx.cached) {
+    // `TILED_ROWS` false (WebAssembly) makes the tiling loops dead code, compiled out, and so
+    // does `GRAD`.
+    match (TILED_ROWS && !GRAD && tl.is_some(), sx.cached) {
         (false, true) => batches!(false, true),
         (false, false) => batches!(false, false),
         (true, true) => batches!(true, true),
@@ -2157,7 +2234,7 @@ fn cell_words<L: Lane, const D: usize>(
 /// near the period box's faces, their reduced corners: [`tiled_edge`]).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn simplex_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
+fn simplex_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool, const GRAD: bool>(
     sp: &SimplexPlan,
     skew32: f32,
     grads: &Gradients,
@@ -2167,7 +2244,7 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
     row: &SimplexRow,
     tiling: Option<&RowTiling>,
     cache: Option<&mut RowCache<L, D>>,
-) -> L::F {
+) -> (L::F, [L::F; D]) {
     let (carry, r) = match tiling {
         Some(tl) if TILED => {
             let (zero, one, g) = (L::splat_u(0), L::splat_u(1), L::splat_u(tl.g as u32));
@@ -2215,13 +2292,15 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
             id: &id,
             frac: &frac,
         };
-        return hashed_batch::<L, H, D, TILED>(sp, skew32, grads, h, wm, xb, row, edge, cells);
+        return hashed_batch::<L, H, D, TILED, GRAD>(
+            sp, skew32, grads, h, wm, xb, row, edge, cells,
+        );
     };
     let in_old = RowCache::<L, D>::lanes_in(&id, &cache.key);
     if cache.valid && L::all(in_old) {
         let p = axes::<L, D>(&frac, &no_cells);
         let g = Corners::Gradients(&cache.grads);
-        return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, g, &p).0;
+        return simplex::eval::<L, H, D, GRAD>(sp, skew32, grads, h, g, &p);
     }
     // A miss: the last lane's cell becomes the cached one, its corners hashed once, one corner
     // per lane ([`simplex::cell_corner_grads`]).
@@ -2275,7 +2354,7 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
     if L::all(in_new) || mixed {
         let g = if mixed { &cache.mixed } else { &cache.grads };
         let p = axes::<L, D>(&frac, &no_cells);
-        return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Gradients(g), &p).0;
+        return simplex::eval::<L, H, D, GRAD>(sp, skew32, grads, h, Corners::Gradients(g), &p);
     }
     let edge = face::<L, D, TILED>(tiling, xb, row, &id);
     let cells = Cells {
@@ -2283,7 +2362,7 @@ fn simplex_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
         id: &id,
         frac: &frac,
     };
-    hashed_batch::<L, H, D, TILED>(sp, skew32, grads, h, wm, xb, row, edge, cells)
+    hashed_batch::<L, H, D, TILED, GRAD>(sp, skew32, grads, h, wm, xb, row, edge, cells)
 }
 
 /// The tiling of a batch some of whose lanes' cells `id` are not their own representatives
@@ -2320,7 +2399,7 @@ struct Cells<'a, L: Lane, const D: usize> {
 /// octave's batch at the period box's faces (`edge`) its reduced corners ([`tiled_edge`]).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
+fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool, const GRAD: bool>(
     sp: &SimplexPlan,
     skew32: f32,
     grads: &Gradients,
@@ -2330,9 +2409,11 @@ fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
     row: &SimplexRow,
     edge: Option<&RowTiling>,
     c: Cells<'_, L, D>,
-) -> L::F {
+) -> (L::F, [L::F; D]) {
     if let Some(tl) = edge {
-        return L::outline(TiledEdgeJob::<L, D> {
+        // Tiling octaves only (`face`), which have no gradient rows.
+        debug_assert!(!GRAD, "a tiling octave's gradient row");
+        let v = L::outline(TiledEdgeJob::<L, D> {
             sp,
             skew32,
             grads,
@@ -2341,6 +2422,7 @@ fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
             frac: c.frac,
             id: c.id,
         });
+        return (v, [L::splat(0.0); D]);
     }
     // A tiling octave's reduced cells are small and non-negative: high words 0.
     let hi = if TILED {
@@ -2352,7 +2434,7 @@ fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool>(
         c.frac,
         &cell_words::<L, D>(xb, row, c.small, c.id, hi.is_some(), wm),
     );
-    simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Lattice(hi), &p).0
+    simplex::eval::<L, H, D, GRAD>(sp, skew32, grads, h, Corners::Lattice(hi), &p)
 }
 
 /// [`tiled_edge`] as a function of its own per lane type ([`Lane::outline`]). It runs only for
