@@ -192,10 +192,9 @@ fn row_tables_give_the_per_point_bits() {
     assert!(checked > 100_000, "{checked}");
 }
 
-/// Gradient grids (`Field::fill_grid_gradient`) of value, perlin and untiled simplex take the
-/// row form too (`rows::fill_gradient`): values and gradients are the per-point path's bits,
-/// for every recipe above with a gradient (tiling simplex octaves run per point, as the
-/// reference does).
+/// Gradient grids (`Field::fill_grid_gradient`) of value, perlin and simplex take the row form
+/// too (`rows::fill_gradient`): values and gradients are the per-point path's bits, for every
+/// recipe above with a gradient, tiling simplex octaves and their faces' batches included.
 #[test]
 fn gradient_rows_give_the_per_point_bits() {
     let mut checked = 0;

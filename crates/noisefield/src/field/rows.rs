@@ -552,10 +552,9 @@ const fn gradient_rows<L: Lane, const D: usize>() -> bool {
     GRADIENT_ROWS && L::N > 1 && (D == 2 || D == 3)
 }
 
-/// Fill `out` with a value, perlin or untiled simplex grid's values and `grad` with their
-/// gradients (`grad[s * D + a]` = d value / d x_a at sample `s`) by the row form. Returns
-/// `false`, having written nothing, where [`fill`] would, for cellular and for tiling simplex
-/// octaves (the caller then fills per point).
+/// Fill `out` with a value, perlin or simplex grid's values and `grad` with their gradients
+/// (`grad[s * D + a]` = d value / d x_a at sample `s`) by the row form. Returns `false`, having
+/// written nothing, where [`fill`] would, and for cellular (the caller then fills per point).
 ///
 /// Value and perlin: per octave and row the tables hold, besides [`fill`]'s, the x-lines'
 /// derivatives by each outer fraction ([`build_gradient`]); a batch blends them along axis 0
@@ -596,14 +595,6 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
     let Some((xs, plans, general)) = plan_fill::<L>(f, form, grid, true) else {
         return false;
     };
-    // Tiling simplex octaves fill per point: the batches at their period box's faces reduce
-    // their corners in a job with no gradient form (`TiledEdgeJob`).
-    if plans
-        .iter()
-        .any(|p| matches!(p, Plan::Simplex(sx) if sx.tiling.is_some()))
-    {
-        return false;
-    }
     let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
     let mut caches: Vec<RowCache<L, D>> = plans.iter().map(|_| RowCache::new()).collect();
     let batches = n0.div_ceil(L::N);
@@ -2008,8 +1999,7 @@ impl<L: Lane, const D: usize, S: Sink<L, D>, K: RowKind> LaneJob<L> for RowsJob<
     }
 }
 
-/// One simplex octave over a row, batch by batch, with the gradients where `GRAD` (untiled
-/// octaves only: [`fill_gradient`] leaves tiling ones to the per-point path).
+/// One simplex octave over a row, batch by batch, with the gradients where `GRAD`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L, D>, const GRAD: bool>(
@@ -2046,9 +2036,8 @@ fn simplex_octave<L: Lane, H: LatticeHash, const D: usize, S: Sink<L, D>, const 
             }
         };
     }
-    // `TILED_ROWS` false (WebAssembly) makes the tiling loops dead code, compiled out, and so
-    // does `GRAD`.
-    match (TILED_ROWS && !GRAD && tl.is_some(), sx.cached) {
+    // `TILED_ROWS` false (WebAssembly) makes the tiling loops dead code, compiled out.
+    match (TILED_ROWS && tl.is_some(), sx.cached) {
         (false, true) => batches!(false, true),
         (false, false) => batches!(false, false),
         (true, true) => batches!(true, true),
@@ -2411,9 +2400,7 @@ fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool, cons
     c: Cells<'_, L, D>,
 ) -> (L::F, [L::F; D]) {
     if let Some(tl) = edge {
-        // Tiling octaves only (`face`), which have no gradient rows.
-        debug_assert!(!GRAD, "a tiling octave's gradient row");
-        let v = L::outline(TiledEdgeJob::<L, D> {
+        return L::outline(TiledEdgeJob::<L, D> {
             sp,
             skew32,
             grads,
@@ -2422,7 +2409,6 @@ fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool, cons
             frac: c.frac,
             id: c.id,
         });
-        return (v, [L::splat(0.0); D]);
     }
     // A tiling octave's reduced cells are small and non-negative: high words 0.
     let hi = if TILED {
@@ -2443,7 +2429,8 @@ fn hashed_batch<L: Lane, H: LatticeHash, const D: usize, const TILED: bool, cons
 /// (scalar replacement of its per-lane arrays, mostly) about 25 of the crate's 116 seconds of
 /// release build on the 2-core machine (docs/PERFORMANCE.md, Build). One copy serves both
 /// hash modes ([`RowTiling::hasher`]: a branch on the mode per hash step, which these rare
-/// batches do not feel; callgrind counts of tiling fills unchanged).
+/// batches do not feel; callgrind counts of tiling fills unchanged), and both value and
+/// gradient fills: it always computes the gradient, which value fills drop.
 struct TiledEdgeJob<'a, L: Lane, const D: usize> {
     sp: &'a SimplexPlan,
     skew32: f32,
@@ -2455,12 +2442,12 @@ struct TiledEdgeJob<'a, L: Lane, const D: usize> {
 }
 
 impl<L: Lane, const D: usize> LaneJob<L> for TiledEdgeJob<'_, L, D> {
-    type Output = L::F;
+    type Output = (L::F, [L::F; D]);
     #[inline(always)]
-    fn call(self) -> L::F {
+    fn call(self) -> Self::Output {
         let j = self;
         let h = &j.tl.hasher;
-        tiled_edge::<L, Hasher, D>(j.sp, j.skew32, j.grads, h, j.wm, j.tl, j.frac, j.id)
+        tiled_edge::<L, Hasher, D, true>(j.sp, j.skew32, j.grads, h, j.wm, j.tl, j.frac, j.id)
     }
 }
 
@@ -2471,7 +2458,7 @@ impl<L: Lane, const D: usize> LaneJob<L> for TiledEdgeJob<'_, L, D> {
 /// as untiled ones, or each corner is reduced ([`simplex::reduced_corner_hashes`]).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn tiled_edge<L: Lane, H: LatticeHash, const D: usize>(
+fn tiled_edge<L: Lane, H: LatticeHash, const D: usize, const GRAD: bool>(
     sp: &SimplexPlan,
     skew32: f32,
     grads: &Gradients,
@@ -2480,7 +2467,7 @@ fn tiled_edge<L: Lane, H: LatticeHash, const D: usize>(
     tl: &RowTiling,
     frac: &[L::F; D],
     id: &[L::U; D],
-) -> L::F {
+) -> (L::F, [L::F; D]) {
     // (A match, not a closure: see `simplex_batch`.)
     let reduced = match &tl.lanes {
         Some(c) => c.corner_hashes::<L, H, D>(h, id, wm),
@@ -2489,7 +2476,7 @@ fn tiled_edge<L: Lane, H: LatticeHash, const D: usize>(
     if let Some(hashes) = reduced {
         let p = axes::<L, D>(frac, &no_words::<L, D>());
         let corners = Corners::Hashes(&hashes);
-        return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, corners, &p).0;
+        return simplex::eval::<L, H, D, GRAD>(sp, skew32, grads, h, corners, &p);
     }
     let mut kf = [L::scratch(0.0f64); D];
     let mut ks = [L::scratch(0i64); D];
@@ -2517,14 +2504,14 @@ fn tiled_edge<L: Lane, H: LatticeHash, const D: usize>(
         if split_all {
             let p = axes::<L, D>(frac, &cells);
             let corners = Corners::Lattice(None);
-            return simplex::eval::<L, H, D, false>(sp, skew32, grads, h, corners, &p).0;
+            return simplex::eval::<L, H, D, GRAD>(sp, skew32, grads, h, corners, &p);
         }
     }
     let skew = (tl.j, tl.g);
     let bx = Some(&tl.wrap);
     let hashes = simplex::reduced_corner_hashes::<L, H, D>(h, bx, skew, &tl.period, &ks, wm, None);
     let p = axes::<L, D>(frac, &no_words::<L, D>());
-    simplex::eval::<L, H, D, false>(sp, skew32, grads, h, Corners::Hashes(&hashes), &p).0
+    simplex::eval::<L, H, D, GRAD>(sp, skew32, grads, h, Corners::Hashes(&hashes), &p)
 }
 
 /// Cell words of 0 on every axis, for a kernel given its corners' hashes or gradients.
