@@ -567,58 +567,53 @@ impl Field {
                 *gb = s;
             }
         }
-        self.store_batch::<L, D, GRAD>(v, g, &nan, false, n, out, grad);
-    }
-
-    /// The end of [`Field::eval_batch`], from the value and gradient in the recipe's range:
-    /// the clamp of the value (unless the fractal is unbounded), then `n` samples into `out`
-    /// and `grad`, NaN where `nan` (not read where the caller knows it clear, `no_nan`).
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn store_batch<L: Lane, const D: usize, const GRAD: bool>(
-        &self,
-        v: L::F,
-        g: [L::F; D],
-        nan: &L::Scratch<bool>,
-        no_nan: bool,
-        n: usize,
-        out: &mut [f32],
-        grad: &mut [[f32; D]],
-    ) {
+        // The clamp of the value, unless the fractal is unbounded.
         let v = if self.main.fractal.unbounded {
             v
         } else {
             let (lo, hi) = self.range();
             clamp::<L>(v, lo, hi)
         };
-        let mut gs = [L::scratch(0.0f32); D];
+        store_lanes::<L, D, GRAD>(v, g, &nan, false, n, out, grad);
+    }
+}
+
+/// `n` samples of a finished batch (the value in the recipe's range and clamped) into `out`
+/// and `grad`, NaN where `nan` (not read where the caller knows it clear, `no_nan`): the end
+/// of [`Field::eval_batch`] and of the row fills' gradient batches.
+#[inline(always)]
+pub(crate) fn store_lanes<L: Lane, const D: usize, const GRAD: bool>(
+    v: L::F,
+    g: [L::F; D],
+    nan: &L::Scratch<bool>,
+    no_nan: bool,
+    n: usize,
+    out: &mut [f32],
+    grad: &mut [[f32; D]],
+) {
+    if n == L::N && (no_nan || nan.as_ref().iter().all(|&b| !b)) {
+        L::store(v, out);
+        if GRAD {
+            // A full batch without NaN: the gradients' lanes interleaved, with no test
+            // per lane.
+            L::store_interleaved::<D>(g, grad);
+        }
+        return;
+    }
+    let mut gs = [L::scratch(0.0f32); D];
+    if GRAD {
+        for a in 0..D {
+            L::store(g[a], gs[a].as_mut());
+        }
+    }
+    let mut vs = L::scratch(0.0f32);
+    L::store(v, vs.as_mut());
+    let (nan, vs) = (nan.as_ref(), vs.as_ref());
+    for i in 0..n {
+        out[i] = if nan[i] { f32::NAN } else { vs[i] };
         if GRAD {
             for a in 0..D {
-                L::store(g[a], gs[a].as_mut());
-            }
-        }
-        if n == L::N && (no_nan || nan.as_ref().iter().all(|&b| !b)) {
-            L::store(v, out);
-            if GRAD {
-                // A full batch without NaN: the gradients' lanes interleaved, with no test
-                // per lane.
-                for (i, gi) in grad[..L::N].iter_mut().enumerate() {
-                    for a in 0..D {
-                        gi[a] = gs[a].as_ref()[i];
-                    }
-                }
-            }
-            return;
-        }
-        let mut vs = L::scratch(0.0f32);
-        L::store(v, vs.as_mut());
-        let (nan, vs) = (nan.as_ref(), vs.as_ref());
-        for i in 0..n {
-            out[i] = if nan[i] { f32::NAN } else { vs[i] };
-            if GRAD {
-                for a in 0..D {
-                    grad[i][a] = if nan[i] { f32::NAN } else { gs[a].as_ref()[i] };
-                }
+                grad[i][a] = if nan[i] { f32::NAN } else { gs[a].as_ref()[i] };
             }
         }
     }

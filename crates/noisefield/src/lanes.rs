@@ -67,6 +67,21 @@ impl Divisor {
     }
 }
 
+/// [`Lane::store_interleaved`] lane by lane through scratch arrays: the default, and the
+/// backends' other `D`.
+#[inline(always)]
+pub(crate) fn interleave_by_lane<L: Lane, const D: usize>(v: [L::F; D], out: &mut [[f32; D]]) {
+    let mut vs = [L::scratch(0.0f32); D];
+    for a in 0..D {
+        L::store(v[a], vs[a].as_mut());
+    }
+    for (i, oi) in out[..L::N].iter_mut().enumerate() {
+        for a in 0..D {
+            oi[a] = vs[a].as_ref()[i];
+        }
+    }
+}
+
 /// One SIMD width of float32 and uint32 lanes with the exact operations kernels may use.
 pub trait Lane: Copy + 'static {
     /// `f32` lanes.
@@ -162,6 +177,15 @@ pub trait Lane: Copy + 'static {
     #[inline(always)]
     fn window_f(table: &[f32], idx: Self::U) -> Self::F {
         Self::gather_f(table, idx)
+    }
+    /// Store `D` vectors interleaved, `out[i][a] = v[a][i]` for every lane `i` (a full batch's
+    /// gradients, `[f32; D]` per sample); `out` holds at least `N` entries. Data movement
+    /// only, so the same bits on every backend. The default goes lane by lane through scratch
+    /// arrays; AVX2 shuffles in registers for `D` 2 and 3 (the gradient grids that shading
+    /// reads).
+    #[inline(always)]
+    fn store_interleaved<const D: usize>(v: [Self::F; D], out: &mut [[f32; D]]) {
+        interleave_by_lane::<Self, D>(v, out);
     }
 
     /// Split `N` f64 lattice coordinates at once, lane `i` exactly as

@@ -57,7 +57,7 @@
 //! cell add the outer blends (value, perlin) or the `3^(D-1)` outer metrics (cellular), and
 //! the `2^(D-1)` or `3^(D-1)` hash steps only where the outer cells change, on `N` lanes.
 
-use super::{Field, eval_octave, to_range};
+use super::{Field, eval_octave, store_lanes};
 use crate::fractal::Acc;
 use crate::grid::Grid;
 use crate::hash::{Cell, Hasher, LatticeHash};
@@ -563,9 +563,9 @@ const fn gradient_rows<L: Lane, const D: usize>() -> bool {
 /// batch's gradient is then scaled to input units (times the octave's frequency) and added to
 /// the fractal sum, then the range map and the clamp of `Field::eval_batch`: the per-point
 /// path's operations in its order, so the same bits (`tests/rows.rs`). Only where
-/// [`gradient_rows`]. Cost, AVX2 instructions per sample (docs/PERFORMANCE.md): value 2D 17.7
-/// against 4.5 for its values, perlin 3D 42 against 11, simplex 2D 36 against 21, where the
-/// per-point path takes 2.4x (simplex 2D) to 5x that, hashing every corner of every sample.
+/// [`gradient_rows`]. Cost, AVX2 instructions per sample (docs/PERFORMANCE.md): value 2D 14.4
+/// against 4.5 for its values, perlin 3D 37 against 11, simplex 2D 34 against 21, where the
+/// per-point path takes 2.6x (simplex 2D) to 6x that, hashing every corner of every sample.
 #[inline(always)]
 pub(super) fn fill_gradient<L: Lane, const D: usize>(
     f: &Field,
@@ -597,6 +597,11 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
     };
     let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
     let mut caches: Vec<RowCache<L, D>> = plans.iter().map(|_| RowCache::new()).collect();
+    // The per-point path's `to_range` and `Field::eval_batch`'s clamp, read once per fill:
+    // the value through `Finish` (the same bits), the gradient times the range map's scale
+    // (`g * 1 = g` exactly where there is none).
+    let fin = Finish::new(f, false);
+    let gscale = L::splat(fin.scale);
     let batches = n0.div_ceil(L::N);
     let mut accs: Vec<Acc<L, D>> = Vec::with_capacity(batches);
     let mut nans: Vec<L::Scratch<bool>> = Vec::with_capacity(batches);
@@ -666,10 +671,13 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
         let grad_row = grad_row.as_chunks_mut::<D>().0;
         let chunks = row.chunks_mut(L::N).zip(grad_row.chunks_mut(L::N));
         for ((chunk, grad_chunk), (acc, nan)) in chunks.zip(accs.iter().zip(&nans)) {
-            let (v, g) = acc.finish::<true>(&l.fractal);
-            let (v, g) = to_range::<L, D, true>(l.fractal.native, f.recipe.range, v, g);
+            let (v, mut g) = acc.finish::<true>(&l.fractal);
+            let v = fin.apply::<L>(v);
+            for ga in g.iter_mut() {
+                *ga = *ga * gscale;
+            }
             let n = chunk.len();
-            f.store_batch::<L, D, true>(v, g, nan, !general, n, chunk, grad_chunk);
+            store_lanes::<L, D, true>(v, g, nan, !general, n, chunk, grad_chunk);
         }
     }
     true

@@ -28,7 +28,7 @@
 //! methods are `#[inline(always)]`; they only become single instructions when inlined into a
 //! function compiled with AVX2 enabled, which [`run`] provides.
 
-use crate::lanes::{FAST_SPLIT_MAX, Lane, LaneJob};
+use crate::lanes::{FAST_SPLIT_MAX, Lane, LaneJob, interleave_by_lane};
 use core::arch::x86_64::*;
 use core::ops::Neg;
 
@@ -284,6 +284,49 @@ impl Lane for Avx2 {
     fn store(v: F32x8, out: &mut [f32]) {
         let out = &mut out[..8];
         unsafe { _mm256_storeu_ps(out.as_mut_ptr(), v.0) }
+    }
+    /// `D` 2: `vunpcklps`/`vunpckhps` pair the lanes within each 128-bit half and two
+    /// `vperm2f128` put the halves in order. `D` 3: per 128-bit half, two unpacks and seven
+    /// `vshufps` form `[x0 y0 z0 x1]`, `[y1 z1 x2 y2]`, `[z2 x3 y3 z3]`, and three `vperm2f128`
+    /// order the halves. Others: the default.
+    #[inline(always)]
+    fn store_interleaved<const D: usize>(v: [F32x8; D], out: &mut [[f32; D]]) {
+        let flat = out[..8].as_flattened_mut();
+        // SAFETY: every store is within `flat` (8 D floats); AVX2 as everywhere here.
+        unsafe {
+            match D {
+                2 => {
+                    let (x, y) = (v[0].0, v[1].0);
+                    let lo = _mm256_unpacklo_ps(x, y);
+                    let hi = _mm256_unpackhi_ps(x, y);
+                    let p = flat.as_mut_ptr();
+                    _mm256_storeu_ps(p, _mm256_permute2f128_ps::<0x20>(lo, hi));
+                    _mm256_storeu_ps(p.add(8), _mm256_permute2f128_ps::<0x31>(lo, hi));
+                }
+                3 => {
+                    let (x, y, z) = (v[0].0, v[1].0, v[2].0);
+                    // `_MM_SHUFFLE(d, c, b, a)`: lanes `a`, `b` of the first operand, `c`, `d`
+                    // of the second, within each half.
+                    const fn sh(d: i32, c: i32, b: i32, a: i32) -> i32 {
+                        (d << 6) | (c << 4) | (b << 2) | a
+                    }
+                    let xy = _mm256_unpacklo_ps(x, y); // x0 y0 x1 y1
+                    let xy_hi = _mm256_unpackhi_ps(x, y); // x2 y2 x3 y3
+                    let zx = _mm256_shuffle_ps::<{ sh(1, 1, 0, 0) }>(z, x); // z0 z0 x1 x1
+                    let t0 = _mm256_shuffle_ps::<{ sh(2, 0, 1, 0) }>(xy, zx); // x0 y0 z0 x1
+                    let yz = _mm256_shuffle_ps::<{ sh(1, 1, 1, 1) }>(y, z); // y1 y1 z1 z1
+                    let t1 = _mm256_shuffle_ps::<{ sh(1, 0, 2, 0) }>(yz, xy_hi); // y1 z1 x2 y2
+                    let zx3 = _mm256_shuffle_ps::<{ sh(3, 3, 2, 2) }>(z, x); // z2 z2 x3 x3
+                    let yz3 = _mm256_shuffle_ps::<{ sh(3, 3, 3, 3) }>(y, z); // y3 y3 z3 z3
+                    let t2 = _mm256_shuffle_ps::<{ sh(2, 0, 2, 0) }>(zx3, yz3); // z2 x3 y3 z3
+                    let p = flat.as_mut_ptr();
+                    _mm256_storeu_ps(p, _mm256_permute2f128_ps::<0x20>(t0, t1));
+                    _mm256_storeu_ps(p.add(8), _mm256_permute2f128_ps::<0x30>(t2, t0));
+                    _mm256_storeu_ps(p.add(16), _mm256_permute2f128_ps::<0x31>(t1, t2));
+                }
+                _ => interleave_by_lane::<Self, D>(v, out),
+            }
+        }
     }
     #[inline(always)]
     fn load_u(s: &[u32]) -> U32x8 {

@@ -42,7 +42,7 @@
 //! this backend with the scalar reference; `scripts/test-aarch64.sh` runs them for
 //! `aarch64-unknown-linux-gnu` under QEMU user mode as part of the test command.
 
-use crate::lanes::{FAST_SPLIT_MAX, Lane, LaneJob};
+use crate::lanes::{FAST_SPLIT_MAX, Lane, LaneJob, interleave_by_lane};
 use core::arch::aarch64::*;
 use core::ops::Neg;
 
@@ -184,6 +184,19 @@ impl Lane for Neon {
         let out = &mut out[..4];
         // SAFETY: four writable floats.
         unsafe { vst1q_f32(out.as_mut_ptr(), v.0) }
+    }
+    /// `D` 2 and 3: `st2` and `st3`, the interleaving stores. Others: the default.
+    #[inline(always)]
+    fn store_interleaved<const D: usize>(v: [F32x4; D], out: &mut [[f32; D]]) {
+        let flat = out[..4].as_flattened_mut();
+        // SAFETY: each store writes 4 D floats, all of `flat`.
+        unsafe {
+            match D {
+                2 => vst2q_f32(flat.as_mut_ptr(), float32x4x2_t(v[0].0, v[1].0)),
+                3 => vst3q_f32(flat.as_mut_ptr(), float32x4x3_t(v[0].0, v[1].0, v[2].0)),
+                _ => interleave_by_lane::<Self, D>(v, out),
+            }
+        }
     }
     #[inline(always)]
     fn load_u(s: &[u32]) -> U32x4 {
