@@ -15,8 +15,13 @@ Every workload: float32 out, frequency 0.01 cycles per sample, seed 1, one octav
 and 64^3, for checking the harness only). Each figure: one warm-up, then `--runs` (default 5)
 timed fills, the median. The libraries take turns workload by workload, so that one workload's
 figures are timed within about a minute of each other (this machine's speed drifts);
-`--rounds R` repeats the sweep R times and takes the median of all R x runs. A peer that is not
-installed, or lacks a workload, is listed as such.
+`--rounds R` repeats the sweep R times and takes the median of all R x runs. Beside the median
+the table gives each figure's fastest run and the ratio of the fastest runs: on a host whose
+speed jumps between two levels (a VM's core shared with another guest: the project machine of
+2026-12-24 ran the same fill at 0.57 and at 1.1 ns/sample, on either core, for seconds at a
+time), a median depends on how many runs fell in the slow phase, while the fastest run is the
+library's uncontended speed. A peer that is not installed, or lacks a workload, is listed as
+such.
 """
 
 from __future__ import annotations
@@ -373,65 +378,96 @@ def merge(rows):
             timed_rows[k] = dict(r, runs=list(r["runs"]))
     for r in timed_rows.values():
         r["ns"] = statistics.median(r["runs"])
+        r["fastest"] = min(r["runs"])
     return list(timed_rows.values()) + other
 
 
 def report(rows, workloads):
     timed_rows = [r for r in rows if "ns" in r]
     report_peers(rows, [w for w in workloads if w in WORKLOADS])
-    best = {}
+    # noisefield's best path per (workload, threads), by its median and by its fastest run.
+    best, quick = {}, {}
     for r in timed_rows:
         k = (r["workload"], r["threads"])
-        if r["lib"] in ("noisefield", "floor") and (k not in best or r["ns"] < best[k]):
-            best[k] = r["ns"]
-    print("\n## noisefield tiled / untiled (the same kind and octaves; target <= 1.5)")
-    print(f"{'workload':<22} {'threads':>7} {'tiled':>9} {'untiled':>9} {'ratio':>7}")
+        if r["lib"] in ("noisefield", "floor"):
+            best[k] = min(best.get(k, r["ns"]), r["ns"])
+            quick[k] = min(quick.get(k, r["fastest"]), r["fastest"])
+    print(
+        "\n## noisefield tiled / untiled (the same kind and octaves; target <= 1.5): "
+        "medians, then fastest runs"
+    )
+    print(
+        f"{'workload':<22} {'threads':>7} {'tiled':>9} {'untiled':>9} {'ratio':>7} "
+        f"{'tiled':>9} {'untiled':>9} {'ratio':>7}"
+    )
     for w in workloads:
         if w not in TILED_OF:
             continue
         for threads in (1, 2):
             t, u = best.get((w, threads)), best.get((TILED_OF[w], threads))
+            tq, uq = quick.get((w, threads)), quick.get((TILED_OF[w], threads))
             if t and u:
-                print(f"{w:<22} {threads:>7} {t:>9.2f} {u:>9.2f} {t / u:>7.2f}")
-    print("\n## against the write floor (floor2d: memset of the grid; target <= 1.5 on 2 threads)")
+                print(
+                    f"{w:<22} {threads:>7} {t:>9.2f} {u:>9.2f} {t / u:>7.2f} "
+                    f"{tq:>9.2f} {uq:>9.2f} {tq / uq:>7.2f}"
+                )
+    print(
+        "\n## against the write floor (floor2d: memset of the grid; target <= 1.5 on 2 threads): "
+        "medians (fastest runs)"
+    )
     for threads in (1, 2):
         f = best.get(("floor2d", threads))
         if not f:
             continue
-        print(f"floor2d, {threads} thread(s): {f:.3f} ns/sample")
+        fq = quick[("floor2d", threads)]
+        print(f"floor2d, {threads} thread(s): {f:.3f} ({fq:.3f}) ns/sample")
         for w in ("value2d", "perlin2d"):
             n = best.get((w, threads))
             if n:
-                print(f"  {w:<14} {n:>8.3f} ns/sample  {n / f:>6.2f} x floor")
+                nq = quick[(w, threads)]
+                print(
+                    f"  {w:<14} {n:>8.3f} ({nq:.3f}) ns/sample  {n / f:>6.2f} ({nq / fq:.2f}) x floor"
+                )
 
 
 def report_peers(rows, workloads):
     timed_rows = [r for r in rows if "ns" in r]
     for threads in (1, 2):
         print(
-            f"\n## {threads} thread{'s' if threads > 1 else ''}: ns/sample (median), ratio = noisefield / peer"
+            f"\n## {threads} thread{'s' if threads > 1 else ''}: ns/sample (median, fastest run), "
+            "ratio = noisefield / peer (of the medians, of the fastest runs)"
         )
-        print(f"{'workload':<16} {'library / path':<58} {'ns/sample':>10} {'ratio':>7}")
+        print(
+            f"{'workload':<16} {'library / path':<58} {'ns/sample':>10} {'ratio':>7} "
+            f"{'fastest':>8} {'ratio':>7}"
+        )
         for w in workloads:
             here = [
                 r for r in timed_rows if r["workload"] == w and r["threads"] == threads
             ]
             nf = [r for r in here if r["lib"] == "noisefield"]
             best_nf = min(nf, key=lambda r: r["ns"]) if nf else None
+            fastest_nf = min(r["fastest"] for r in nf) if nf else None
             peers = [r for r in here if r["lib"] != "noisefield"]
             for r in sorted(nf, key=lambda r: r["ns"]) + sorted(
                 peers, key=lambda r: r["ns"]
             ):
-                ratio = ""
+                ratio = ratio_fast = ""
                 if best_nf and r["lib"] != "noisefield":
                     ratio = f"{best_nf['ns'] / r['ns']:.2f}"
+                    ratio_fast = f"{fastest_nf / r['fastest']:.2f}"
                 label = f"{r['lib']}: {r['path']}"[:58]
-                print(f"{w:<16} {label:<58} {r['ns']:>10.2f} {ratio:>7}")
+                print(
+                    f"{w:<16} {label:<58} {r['ns']:>10.2f} {ratio:>7} "
+                    f"{r['fastest']:>8.2f} {ratio_fast:>7}"
+                )
             if best_nf and peers:
                 fastest = min(peers, key=lambda r: r["ns"])
+                quickest = min(peers, key=lambda r: r["fastest"])
                 print(
                     f"{w:<16} {'=> fastest peer ' + fastest['lib']:<58} {fastest['ns']:>10.2f} "
-                    f"{best_nf['ns'] / fastest['ns']:>7.2f}"
+                    f"{best_nf['ns'] / fastest['ns']:>7.2f} {quickest['fastest']:>8.2f} "
+                    f"{fastest_nf / quickest['fastest']:>7.2f}"
                 )
             for r in rows:
                 if (

@@ -181,8 +181,8 @@ pub trait Lane: Copy + 'static {
     /// Store `D` vectors interleaved, `out[i][a] = v[a][i]` for every lane `i` (a full batch's
     /// gradients, `[f32; D]` per sample); `out` holds at least `N` entries. Data movement
     /// only, so the same bits on every backend. The default goes lane by lane through scratch
-    /// arrays; AVX2 and NEON interleave in registers for `D` 2 and 3 (the gradient grids that
-    /// shading reads).
+    /// arrays; AVX2, AVX-512 and NEON interleave in registers for `D` 2 and 3 (the gradient
+    /// grids that shading reads).
     #[inline(always)]
     fn store_interleaved<const D: usize>(v: [Self::F; D], out: &mut [[f32; D]]) {
         interleave_by_lane::<Self, D>(v, out);

@@ -24,6 +24,7 @@
 //! | `rem_u(a, d)` | mask for powers of two; else Granlund-Montgomery multiply-high (`vpmuludq` on even and odd lanes) | exact quotient for every u32 `a` (see [`rem_u`](#method.rem_u)) |
 //! | `split` | `vrndscalepd` floor, `vsubpd`, `vcvtpd2ps`, the `1.5 * 2^52` bias, `vpermt2d` | as the AVX2 override: floor and subtract are exact in f64, one rounding to f32 to nearest even, the carry of a fraction that rounded to 1.0 under a `k` mask |
 //! | `gather_*` | `vpermps` for tables of at most 16 entries, `vpermt2ps` for at most 32, else bounds-checked `vgatherdps` | a lookup moves bits, it never rounds |
+//! | `store_interleaved` (`D` 2, 3) | `vpermt2ps` by constant indices, then `vmovups` | data movement only |
 //!
 //! Nothing here is FMA, `vrcp14ps`, `vrsqrt14ps` or any other approximation. **FMA note:** the
 //! AVX2 backend keeps the `fma` target feature off; here that is impossible, because rustc's
@@ -70,6 +71,38 @@ pub(crate) struct M16(__mmask16);
 
 /// The sign bit of an `f32`, as every lane of an integer register.
 const SIGN: i32 = i32::MIN;
+
+/// `vpermt2ps` indices of [`Lane::store_interleaved`] for `D` 2: output vector `k`, entry `j`
+/// is float `p = 16 k + j` of the interleaved run, sample `p / 2`'s axis `p % 2`; index `i`
+/// names lane `i` of `x`, `16 + i` lane `i` of `y`.
+const INTERLEAVE2: [[u32; 16]; 2] = {
+    let mut t = [[0u32; 16]; 2];
+    let mut p = 0;
+    while p < 32 {
+        t[p / 16][p % 16] = (p / 2 + 16 * (p % 2)) as u32;
+        p += 1;
+    }
+    t
+};
+
+/// The same for `D` 3, two steps per output vector: float `p = 16 k + j` is sample `p / 3`'s
+/// axis `p % 3`. The first step takes `x` (`i`) and `y` (`16 + i`) entries, any entry where
+/// `z` goes; the second keeps entry `j` of the first (`j`) or takes lane `i` of `z` (`16 + i`).
+const INTERLEAVE3: [[[u32; 16]; 2]; 3] = {
+    let mut t = [[[0u32; 16]; 2]; 3];
+    let mut p = 0;
+    while p < 48 {
+        let (k, j, i, axis) = (p / 16, p % 16, (p / 3) as u32, p % 3);
+        t[k][0][j] = match axis {
+            0 => i,
+            1 => 16 + i,
+            _ => 0,
+        };
+        t[k][1][j] = if axis == 2 { 16 + i } else { j as u32 };
+        p += 1;
+    }
+    t
+};
 
 super::shape::entry_points!(Avx512, "avx512f");
 
@@ -345,6 +378,35 @@ impl Lane for Avx512 {
     fn store(v: F32x16, out: &mut [f32]) {
         let out = &mut out[..16];
         unsafe { _mm512_storeu_ps(out.as_mut_ptr(), v.0) }
+    }
+    /// `D` 2: one `vpermt2ps` of the two vectors per 16 floats out. `D` 3: per 16 floats out,
+    /// one `vpermt2ps` takes its `x` and `y` entries and a second puts in its `z` entries
+    /// ([`INTERLEAVE3`]). Others: the default.
+    #[inline(always)]
+    fn store_interleaved<const D: usize>(v: [F32x16; D], out: &mut [[f32; D]]) {
+        let flat = out[..16].as_flattened_mut();
+        // SAFETY: every store is within `flat` (16 D floats), and the index vectors are read
+        // from arrays of 16 `u32`; AVX-512F as everywhere here.
+        unsafe {
+            let idx = |t: &[u32; 16]| _mm512_loadu_si512(t.as_ptr().cast());
+            let p = flat.as_mut_ptr();
+            match D {
+                2 => {
+                    let (x, y) = (v[0].0, v[1].0);
+                    for (k, t) in INTERLEAVE2.iter().enumerate() {
+                        _mm512_storeu_ps(p.add(16 * k), _mm512_permutex2var_ps(x, idx(t), y));
+                    }
+                }
+                3 => {
+                    let (x, y, z) = (v[0].0, v[1].0, v[2].0);
+                    for (k, [xy, with_z]) in INTERLEAVE3.iter().enumerate() {
+                        let t = _mm512_permutex2var_ps(x, idx(xy), y);
+                        _mm512_storeu_ps(p.add(16 * k), _mm512_permutex2var_ps(t, idx(with_z), z));
+                    }
+                }
+                _ => crate::lanes::interleave_by_lane::<Self, D>(v, out),
+            }
+        }
     }
     #[inline(always)]
     fn load_u(s: &[u32]) -> U32x16 {
