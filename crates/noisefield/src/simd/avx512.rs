@@ -387,21 +387,25 @@ impl Lane for Avx512 {
         let flat = out[..16].as_flattened_mut();
         // SAFETY: every store is within `flat` (16 D floats), and the index vectors are read
         // from arrays of 16 `u32`; AVX-512F as everywhere here.
+        // (Index loads written out, no closure: it would be compiled outside the backend's
+        // target features.)
         unsafe {
-            let idx = |t: &[u32; 16]| _mm512_loadu_si512(t.as_ptr().cast());
             let p = flat.as_mut_ptr();
             match D {
                 2 => {
                     let (x, y) = (v[0].0, v[1].0);
                     for (k, t) in INTERLEAVE2.iter().enumerate() {
-                        _mm512_storeu_ps(p.add(16 * k), _mm512_permutex2var_ps(x, idx(t), y));
+                        let t = _mm512_loadu_si512(t.as_ptr().cast());
+                        _mm512_storeu_ps(p.add(16 * k), _mm512_permutex2var_ps(x, t, y));
                     }
                 }
                 3 => {
                     let (x, y, z) = (v[0].0, v[1].0, v[2].0);
                     for (k, [xy, with_z]) in INTERLEAVE3.iter().enumerate() {
-                        let t = _mm512_permutex2var_ps(x, idx(xy), y);
-                        _mm512_storeu_ps(p.add(16 * k), _mm512_permutex2var_ps(t, idx(with_z), z));
+                        let xy = _mm512_loadu_si512(xy.as_ptr().cast());
+                        let with_z = _mm512_loadu_si512(with_z.as_ptr().cast());
+                        let t = _mm512_permutex2var_ps(x, xy, y);
+                        _mm512_storeu_ps(p.add(16 * k), _mm512_permutex2var_ps(t, with_z, z));
                     }
                 }
                 _ => crate::lanes::interleave_by_lane::<Self, D>(v, out),
