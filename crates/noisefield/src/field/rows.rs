@@ -1079,22 +1079,25 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     let len = xa.lines + PAD;
     t.a.resize(len, 0.0);
     t.b.resize(len, 0.0);
-    for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
-        let at = &t.corner[kb * per..(kb + 1) * per];
-        match form {
-            RowForm::Value(_) => {
-                let v = corner_values::<L, D>(at);
+    // A loop per form (the form's branch outside the batches).
+    let batches = (0..xa.lines).step_by(L::N).enumerate();
+    match form {
+        RowForm::Value(_) => {
+            for (kb, k) in batches {
+                let v = corner_values::<L, D>(&t.corner[kb * per..(kb + 1) * per]);
                 L::store(value::line_with::<L, D>(&v, s), &mut t.a[k..]);
             }
-            RowForm::Perlin(_) => {
-                let g = corner_gradients::<L, D>(at);
+        }
+        RowForm::Perlin(_) => {
+            for (kb, k) in batches {
+                let g = corner_gradients::<L, D>(&t.corner[kb * per..(kb + 1) * per]);
                 let ((pv, _), (qv, _)) = perlin::line_with::<L, D, false>(&g, p, s, ds);
                 L::store(pv, &mut t.a[k..]);
                 L::store(qv, &mut t.b[k..]);
             }
-            RowForm::Cellular(_) => unreachable!("cellular rows build in `build_cellular`"),
-            RowForm::Simplex(_) => unreachable!("simplex rows have no row tables"),
         }
+        RowForm::Cellular(_) => unreachable!("cellular rows build in `build_cellular`"),
+        RowForm::Simplex(_) => unreachable!("simplex rows have no row tables"),
     }
 }
 
@@ -1136,18 +1139,24 @@ fn corner_table<L: Lane, H: LatticeHash, const D: usize>(
         }
     }
     t.corner.resize(nb * per, 0.0);
-    for (kb, k) in (0..xa.lines).step_by(L::N).enumerate() {
-        let w = x_words::<L>(xa, o, wm, k);
-        let at = &mut t.corner[kb * per..(kb + 1) * per];
-        match form {
-            // `value::line_values` of the corners' hashes, the step and the lookup fused
-            // where the cells run on (`LatticeHash::unit_run`).
-            RowForm::Value(_) => {
+    // A loop per form (the form's branch outside the batches).
+    let batches = (0..xa.lines).step_by(L::N).enumerate();
+    match form {
+        // `value::line_values` of the corners' hashes, the step and the lookup fused where
+        // the cells run on (`LatticeHash::unit_run`).
+        RowForm::Value(_) => {
+            for (kb, k) in batches {
+                let w = x_words::<L>(xa, o, wm, k);
+                let at = &mut t.corner[kb * per..(kb + 1) * per];
                 for m in 0..corners {
                     L::store(x_unit::<L, H>(h, o, pre[m], w), &mut at[m * L::N..]);
                 }
             }
-            RowForm::Perlin(Perlin { grads, .. }) => {
+        }
+        RowForm::Perlin(Perlin { grads, .. }) => {
+            for (kb, k) in batches {
+                let w = x_words::<L>(xa, o, wm, k);
+                let at = &mut t.corner[kb * per..(kb + 1) * per];
                 let mut hs = [L::splat_u(0); 8];
                 for m in 0..corners {
                     hs[m] = x_step::<L, H>(h, o, pre[m], w);
@@ -1159,8 +1168,8 @@ fn corner_table<L: Lane, H: LatticeHash, const D: usize>(
                     }
                 }
             }
-            _ => unreachable!("corner tables are value's and perlin's"),
         }
+        _ => unreachable!("corner tables are value's and perlin's"),
     }
     t.key = Some(key);
     per
