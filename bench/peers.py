@@ -17,10 +17,9 @@ timed fills, the median. The libraries take turns workload by workload, so that 
 figures are timed within about a minute of each other (this machine's speed drifts);
 `--rounds R` repeats the sweep R times and takes the median of all R x runs. Beside the median
 the table gives each figure's fastest run and the ratio of the fastest runs: on a host whose
-speed jumps between two levels (a VM's core shared with another guest: the project machine of
-2026-12-24 ran the same fill at 0.57 and at 1.1 ns/sample, on either core, for seconds at a
-time), a median depends on how many runs fell in the slow phase, while the fastest run is the
-library's uncontended speed. A peer that is not installed, or lacks a workload, is listed as
+speed jumps between two levels (a VM's core shared with another guest; docs/PERFORMANCE.md,
+Machines, has such a host), a median depends on how many runs fell in the slow phase, while
+the fastest run is the library's uncontended speed. A peer that is not installed, or lacks a workload, is listed as
 such.
 """
 

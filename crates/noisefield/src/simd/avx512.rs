@@ -44,7 +44,7 @@
 //! 1.89, so this module needs Rust 1.89 or newer (the workspace's `rust-version` must say so;
 //! `#[clippy::msrv = "1.89"]` on the module declaration tells clippy).
 
-use crate::lanes::{FAST_SPLIT_MAX, Lane, LaneJob};
+use crate::lanes::{FAST_SPLIT_MAX, Lane, LaneJob, interleave_by_lane};
 use core::arch::x86_64::*;
 use core::ops::Neg;
 
@@ -408,7 +408,7 @@ impl Lane for Avx512 {
                         _mm512_storeu_ps(p.add(16 * k), _mm512_permutex2var_ps(t, with_z, z));
                     }
                 }
-                _ => crate::lanes::interleave_by_lane::<Self, D>(v, out),
+                _ => interleave_by_lane::<Self, D>(v, out),
             }
         }
     }
