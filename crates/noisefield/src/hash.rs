@@ -128,6 +128,11 @@ pub trait LatticeHash {
     fn unit<L: Lane>(&self, h: L::U) -> L::F;
     /// The `k`-th further independent value of the cell in [0, 1] (`k >= 1`; cellular feature points).
     fn unit_k<L: Lane>(&self, h: L::U, k: u32) -> L::F;
+    /// The prime hash, where this is one: for code that has a faster form for it.
+    #[inline(always)]
+    fn prime(&self) -> Option<&PrimeHash> {
+        None
+    }
     /// Run `f` with the hash mode as its own type: a plain call for [`PrimeHash`] and
     /// [`TableHash`], one match for [`Hasher`] (see [`HashFn`]).
     #[inline(always)]
@@ -177,6 +182,10 @@ impl LatticeHash for PrimeHash {
     #[inline(always)]
     fn start<L: Lane>(&self) -> L::U {
         L::splat_u(self.start)
+    }
+    #[inline(always)]
+    fn prime(&self) -> Option<&PrimeHash> {
+        Some(self)
     }
     #[inline(always)]
     fn step<L: Lane>(&self, h: L::U, c: Cell<L>) -> L::U {
@@ -404,6 +413,13 @@ impl LatticeHash for Hasher {
         match self {
             Hasher::Prime(h) => h.start::<L>(),
             Hasher::Table(t) => t.start::<L>(),
+        }
+    }
+    #[inline(always)]
+    fn prime(&self) -> Option<&PrimeHash> {
+        match self {
+            Hasher::Prime(h) => Some(h),
+            Hasher::Table(_) => None,
         }
     }
     #[inline(always)]

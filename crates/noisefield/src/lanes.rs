@@ -47,8 +47,10 @@ pub struct Divisor {
 }
 
 impl Divisor {
-    /// The divisor `d`; panics on 0 (like `%`).
-    pub fn new(d: u32) -> Divisor {
+    /// The divisor `d`; panics on 0 (like `%`). A `const fn`, so that a divisor known at
+    /// compile time (a gradient count, [`crate::lattice::gradient_count`]) folds into the
+    /// remainder's instructions.
+    pub const fn new(d: u32) -> Divisor {
         assert!(d != 0, "noisefield: a remainder by zero");
         if d.is_power_of_two() {
             return Divisor { d, l: 0, m: 0 };
@@ -58,11 +60,11 @@ impl Divisor {
         Divisor { d, l, m }
     }
     /// `d`.
-    pub fn get(self) -> u32 {
+    pub const fn get(self) -> u32 {
         self.d
     }
     /// `(l, m)` above; `(0, 0)` for a power of two.
-    pub fn magic(self) -> (u32, u32) {
+    pub const fn magic(self) -> (u32, u32) {
         (self.l, self.m)
     }
 }

@@ -275,6 +275,39 @@ fn a_one_octave_fbm_gives_the_per_point_bits() {
     }
 }
 
+/// Rows whose x cells reach or cross a boundary of the prime hash's low word (cells
+/// `k 2^32 - 1` to `k 2^32`): up to the boundary a row's x-line words run on as `lo + k` with
+/// one high word (`rows::PrimeRun`), across it they do not. The boundary at every lane of a
+/// batch and at the last cell of the row, for x cells near 2^32, 0 and -2^32, value and perlin
+/// in 1 to 3 dimensions, fBm over fine octaves (several x-lines per sample) included.
+#[test]
+fn rows_across_a_low_word_boundary_give_the_per_point_bits() {
+    let width = 37;
+    for dims in 1..=3 {
+        for kind in ["value", "perlin"] {
+            for extra in [json!({}), json!({"fractal": {"type": "fbm", "octaves": 3}})] {
+                let mut r = json!({"kind": kind, "dims": dims, "seed": 4, "wavelength": 1.0});
+                for (k, x) in extra.as_object().unwrap() {
+                    r[k] = x.clone();
+                }
+                let f = Field::from_json(&r.to_string()).unwrap();
+                for wrap in [4_294_967_296.0f64, 0.0, -4_294_967_296.0] {
+                    // The boundary from past the row's end to its first sample.
+                    for before in 0..=width + 1 {
+                        let x0 = wrap - before as f64 + 0.25;
+                        let g = Grid::new(&[width, 2, 2][..dims])
+                            .unwrap()
+                            .with_origin(&[x0, 0.5, -1.5][..dims])
+                            .unwrap();
+                        let pts = coords(&g, g.shape());
+                        assert_grid_is_points(&f, &g, &pts, &format!("{r} x0 {x0}"));
+                    }
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn a_region_of_a_row_table_fill_equals_the_whole() {
     let f = Field::from_json(

@@ -60,7 +60,7 @@
 use super::{Field, eval_octave, store_lanes};
 use crate::fractal::Acc;
 use crate::grid::Grid;
-use crate::hash::{Cell, Hasher, LatticeHash};
+use crate::hash::{Cell, Hasher, LatticeHash, PrimeHash};
 use crate::interp;
 use crate::kinds::cellular::{self, Nearest};
 use crate::kinds::perlin::{self, Perlin};
@@ -323,6 +323,12 @@ const TILED_ROWS: bool = !cfg!(target_arch = "wasm32");
 /// docs/PERFORMANCE.md, "JavaScript package size"). The table kinds' scalar rows stay: without
 /// them value, perlin and cellular grids took 4 to 17 times as long.
 const SCALAR_SIMPLEX_ROWS: bool = !cfg!(target_arch = "wasm32");
+
+/// Whether the scalar lanes' row builds have their own loops for the prime hash's runs of x
+/// cells ([`PrimeRun`]). Not in WebAssembly builds, for the same reason as
+/// [`SCALAR_SIMPLEX_ROWS`]: there the scalar lanes hash every row's cells through
+/// [`AnyCells`] (the same bits).
+const SCALAR_PRIME_RUNS: bool = !cfg!(target_arch = "wasm32");
 
 /// Whether this lane type skips the simplex rows ([`SCALAR_SIMPLEX_ROWS`]).
 const fn no_simplex_rows<L: Lane>() -> bool {
@@ -1079,21 +1085,24 @@ fn build<L: Lane, H: LatticeHash, const D: usize>(
     let len = xa.lines + PAD;
     t.a.resize(len, 0.0);
     t.b.resize(len, 0.0);
-    // A loop per form (the form's branch outside the batches).
-    let batches = (0..xa.lines).step_by(L::N).enumerate();
+    // A loop per form (the form's branch outside the batches), over whole chunks (no bounds
+    // checks in the batches): `t.corner` holds one chunk per batch, `t.a` and `t.b` at least
+    // as many.
+    let corner = t.corner.chunks_exact(per);
     match form {
         RowForm::Value(_) => {
-            for (kb, k) in batches {
-                let v = corner_values::<L, D>(&t.corner[kb * per..(kb + 1) * per]);
-                L::store(value::line_with::<L, D>(&v, s), &mut t.a[k..]);
+            for (at, a) in corner.zip(t.a.chunks_exact_mut(L::N)) {
+                let v = corner_values::<L, D>(at);
+                L::store(value::line_with::<L, D>(&v, s), a);
             }
         }
         RowForm::Perlin(_) => {
-            for (kb, k) in batches {
-                let g = corner_gradients::<L, D>(&t.corner[kb * per..(kb + 1) * per]);
+            let ab = t.a.chunks_exact_mut(L::N).zip(t.b.chunks_exact_mut(L::N));
+            for (at, (a, b)) in corner.zip(ab) {
+                let g = corner_gradients::<L, D>(at);
                 let ((pv, _), (qv, _)) = perlin::line_with::<L, D, false>(&g, p, s, ds);
-                L::store(pv, &mut t.a[k..]);
-                L::store(qv, &mut t.b[k..]);
+                L::store(pv, a);
+                L::store(qv, b);
             }
         }
         RowForm::Cellular(_) => unreachable!("cellular rows build in `build_cellular`"),
@@ -1139,29 +1148,142 @@ fn corner_table<L: Lane, H: LatticeHash, const D: usize>(
         }
     }
     t.corner.resize(nb * per, 0.0);
-    // A loop per form (the form's branch outside the batches).
-    let batches = (0..xa.lines).step_by(L::N).enumerate();
+    let chunks = t.corner.chunks_exact_mut(per);
+    match prime_run::<L, H>(h, o, wm, xa, nb) {
+        Some(run) => corner_batches::<L, _, D>(form, &run, &pre, chunks),
+        None => corner_batches::<L, _, D>(form, &AnyCells::<L, H> { h, o, wm, xa }, &pre, chunks),
+    }
+    t.key = Some(key);
+    per
+}
+
+/// How [`corner_table`] hashes a row's x cells, batch by batch: the x-lines `k .. k + N` on
+/// top of a corner's outer-axes prefix `pre` (the same on every lane).
+trait XCells<L: Lane> {
+    /// The hash mode.
+    type H: LatticeHash;
+    /// The hash.
+    fn hash(&self) -> &Self::H;
+    /// The corners' states ([`x_step`]).
+    fn step(&self, pre: L::U, k: usize) -> L::U;
+    /// The corners' lattice values ([`x_unit`]).
+    fn unit(&self, pre: L::U, k: usize) -> L::F;
+}
+
+/// Any hash mode and period: [`x_words`], then [`x_step`] or [`x_unit`], which branch on the
+/// mode and the period in every batch.
+struct AnyCells<'a, L: Lane, H> {
+    h: &'a H,
+    o: &'a Octave,
+    wm: Words,
+    xa: &'a XAxis<L>,
+}
+
+impl<L: Lane, H: LatticeHash> XCells<L> for AnyCells<'_, L, H> {
+    type H = H;
+    #[inline(always)]
+    fn hash(&self) -> &H {
+        self.h
+    }
+    #[inline(always)]
+    fn step(&self, pre: L::U, k: usize) -> L::U {
+        let w = x_words::<L>(self.xa, self.o, self.wm, k);
+        x_step::<L, H>(self.h, self.o, pre, w)
+    }
+    #[inline(always)]
+    fn unit(&self, pre: L::U, k: usize) -> L::F {
+        let w = x_words::<L>(self.xa, self.o, self.wm, k);
+        x_unit::<L, H>(self.h, self.o, pre, w)
+    }
+}
+
+/// The prime hash over an untiled x axis whose row of cells keeps one high word: x-line `k`'s
+/// words are `lo + k` and `hi` ([`words`] of `first + k`, since the low word does not wrap
+/// within the row), and the high word is scrambled once ([`LatticeHash::step_hi`]). The same
+/// states as [`AnyCells`], with no branch in the batches. It matters at a fine octave, where
+/// the outer cells change in nearly every row and the row build is most of the octave's cost:
+/// at frequency 1.28 cycles per sample, with [`build`]'s loops over whole chunks, AVX2
+/// instructions per sample went from 34.0 to 20.6 (value 2D) and 40.7 to 30.0 (perlin 2D).
+struct PrimeRun<'a> {
+    h: &'a PrimeHash,
+    lo: u32,
+    hi: u32,
+}
+
+impl<L: Lane> XCells<L> for PrimeRun<'_> {
+    type H = PrimeHash;
+    #[inline(always)]
+    fn hash(&self) -> &PrimeHash {
+        self.h
+    }
+    #[inline(always)]
+    fn step(&self, pre: L::U, k: usize) -> L::U {
+        const IOTA: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
+        let lo = L::add_u(L::splat_u(self.lo + k as u32), L::load_u(&IOTA[..]));
+        self.h.step_hi::<L>(pre, lo, self.hi)
+    }
+    #[inline(always)]
+    fn unit(&self, pre: L::U, k: usize) -> L::F {
+        self.h.unit::<L>(XCells::<L>::step(self, pre, k))
+    }
+}
+
+/// [`PrimeRun`] for a row of `nb` batches, where it applies.
+#[inline(always)]
+fn prime_run<'a, L: Lane, H: LatticeHash>(
+    h: &'a H,
+    o: &Octave,
+    wm: Words,
+    xa: &XAxis<L>,
+    nb: usize,
+) -> Option<PrimeRun<'a>> {
+    if const { !SCALAR_PRIME_RUNS && L::N == 1 } {
+        return None;
+    }
+    let prime = h.prime()?;
+    if !matches!(wm, Words::Prime) || o.period[0] != 0 {
+        return None;
+    }
+    let w = words(xa.first, 0, wm);
+    // Every lane of every batch, the padding lanes of the last included.
+    (u64::from(w.lo) + (nb * L::N) as u64 <= u64::from(u32::MAX)).then_some(PrimeRun {
+        h: prime,
+        lo: w.lo,
+        hi: w.hi,
+    })
+}
+
+/// [`corner_table`]'s batches: per x-line batch (`chunks`, one per batch) the corners' lattice
+/// values (value) or gradients (perlin), from the corner prefixes `pre`. A loop per form (the
+/// form's branch outside the batches).
+#[inline(always)]
+fn corner_batches<'t, L: Lane, X: XCells<L>, const D: usize>(
+    form: RowForm,
+    x: &X,
+    pre: &[L::U; 8],
+    chunks: impl Iterator<Item = &'t mut [f32]>,
+) {
+    let corners = 1usize << (D - 1);
+    let batches = chunks.zip((0..).step_by(L::N));
     match form {
         // `value::line_values` of the corners' hashes, the step and the lookup fused where
         // the cells run on (`LatticeHash::unit_run`).
         RowForm::Value(_) => {
-            for (kb, k) in batches {
-                let w = x_words::<L>(xa, o, wm, k);
-                let at = &mut t.corner[kb * per..(kb + 1) * per];
+            for (at, k) in batches {
                 for m in 0..corners {
-                    L::store(x_unit::<L, H>(h, o, pre[m], w), &mut at[m * L::N..]);
+                    L::store(x.unit(pre[m], k), &mut at[m * L::N..]);
                 }
             }
         }
         RowForm::Perlin(Perlin { grads, .. }) => {
-            for (kb, k) in batches {
-                let w = x_words::<L>(xa, o, wm, k);
-                let at = &mut t.corner[kb * per..(kb + 1) * per];
+            // A copy the stores cannot touch, so its tables and divisor stay in registers.
+            let grads = grads.clone();
+            for (at, k) in batches {
                 let mut hs = [L::splat_u(0); 8];
                 for m in 0..corners {
-                    hs[m] = x_step::<L, H>(h, o, pre[m], w);
+                    hs[m] = x.step(pre[m], k);
                 }
-                let g = perlin::line_gradients::<L, H, D>(grads, h, &hs);
+                let g = perlin::line_gradients::<L, X::H, D>(&grads, x.hash(), &hs);
                 for m in 0..corners {
                     for a in 0..D {
                         L::store(g[m][a], &mut at[(m * D + a) * L::N..]);
@@ -1171,8 +1293,6 @@ fn corner_table<L: Lane, H: LatticeHash, const D: usize>(
         }
         _ => unreachable!("corner tables are value's and perlin's"),
     }
-    t.key = Some(key);
-    per
 }
 
 /// The lattice values of a batch of x-lines' corners, as [`build`] keeps them (value:
@@ -1575,8 +1695,12 @@ trait Sink<L: Lane, const D: usize> {
     }
 }
 
-/// One batch of a table kind: a batch whose lanes all lie within `N` cells (the common window)
-/// has its own copy with the window's length a constant, so each lookup is one permute.
+/// One batch of a table kind, with a copy per window length (`N`, `2N`, `4N`: each lookup
+/// then one, two or four permutes with no branch on the length) and one for the per-lane
+/// gather. A batch whose lanes all lie within `N` cells is the common case; a fine octave's
+/// batches span `2N` (frequency 1.28 cycles per sample: 10 or 11 cells per batch of 8), and
+/// there the constant length saved 3.9 of the octave's 29.7 AVX2 instructions per sample
+/// against a length read at run time (perlin 2D, callgrind).
 #[inline(always)]
 fn row_batch<L: Lane, const D: usize, K: RowKind>(
     state: &K::State,
@@ -1585,8 +1709,11 @@ fn row_batch<L: Lane, const D: usize, K: RowKind>(
 ) -> L::F {
     match xb.win {
         (w, n) if n as usize == L::N => K::batch::<L, D>(state, xb, t, Some((w, L::N as u32))),
+        (w, n) if n as usize == 2 * L::N => {
+            K::batch::<L, D>(state, xb, t, Some((w, 2 * L::N as u32)))
+        }
         (_, 0) => K::batch::<L, D>(state, xb, t, None),
-        win => K::batch::<L, D>(state, xb, t, Some(win)),
+        (w, _) => K::batch::<L, D>(state, xb, t, Some((w, 4 * L::N as u32))),
     }
 }
 

@@ -348,7 +348,19 @@ pub fn gradient_set(d: usize) -> (u32, Vec<[f32; 4]>) {
             }
         }
     }
+    debug_assert!(v.len() == gradient_count(d) as usize);
     (v.len() as u32, v)
+}
+
+/// The number of gradients in the set of dimension `d` ([`gradient_set`]): 16, 8, 12 and 32
+/// for D = 1..4. A constant per dimension, so a pick's remainder is by a constant.
+pub const fn gradient_count(d: usize) -> u32 {
+    match d {
+        1 => 16,
+        2 => 8,
+        3 => 12,
+        _ => 32,
+    }
 }
 
 /// The length of a dimension's gradient table as the lanes read it: the gradient count
@@ -374,8 +386,6 @@ pub struct Gradients {
     pub comp: [[f32; 32]; 4],
     /// The dimension the set was made for.
     dims: usize,
-    /// `count` as a divisor, for the picks' remainders.
-    div: Divisor,
 }
 
 impl Gradients {
@@ -393,7 +403,6 @@ impl Gradients {
             count,
             comp,
             dims: d,
-            div: Divisor::new(count),
         }
     }
 
@@ -405,7 +414,9 @@ impl Gradients {
             "a {}D gradient set picked for {D}D",
             self.dims
         );
-        let i = L::rem_by(bits, self.div);
+        // The remainder by the count, a constant of `D`: a mask in 1D, 2D and 4D, a
+        // multiply-high by constants in 3D, with no branch or load.
+        let i = L::rem_by(bits, const { Divisor::new(gradient_count(D)) });
         // A loop, not `array::from_fn`: a closure handed to library code is compiled outside
         // the SIMD backend's target-feature context, and every lane operation in it becomes a call.
         let mut g = [L::splat(0.0); D];
