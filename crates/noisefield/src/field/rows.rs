@@ -99,10 +99,14 @@ struct XBatch<L: Lane> {
     /// batch has a window, else from the table start.
     lane: L::U,
     /// The window start and length (`N`, `2N` or `4N` entries: one, two or four `vpermps` per
-    /// lookup), when the batch's cells fit one; a length of 0 for a per-lane gather. (Two plain
-    /// numbers rather than an `Option`: the batch loop tests the length alone.)
+    /// lookup), when the batch's cells fit one; a length of [`GATHER`] for a per-lane gather.
+    /// (Two plain numbers rather than an `Option`: the batch loop tests the length alone, the
+    /// common `N` first with one comparison, `length <= N`.)
     win: (u32, u32),
 }
+
+/// [`XBatch::win`]'s length for a batch without a window (a per-lane gather).
+const GATHER: u32 = u32::MAX;
 
 /// How one octave is filled.
 enum Plan<L: Lane> {
@@ -800,7 +804,7 @@ fn x_axis<L: Lane>(
         let span = (hi - lo) as usize + 1;
         let w = [L::N, 2 * L::N, 4 * L::N].into_iter().find(|&w| span <= w);
         let base = if w.is_some() { lo } else { 0 };
-        window.push(w.map_or((0, 0), |w| (base as u32, w as u32)));
+        window.push(w.map_or((0, GATHER), |w| (base as u32, w as u32)));
         for (i, &c) in idx.iter().enumerate() {
             lane[b * L::N + i] = (c - lowest - base) as u32;
         }
@@ -1700,21 +1704,28 @@ trait Sink<L: Lane, const D: usize> {
 /// gather. A batch whose lanes all lie within `N` cells is the common case; a fine octave's
 /// batches span `2N` (frequency 1.28 cycles per sample: 10 or 11 cells per batch of 8), and
 /// there the constant length saved 3.9 of the octave's 29.7 AVX2 instructions per sample
-/// against a length read at run time (perlin 2D, callgrind).
+/// against a length read at run time (perlin 2D, callgrind). The common window is tested
+/// first, by one comparison (`n <= N`; windows are exactly `N`, `2N` or `4N` long and
+/// [`GATHER`] is the largest length): written as a `match` on the lengths, the compiler
+/// tested two others before it (value 2D at 0.01 cycles per sample, 5.12 AVX2 instructions
+/// per sample against 4.62).
 #[inline(always)]
 fn row_batch<L: Lane, const D: usize, K: RowKind>(
     state: &K::State,
     xb: &XBatch<L>,
     t: &K::View<'_>,
 ) -> L::F {
-    match xb.win {
-        (w, n) if n as usize == L::N => K::batch::<L, D>(state, xb, t, Some((w, L::N as u32))),
-        (w, n) if n as usize == 2 * L::N => {
-            K::batch::<L, D>(state, xb, t, Some((w, 2 * L::N as u32)))
-        }
-        (_, 0) => K::batch::<L, D>(state, xb, t, None),
-        (w, _) => K::batch::<L, D>(state, xb, t, Some((w, 4 * L::N as u32))),
+    let (w, n) = xb.win;
+    if n as usize <= L::N {
+        return K::batch::<L, D>(state, xb, t, Some((w, L::N as u32)));
     }
+    if n as usize == 2 * L::N {
+        return K::batch::<L, D>(state, xb, t, Some((w, 2 * L::N as u32)));
+    }
+    if n == GATHER {
+        return K::batch::<L, D>(state, xb, t, None);
+    }
+    K::batch::<L, D>(state, xb, t, Some((w, 4 * L::N as u32)))
 }
 
 /// Into the fractal sums of the batches.
@@ -2821,10 +2832,10 @@ impl<L: Lane, const D: usize, const PERLIN: bool> LaneJob<L> for GradRowsJob<'_,
         for ((xb, &ds), acc) in batches.zip(self.accs.iter_mut()) {
             // The common window with its length a constant, as `row_batch`.
             let (mut v, mut g) = match xb.win {
-                (w, n) if n as usize == L::N => {
+                (w, n) if n as usize <= L::N => {
                     grad_batch::<L, D, PERLIN>(xb, ds, t, Some((w, L::N as u32)))
                 }
-                (_, 0) => grad_batch::<L, D, PERLIN>(xb, ds, t, None),
+                (_, GATHER) => grad_batch::<L, D, PERLIN>(xb, ds, t, None),
                 win => grad_batch::<L, D, PERLIN>(xb, ds, t, Some(win)),
             };
             if PERLIN {
