@@ -245,6 +245,13 @@ impl<L: Lane, const D: usize> Acc<L, D> {
         self.first = false;
     }
 
+    /// [`add`](Self::add) for an fBm plan, value only: the same sum, `sum + amp v`, for a
+    /// caller that has tested the plan's kind once for many batches.
+    #[inline(always)]
+    pub fn add_fbm(&mut self, amp: f32, v: L::F) {
+        self.sum = self.sum + L::splat(amp) * v;
+    }
+
     /// The normalised result in the plan's native range, and its gradient.
     #[inline(always)]
     pub fn finish<const GRAD: bool>(self, p: &FractalPlan) -> (L::F, [L::F; D]) {

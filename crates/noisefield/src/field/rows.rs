@@ -529,11 +529,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
         for (((o, p), t), cache) in l.octaves.iter().zip(&plans).zip(&tables).zip(&mut caches) {
             match p {
                 Plan::Fast(_) | Plan::Simplex(_) => {
-                    let mut sink = RowSink::Acc(ToAcc {
-                        l,
-                        amp: o.amp,
-                        accs: &mut accs,
-                    });
+                    let mut sink = RowSink::Acc(ToAcc::new(l, o.amp, &mut accs));
                     run_octave::<L, D>(form, o, p, t, cache, &mut sink);
                 }
                 Plan::General => general_octave::<L, D, false>(l, o, &xs, &x, &mut accs, &mut nans),
@@ -1732,15 +1728,25 @@ fn row_batch<L: Lane, const D: usize, K: RowKind>(
 struct ToAcc<'a, L: Lane, const D: usize> {
     l: &'a super::Layer,
     amp: f32,
+    /// Whether the layer's fractal is fBm, a field of the sink (taken by value into the
+    /// octave's loop), so the branch on the fractal kind leaves the batches; read through
+    /// `l`, it was a load and a branch in every batch.
+    fbm: bool,
     accs: &'a mut [Acc<L, D>],
 }
 
-impl<L: Lane, const D: usize> ToAcc<'_, L, D> {
+impl<'a, L: Lane, const D: usize> ToAcc<'a, L, D> {
+    fn new(l: &'a super::Layer, amp: f32, accs: &'a mut [Acc<L, D>]) -> Self {
+        let fbm = l.fractal.kind == Some(FractalKind::Fbm);
+        ToAcc { l, amp, fbm, accs }
+    }
+
     /// The same sink for one row octave's loop, taken by value ([`run_octave`]).
     fn reborrow(&mut self) -> ToAcc<'_, L, D> {
         ToAcc {
             l: self.l,
             amp: self.amp,
+            fbm: self.fbm,
             accs: &mut *self.accs,
         }
     }
@@ -1749,6 +1755,10 @@ impl<L: Lane, const D: usize> ToAcc<'_, L, D> {
 impl<L: Lane, const D: usize> Sink<L, D> for ToAcc<'_, L, D> {
     #[inline(always)]
     fn put(&mut self, b: usize, v: L::F) {
+        if self.fbm {
+            self.accs[b].add_fbm(self.amp, v);
+            return;
+        }
         let zero = L::splat(0.0);
         self.accs[b].add::<false>(&self.l.fractal, self.l.kind_native, self.amp, v, [zero; D]);
     }
@@ -2703,27 +2713,40 @@ struct CellularRows;
 impl RowKind for ValueRows {
     type State = ();
     fn state(_: RowForm) {}
-    type View<'t> = &'t Tables;
-    fn view(t: &Tables) -> &Tables {
-        t
+    /// The table `A` as a slice of the job (its pointer and length in registers, where behind
+    /// `&Tables` they were reloaded in every batch).
+    type View<'t> = &'t [f32];
+    fn view(t: &Tables) -> &[f32] {
+        &t.a
     }
     #[inline(always)]
     fn batch<L: Lane, const D: usize>(
         _: &(),
         xb: &XBatch<L>,
-        t: &&Tables,
+        a: &&[f32],
         win: Option<(u32, u32)>,
     ) -> L::F {
-        value_batch::<L, D>(xb, t, win)
+        value_batch::<L, D>(xb, a, win)
     }
+}
+
+/// Perlin's tables `P` and `Q` of a row ([`PerlinRows`]), cut to one length, so that a
+/// batch's window is checked against it once for both.
+struct PerlinView<'t> {
+    p: &'t [f32],
+    q: &'t [f32],
 }
 
 impl RowKind for PerlinRows {
     /// The kernel's scale.
     type State = f32;
-    type View<'t> = &'t Tables;
-    fn view(t: &Tables) -> &Tables {
-        t
+    type View<'t> = PerlinView<'t>;
+    fn view(t: &Tables) -> PerlinView<'_> {
+        let n = t.a.len().min(t.b.len());
+        PerlinView {
+            p: &t.a[..n],
+            q: &t.b[..n],
+        }
     }
     fn state(form: RowForm) -> f32 {
         let RowForm::Perlin(Perlin { scale, .. }) = form else {
@@ -2735,7 +2758,7 @@ impl RowKind for PerlinRows {
     fn batch<L: Lane, const D: usize>(
         scale: &f32,
         xb: &XBatch<L>,
-        t: &&Tables,
+        t: &PerlinView,
         win: Option<(u32, u32)>,
     ) -> L::F {
         perlin_batch::<L, D>(xb, t, win) * L::splat(*scale)
@@ -2779,12 +2802,12 @@ impl RowKind for CellularRows {
 #[inline(always)]
 fn value_batch<L: Lane, const D: usize>(
     xb: &XBatch<L>,
-    t: &Tables,
+    a: &[f32],
     win: Option<(u32, u32)>,
 ) -> L::F {
     let zero = L::splat(0.0);
     let (s, lane) = (xb.s, xb.lane);
-    let [a0, a1] = look::<L, 2>(&t.a, win, lane);
+    let [a0, a1] = look::<L, 2>(a, win, lane);
     blend_x::<L, D, false>((a0, [zero; D]), (a1, [zero; D]), s, zero).0
 }
 
@@ -2793,14 +2816,14 @@ fn value_batch<L: Lane, const D: usize>(
 #[inline(always)]
 fn perlin_batch<L: Lane, const D: usize>(
     xb: &XBatch<L>,
-    t: &Tables,
+    t: &PerlinView,
     win: Option<(u32, u32)>,
 ) -> L::F {
     let zero = L::splat(0.0);
     let one = L::splat(1.0);
     let (fx, s, lane) = (xb.frac, xb.s, xb.lane);
-    let [p0, p1] = look::<L, 2>(&t.a, win, lane);
-    let [q0, q1] = look::<L, 2>(&t.b, win, lane);
+    let [p0, p1] = look::<L, 2>(t.p, win, lane);
+    let [q0, q1] = look::<L, 2>(t.q, win, lane);
     let n0 = perlin::at::<L, D, false>((p0, [zero; D]), (q0, [zero; D]), fx);
     let n1 = perlin::at::<L, D, false>((p1, [zero; D]), (q1, [zero; D]), fx - one);
     blend_x::<L, D, false>(n0, n1, s, zero).0
