@@ -190,16 +190,11 @@ impl<L: Lane, const D: usize> Acc<L, D> {
             }
             Some(k) => k,
         };
-        let a = L::splat(amp);
         if kind == FractalKind::Fbm {
-            self.sum = self.sum + a * v;
-            if GRAD {
-                for (acc, &x) in self.grad.iter_mut().zip(g.iter()) {
-                    *acc = *acc + a * x;
-                }
-            }
+            self.add_fbm::<GRAD>(amp, v, g);
             return;
         }
+        let a = L::splat(amp);
         // Signed octave value s and its gradient's factor.
         let (s, ds_scale) = match kind_native {
             OutputRange::Unit => (v * L::splat(2.0) - L::splat(1.0), 2.0f32),
@@ -245,11 +240,17 @@ impl<L: Lane, const D: usize> Acc<L, D> {
         self.first = false;
     }
 
-    /// [`add`](Self::add) for an fBm plan, value only: the same sum, `sum + amp v`, for a
-    /// caller that has tested the plan's kind once for many batches.
+    /// [`add`](Self::add) for an fBm plan, `sum + amp v` (and `grad + amp g`), for a caller
+    /// that has tested the plan's kind once for many batches.
     #[inline(always)]
-    pub fn add_fbm(&mut self, amp: f32, v: L::F) {
-        self.sum = self.sum + L::splat(amp) * v;
+    pub fn add_fbm<const GRAD: bool>(&mut self, amp: f32, v: L::F, g: [L::F; D]) {
+        let a = L::splat(amp);
+        self.sum = self.sum + a * v;
+        if GRAD {
+            for (acc, &x) in self.grad.iter_mut().zip(g.iter()) {
+                *acc = *acc + a * x;
+            }
+        }
     }
 
     /// The normalised result in the plan's native range, and its gradient.

@@ -1755,11 +1755,11 @@ impl<'a, L: Lane, const D: usize> ToAcc<'a, L, D> {
 impl<L: Lane, const D: usize> Sink<L, D> for ToAcc<'_, L, D> {
     #[inline(always)]
     fn put(&mut self, b: usize, v: L::F) {
+        let zero = L::splat(0.0);
         if self.fbm {
-            self.accs[b].add_fbm(self.amp, v);
+            self.accs[b].add_fbm::<false>(self.amp, v, [zero; D]);
             return;
         }
-        let zero = L::splat(0.0);
         self.accs[b].add::<false>(&self.l.fractal, self.l.kind_native, self.amp, v, [zero; D]);
     }
 }
@@ -2849,7 +2849,10 @@ impl<L: Lane, const D: usize, const PERLIN: bool> LaneJob<L> for GradRowsJob<'_,
     type Output = ();
     #[inline(always)]
     fn call(self) {
-        let (t, l) = (self.t, self.l);
+        let l = self.l;
+        let t = GradView::new::<D, PERLIN>(self.t);
+        let t = &t;
+        let fbm = l.fractal.kind == Some(FractalKind::Fbm);
         let (k, f) = (L::splat(self.scale), L::splat(self.freq));
         let batches = self.xa.batches.iter().zip(&self.xa.ds);
         for ((xb, &ds), acc) in batches.zip(self.accs.iter_mut()) {
@@ -2870,8 +2873,51 @@ impl<L: Lane, const D: usize, const PERLIN: bool> LaneJob<L> for GradRowsJob<'_,
             for ga in g.iter_mut() {
                 *ga = *ga * f;
             }
-            acc.add::<true>(&l.fractal, l.kind_native, self.amp, v, g);
+            if fbm {
+                acc.add_fbm::<true>(self.amp, v, g);
+            } else {
+                acc.add::<true>(&l.fractal, l.kind_native, self.amp, v, g);
+            }
         }
+    }
+}
+
+/// The tables a gradient fill's batches read ([`grad_batch`]), as slices of the job cut to one
+/// length (one window check for all of them; the pointers in registers), as [`PerlinView`]:
+/// `A` or `P`, perlin's `Q`, and per outer axis their derivatives. The tables a kind does not
+/// read are empty.
+struct GradView<'t> {
+    a: &'t [f32],
+    b: &'t [f32],
+    ga: [&'t [f32]; 3],
+    gb: [&'t [f32]; 3],
+}
+
+impl<'t> GradView<'t> {
+    fn new<const D: usize, const PERLIN: bool>(t: &'t Tables) -> Self {
+        let outer = D - 1;
+        let mut n = t.a.len();
+        for g in &t.ga[..outer] {
+            n = n.min(g.len());
+        }
+        if PERLIN {
+            n = n.min(t.b.len());
+            for g in &t.gb[..outer] {
+                n = n.min(g.len());
+            }
+        }
+        let cut = |v: &'t Vec<f32>, used: bool| if used { &v[..n] } else { &v[..0] };
+        let mut view = GradView {
+            a: &t.a[..n],
+            b: cut(&t.b, PERLIN),
+            ga: [&[]; 3],
+            gb: [&[]; 3],
+        };
+        for i in 0..3 {
+            view.ga[i] = cut(&t.ga[i], i < outer);
+            view.gb[i] = cut(&t.gb[i], PERLIN && i < outer);
+        }
+        view
     }
 }
 
@@ -2884,23 +2930,23 @@ impl<L: Lane, const D: usize, const PERLIN: bool> LaneJob<L> for GradRowsJob<'_,
 fn grad_batch<L: Lane, const D: usize, const PERLIN: bool>(
     xb: &XBatch<L>,
     ds: L::F,
-    t: &Tables,
+    t: &GradView,
     win: Option<(u32, u32)>,
 ) -> (L::F, [L::F; D]) {
     let zero = L::splat(0.0);
     let (fx, s, lane) = (xb.frac, xb.s, xb.lane);
-    let [a0, a1] = look::<L, 2>(&t.a, win, lane);
+    let [a0, a1] = look::<L, 2>(t.a, win, lane);
     let (mut ga0, mut ga1) = ([zero; D], [zero; D]);
     for a in 1..D {
-        [ga0[a], ga1[a]] = look::<L, 2>(&t.ga[a - 1], win, lane);
+        [ga0[a], ga1[a]] = look::<L, 2>(t.ga[a - 1], win, lane);
     }
     if !PERLIN {
         return blend_x::<L, D, true>((a0, ga0), (a1, ga1), s, ds);
     }
-    let [q0, q1] = look::<L, 2>(&t.b, win, lane);
+    let [q0, q1] = look::<L, 2>(t.b, win, lane);
     let (mut gb0, mut gb1) = ([zero; D], [zero; D]);
     for a in 1..D {
-        [gb0[a], gb1[a]] = look::<L, 2>(&t.gb[a - 1], win, lane);
+        [gb0[a], gb1[a]] = look::<L, 2>(t.gb[a - 1], win, lane);
     }
     let n0 = perlin::at::<L, D, true>((a0, ga0), (q0, gb0), fx);
     let n1 = perlin::at::<L, D, true>((a1, ga1), (q1, gb1), fx - L::splat(1.0));
