@@ -1218,7 +1218,6 @@ impl<L: Lane> XCells<L> for PrimeRun<'_> {
     }
     #[inline(always)]
     fn step(&self, pre: L::U, k: usize) -> L::U {
-        const IOTA: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
         let lo = L::add_u(L::splat_u(self.lo + k as u32), L::load_u(&IOTA[..]));
         self.h.step_hi::<L>(pre, lo, self.hi)
     }
@@ -1630,6 +1629,9 @@ fn simplex_row<L: Lane, const D: usize>(
     true
 }
 
+/// Lane `i` holds `i`: the offsets of a batch's consecutive x cells (`N <= 16`).
+const IOTA: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
+
 /// The hash words of x-lines `k .. k + N`, lane `i` holding x-line `k + i`.
 ///
 /// Without tiling and with the prime hash, consecutive cells have consecutive low words (unless
@@ -1637,7 +1639,6 @@ fn simplex_row<L: Lane, const D: usize>(
 /// same numbers [`words`] gives, without a per-lane loop. Otherwise, lane by lane.
 #[inline(always)]
 fn x_words<L: Lane>(xa: &XAxis<L>, o: &Octave, wm: Words, k: usize) -> Cell<L> {
-    const IOTA: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
     let c = xa.first + k as i64;
     let w = words(c, o.period[0], wm);
     if matches!(wm, Words::Prime) && o.period[0] == 0 && w.lo <= u32::MAX - L::N as u32 {

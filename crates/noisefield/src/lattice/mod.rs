@@ -437,6 +437,10 @@ mod tests {
         assert_eq!(gradient_set(2).0, 8);
         assert_eq!(gradient_set(3).0, 12);
         assert_eq!(gradient_set(4).0, 32);
+        // The picks divide by the constant count (`Gradients::pick`).
+        for d in 1..=4 {
+            assert_eq!(gradient_count(d), gradient_set(d).0, "{d}D");
+        }
         for g in gradient_set(3).1 {
             assert_eq!(g.iter().map(|x| x * x).sum::<f32>(), 2.0);
         }
