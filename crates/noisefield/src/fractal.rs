@@ -69,6 +69,11 @@ pub struct FractalPlan {
 }
 
 impl FractalPlan {
+    /// Whether this is an fBm: the plain weighted sum ([`Acc::add_fbm`]).
+    pub fn is_fbm(&self) -> bool {
+        self.kind == Some(FractalKind::Fbm)
+    }
+
     /// Compile the fractal part of a recipe (`None`: a single octave). `key` prefixes error keys.
     pub fn new(f: Option<&Fractal>, kind_native: OutputRange, key: &str) -> Result<Self, Error> {
         let Some(f) = f else {

@@ -1202,8 +1202,9 @@ impl<L: Lane, H: LatticeHash> XCells<L> for AnyCells<'_, L, H> {
 /// within the row), and the high word is scrambled once ([`LatticeHash::step_hi`]). The same
 /// states as [`AnyCells`], with no branch in the batches. It matters at a fine octave, where
 /// the outer cells change in nearly every row and the row build is most of the octave's cost:
-/// at frequency 1.28 cycles per sample, with [`build`]'s loops over whole chunks, AVX2
-/// instructions per sample went from 34.0 to 20.6 (value 2D) and 40.7 to 30.0 (perlin 2D).
+/// at frequency 1.28 cycles per sample (with [`build`]'s loops over whole chunks) value 2D
+/// takes 20.6 AVX2 instructions per sample this way and 34.0 through [`AnyCells`], perlin 2D
+/// 30.0 and 40.7.
 struct PrimeRun<'a> {
     h: &'a PrimeHash,
     lo: u32,
@@ -1275,7 +1276,7 @@ fn corner_batches<'t, L: Lane, X: XCells<L>, const D: usize>(
             }
         }
         RowForm::Perlin(Perlin { grads, .. }) => {
-            // A copy the stores cannot touch, so its tables and divisor stay in registers.
+            // A copy the stores cannot touch, so its tables stay in registers.
             let grads = grads.clone();
             for (at, k) in batches {
                 let mut hs = [L::splat_u(0); 8];
@@ -1731,14 +1732,14 @@ struct ToAcc<'a, L: Lane, const D: usize> {
     amp: f32,
     /// Whether the layer's fractal is fBm, a field of the sink (taken by value into the
     /// octave's loop), so the branch on the fractal kind leaves the batches; read through
-    /// `l`, it was a load and a branch in every batch.
+    /// `l`, it would be a load and a branch in every batch.
     fbm: bool,
     accs: &'a mut [Acc<L, D>],
 }
 
 impl<'a, L: Lane, const D: usize> ToAcc<'a, L, D> {
     fn new(l: &'a super::Layer, amp: f32, accs: &'a mut [Acc<L, D>]) -> Self {
-        let fbm = l.fractal.kind == Some(FractalKind::Fbm);
+        let fbm = l.fractal.is_fbm();
         ToAcc { l, amp, fbm, accs }
     }
 
@@ -2714,8 +2715,8 @@ struct CellularRows;
 impl RowKind for ValueRows {
     type State = ();
     fn state(_: RowForm) {}
-    /// The table `A` as a slice of the job (its pointer and length in registers, where behind
-    /// `&Tables` they were reloaded in every batch).
+    /// The table `A` as a slice of the job (its pointer and length in registers; behind
+    /// `&Tables` they would be reloaded in every batch).
     type View<'t> = &'t [f32];
     fn view(t: &Tables) -> &[f32] {
         &t.a
@@ -2853,7 +2854,7 @@ impl<L: Lane, const D: usize, const PERLIN: bool> LaneJob<L> for GradRowsJob<'_,
         let l = self.l;
         let t = GradView::new::<D, PERLIN>(self.t);
         let t = &t;
-        let fbm = l.fractal.kind == Some(FractalKind::Fbm);
+        let fbm = l.fractal.is_fbm();
         let (k, f) = (L::splat(self.scale), L::splat(self.freq));
         let batches = self.xa.batches.iter().zip(&self.xa.ds);
         for ((xb, &ds), acc) in batches.zip(self.accs.iter_mut()) {
