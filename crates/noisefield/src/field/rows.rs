@@ -445,8 +445,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
         return false;
     };
     let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
-    // Simplex octaves' corner gradients of the last cell, kept from batch to batch.
-    let mut caches: Vec<RowCache<L, D>> = plans.iter().map(|_| RowCache::new()).collect();
+    let mut caches = row_caches::<L, D>(form, &plans);
     let rows = out.len() / n0;
     // One octave and no fractal: the octave's value is the layer's (`Acc` returns it as is);
     // a one-octave fBm's is `(0 + 1 v) 1`, which is `v + 0` ([`Finish::new`]).
@@ -513,7 +512,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
                 &l.octaves[0],
                 &plans[0],
                 &tables[0],
-                &mut caches[0],
+                caches.first_mut(),
                 sink,
             );
             continue;
@@ -526,11 +525,11 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
             nans.clear();
             nans.resize(batches, L::scratch(false));
         }
-        for (((o, p), t), cache) in l.octaves.iter().zip(&plans).zip(&tables).zip(&mut caches) {
+        for (i, ((o, p), t)) in l.octaves.iter().zip(&plans).zip(&tables).enumerate() {
             match p {
                 Plan::Fast(_) | Plan::Simplex(_) => {
                     let mut sink = RowSink::Acc(ToAcc::new(l, o.amp, &mut accs));
-                    run_octave::<L, D>(form, o, p, t, cache, &mut sink);
+                    run_octave::<L, D>(form, o, p, t, caches.get_mut(i), &mut sink);
                 }
                 Plan::General => general_octave::<L, D, false>(l, o, &xs, &x, &mut accs, &mut nans),
             }
@@ -602,7 +601,7 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
         return false;
     };
     let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
-    let mut caches: Vec<RowCache<L, D>> = plans.iter().map(|_| RowCache::new()).collect();
+    let mut caches = row_caches::<L, D>(form, &plans);
     // The per-point path's `to_range` and `Field::eval_batch`'s clamp, read once per fill:
     // the value through `Finish` (the same bits), the gradient times the range map's scale
     // (`g * 1 = g` exactly where there is none).
@@ -635,7 +634,7 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
         accs.resize(batches, Acc::<L, D>::new());
         nans.clear();
         nans.resize(batches, L::scratch(false));
-        for (((o, p), t), cache) in l.octaves.iter().zip(&plans).zip(&tables).zip(&mut caches) {
+        for (i, ((o, p), t)) in l.octaves.iter().zip(&plans).zip(&tables).enumerate() {
             match p {
                 Plan::Fast(xa) => {
                     let (accs, freq, amp) = (&mut accs[..], o.freq32, o.amp);
@@ -668,6 +667,7 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
                         amp,
                         accs: &mut accs,
                     };
+                    let cache = simplex_cache(caches.get_mut(i));
                     simplex_rows::<L, D, _, true>(form, o, sx, t, cache, sink);
                 }
                 Plan::General => general_octave::<L, D, true>(l, o, &xs, &x, &mut accs, &mut nans),
@@ -1015,6 +1015,15 @@ fn outer<L: Lane, const D: usize>(
 /// `(c mod P) mod m`, and cells 0 and P - 1 can share them while their +1 cells do not.
 type CellKey = [[u32; 6]; 4];
 
+/// Whether a row's outer cells have the key `key` of the cells that `kept` belongs to: the
+/// entries of the outer axes `1..D`, the rest being 0 in both. A comparison of constant length
+/// per dimension, inlined, where the whole key's 96 bytes took a `memcmp` call per row and
+/// octave (2% of a 64 x 64 8-octave perlin fBm's AVX2 instructions, callgrind).
+#[inline(always)]
+fn same_key<const D: usize>(kept: Option<&CellKey>, key: &CellKey) -> bool {
+    matches!(kept, Some(k) if k[1..D] == key[1..D])
+}
+
 /// Room past the last table entry: a window of up to 4N entries (N <= 16) may start at the
 /// last entry, and the builder writes whole batches of N entries.
 const PAD: usize = 4 * 16 + 2;
@@ -1136,7 +1145,7 @@ fn corner_table<L: Lane, H: LatticeHash, const D: usize>(
     };
     let per = corners * comps * L::N;
     let nb = xa.lines.div_ceil(L::N);
-    if t.key == Some(key) && t.corner.len() == nb * per {
+    if same_key::<D>(t.key.as_ref(), &key) && t.corner.len() == nb * per {
         return per;
     }
     // Hash prefixes of the x-line corners: outer axes, outermost first, as `corner_hashes`
@@ -1423,7 +1432,7 @@ fn build_cellular<L: Lane, H: LatticeHash, const D: usize>(
     // `j` in count order, `D + 1` rows of `len`: the axis-0 jitter, the cell value and
     // the feature point's coordinates on axes 1.. (at `(j * (D + 1) + 1 + a) * len`).
     let per = (D + 1) * len;
-    if t.key != Some(key) || t.corner.len() != combos * per {
+    if !same_key::<D>(t.key.as_ref(), &key) || t.corner.len() != combos * per {
         t.corner.resize(combos * per, 0.0);
         for j in 0..combos {
             // Outer offsets of neighbour j, axis 1 fastest (as `cellular::eval` counts).
@@ -1969,6 +1978,25 @@ fn look<L: Lane, const S: usize>(table: &[f32], win: Option<(u32, u32)>, lane: L
     out
 }
 
+/// The row caches of a fill's octaves ([`RowCache`]): one per octave of a simplex layer, none
+/// for the table kinds, which read none. A cache holds 2 x 16 corners' gradients, up to 8 KiB
+/// for AVX-512 in 4D, which a fill would otherwise allocate and clear per octave (a 16 x 16
+/// value grid: about 1,500 of its 16,800 AVX2 instructions, callgrind).
+fn row_caches<L: Lane, const D: usize>(form: RowForm, plans: &[Plan<L>]) -> Vec<RowCache<L, D>> {
+    match form {
+        RowForm::Simplex(_) => plans.iter().map(|_| RowCache::new()).collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// A simplex octave's row cache, which [`row_caches`] made.
+#[inline(always)]
+fn simplex_cache<L: Lane, const D: usize>(
+    cache: Option<&mut RowCache<L, D>>,
+) -> &mut RowCache<L, D> {
+    cache.expect("every octave of a simplex layer has a row cache")
+}
+
 /// One octave of a row by its plan (`Fast` or `Simplex`), each batch's value into `sink`.
 #[inline(always)]
 fn run_octave<L: Lane, const D: usize>(
@@ -1976,7 +2004,7 @@ fn run_octave<L: Lane, const D: usize>(
     o: &Octave,
     plan: &Plan<L>,
     t: &Tables,
-    cache: &mut RowCache<L, D>,
+    cache: Option<&mut RowCache<L, D>>,
     sink: &mut RowSink<L, D>,
 ) {
     match plan {
@@ -1990,7 +2018,10 @@ fn run_octave<L: Lane, const D: usize>(
             RowSink::Row(sink) => fast_octave::<L, D, _>(form, xa, t, sink.reborrow()),
         },
         Plan::Simplex(_) if const { no_simplex_rows::<L>() } => unreachable!("no simplex rows"),
-        Plan::Simplex(sx) => simplex_rows::<L, D, _, false>(form, o, sx, t, cache, sink.reborrow()),
+        Plan::Simplex(sx) => {
+            let cache = simplex_cache(cache);
+            simplex_rows::<L, D, _, false>(form, o, sx, t, cache, sink.reborrow())
+        }
         Plan::General => unreachable!("general octaves are filled per point"),
     }
 }
