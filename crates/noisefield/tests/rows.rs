@@ -129,6 +129,9 @@ fn grids(d: usize) -> Vec<Grid> {
         (-2.5e13, 0.5),
         // Lattice coordinates summing past 2^49 over the axes: simplex rows go per point.
         (2e15, 0.5),
+        // x lattice coordinates from 2^51 to 2^52 at wavelengths 5 to 8 (beyond at shorter
+        // ones: per point): the row's x axis splits lane by lane past `Lane::split`'s range.
+        (2e16, 0.5),
     ] {
         let mut step = vec![0.61; d];
         step[0] = s0;

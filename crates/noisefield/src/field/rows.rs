@@ -752,86 +752,124 @@ fn x_axis<L: Lane>(
     if !((step * o.freq).abs() <= MAX_CELLS_PER_SAMPLE) {
         return Plan::General;
     }
-    let n0 = xs.len();
-    let batches = n0.div_ceil(L::N);
-    let mut cells = Vec::with_capacity(batches * L::N);
-    let mut frac = Vec::with_capacity(batches * L::N);
-    for i in 0..batches * L::N {
-        // The same f64 product and split as `eval_octave`.
-        match split(xs[i.min(n0 - 1)] * o.freq) {
-            Some((c, f)) => {
-                cells.push(c);
-                frac.push(f);
-            }
-            None => return Plan::General,
-        }
-    }
-    let lowest = *cells.iter().min().expect("a non-empty row");
-    let highest = *cells.iter().max().expect("a non-empty row");
-    let (first, lines) = match form {
-        // x-lines lowest ..= highest + 1.
-        RowForm::Value(_) | RowForm::Perlin(_) => (lowest, highest - lowest + 2),
-        // neighbour cells lowest - 1 ..= highest + 1.
-        _ => (lowest - 1, highest - lowest + 3),
-    };
     let curve = match form {
         RowForm::Value(Value { interp }) | RowForm::Perlin(Perlin { interp, .. }) => Some(*interp),
         _ => None,
     };
-    // The curve's weights, as `eval_octave` computes them. Cellular has no curve; zeros keep
-    // the per-batch iteration uniform.
-    let s: Vec<f32> = match curve {
-        Some(c) => frac
-            .iter()
-            .map(|&t| interp::curve::<Scalar>(c, t).0)
-            .collect(),
-        None => vec![0.0; frac.len()],
-    };
-    // Index of each lane's own cell in the table: value/perlin read entries `k` and `k + 1`,
-    // cellular `k - 1 ..= k + 1` stored from `k` (the table starts one cell lower).
-    let mut lane = vec![0u32; batches * L::N];
-    let mut window = Vec::with_capacity(batches);
-    for b in 0..batches {
-        let idx = &cells[b * L::N..(b + 1) * L::N];
-        let lo = *idx.iter().min().expect("N >= 1") - lowest;
-        let hi = *idx.iter().max().expect("N >= 1") - lowest;
-        // Lane indices run from 0 to hi - lo within the window (the neighbour shifts move the
-        // window's start, not the index).
-        let span = (hi - lo) as usize + 1;
-        let w = [L::N, 2 * L::N, 4 * L::N].into_iter().find(|&w| span <= w);
-        let base = if w.is_some() { lo } else { 0 };
-        window.push(w.map_or((0, GATHER), |w| (base as u32, w as u32)));
-        for (i, &c) in idx.iter().enumerate() {
-            lane[b * L::N + i] = (c - lowest - base) as u32;
-        }
-    }
-    let batches = window
-        .iter()
-        .enumerate()
-        .map(|(b, &win)| {
-            let i0 = b * L::N;
-            XBatch {
-                frac: L::load(&frac[i0..]),
-                s: L::load(&s[i0..]),
-                lane: L::load_u(&lane[i0..]),
-                win,
-            }
-        })
-        .collect();
-    // A gradient fill's curve slopes, per batch.
-    let ds = match curve {
-        Some(c) if grad => frac
-            .chunks_exact(L::N)
-            .map(|f| interp::curve::<L>(c, L::load(f)).1)
-            .collect(),
-        _ => Vec::new(),
-    };
-    Plan::Fast(XAxis {
-        batches,
-        first,
-        lines: lines as usize,
-        ds,
+    L::outline(XAxisJob {
+        form,
+        freq: o.freq,
+        curve,
+        xs,
+        grad,
     })
+}
+
+/// [`x_axis`] of a table kind as a function of its own per lane type ([`Lane::outline`]), so
+/// that the splits and the curve weights run on the lanes: a fill's set-up, which a small grid
+/// feels (docs/PERFORMANCE.md, "Small grids").
+struct XAxisJob<'a> {
+    form: RowForm<'a>,
+    freq: f64,
+    curve: Option<crate::recipe::Interp>,
+    xs: &'a [f64],
+    grad: bool,
+}
+
+impl<L: Lane> LaneJob<L> for XAxisJob<'_> {
+    type Output = Plan<L>;
+    #[inline(always)]
+    fn call(self) -> Plan<L> {
+        let XAxisJob {
+            form,
+            freq,
+            curve,
+            xs,
+            grad,
+        } = self;
+        let n0 = xs.len();
+        let nb = n0.div_ceil(L::N);
+        // Per batch the fractions and the curve's weights (slopes for a gradient fill), and
+        // per lane the cell; the lanes and windows once the row's lowest cell is known.
+        let mut cells = vec![0i64; nb * L::N];
+        let mut batches = Vec::with_capacity(nb);
+        let mut ds = Vec::with_capacity(if grad && curve.is_some() { nb } else { 0 });
+        for (b, cb) in cells.chunks_exact_mut(L::N).enumerate() {
+            // The same f64 products as `eval_octave`; lanes past the row repeat its last x.
+            let mut u = L::scratch(0.0f64);
+            for (i, ui) in u.as_mut().iter_mut().enumerate() {
+                *ui = xs[(b * L::N + i).min(n0 - 1)] * freq;
+            }
+            let frac = match L::split(&u) {
+                Some((frac, lo, hi)) => {
+                    let (mut los, mut his) = (L::scratch(0u32), L::scratch(0u32));
+                    L::store_u(lo, los.as_mut());
+                    L::store_u(hi, his.as_mut());
+                    for ((c, &l), &h) in cb.iter_mut().zip(los.as_ref()).zip(his.as_ref()) {
+                        *c = (u64::from(h) << 32 | u64::from(l)) as i64;
+                    }
+                    frac
+                }
+                // A lane beyond `Lane::split`'s range: the exact split lane by lane.
+                None => {
+                    let mut fs = L::scratch(0.0f32);
+                    for ((c, f), &x) in cb.iter_mut().zip(fs.as_mut()).zip(u.as_ref()) {
+                        let Some((ci, fi)) = split(x) else {
+                            return Plan::General;
+                        };
+                        (*c, *f) = (ci, fi);
+                    }
+                    L::load(fs.as_ref())
+                }
+            };
+            // The curve's weights, as `eval_octave` computes them. Cellular has no curve;
+            // zeros keep the per-batch iteration uniform.
+            let (s, slope) = match curve {
+                Some(c) => interp::curve::<L>(c, frac),
+                None => (L::splat(0.0), L::splat(0.0)),
+            };
+            if grad && curve.is_some() {
+                ds.push(slope);
+            }
+            batches.push(XBatch {
+                frac,
+                s,
+                lane: L::splat_u(0),
+                win: (0, GATHER),
+            });
+        }
+        let lowest = *cells.iter().min().expect("a non-empty row");
+        let highest = *cells.iter().max().expect("a non-empty row");
+        let (first, lines) = match form {
+            // x-lines lowest ..= highest + 1.
+            RowForm::Value(_) | RowForm::Perlin(_) => (lowest, highest - lowest + 2),
+            // neighbour cells lowest - 1 ..= highest + 1.
+            _ => (lowest - 1, highest - lowest + 3),
+        };
+        // Index of each lane's own cell in the table: value/perlin read entries `k` and
+        // `k + 1`, cellular `k - 1 ..= k + 1` stored from `k` (the table starts one cell lower).
+        for (xb, idx) in batches.iter_mut().zip(cells.chunks_exact(L::N)) {
+            let lo = *idx.iter().min().expect("N >= 1") - lowest;
+            let hi = *idx.iter().max().expect("N >= 1") - lowest;
+            // Lane indices run from 0 to hi - lo within the window (the neighbour shifts move
+            // the window's start, not the index).
+            let span = (hi - lo) as usize + 1;
+            let w = [L::N, 2 * L::N, 4 * L::N].into_iter().find(|&w| span <= w);
+            let base = if w.is_some() { lo } else { 0 };
+            xb.win = w.map_or((0, GATHER), |w| (base as u32, w as u32));
+            let mut lane = L::scratch(0u32);
+            for (l, &c) in lane.as_mut().iter_mut().zip(idx) {
+                *l = (c - lowest - base) as u32;
+            }
+            xb.lane = L::load_u(lane.as_ref());
+        }
+        Plan::Fast(XAxis {
+            batches,
+            first,
+            lines: lines as usize,
+            ds,
+        })
+    }
 }
 
 /// The x axis of a simplex octave, or `General` on the scalar reference (which always takes
