@@ -1055,8 +1055,8 @@ type CellKey = [[u32; 6]; 4];
 
 /// Whether a row's outer cells have the key `key` of the cells that `kept` belongs to: the
 /// entries of the outer axes `1..D`, the rest being 0 in both. A comparison of constant length
-/// per dimension, inlined, where the whole key's 96 bytes took a `memcmp` call per row and
-/// octave (2% of a 64 x 64 8-octave perlin fBm's AVX2 instructions, callgrind).
+/// per dimension, inlined: comparing the whole 96-byte key is a `memcmp` call per row and
+/// octave, 2% of a 64 x 64 8-octave perlin fBm's AVX2 instructions (callgrind).
 #[inline(always)]
 fn same_key<const D: usize>(kept: Option<&CellKey>, key: &CellKey) -> bool {
     matches!(kept, Some(k) if k[1..D] == key[1..D])
