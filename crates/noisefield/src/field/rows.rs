@@ -752,14 +752,9 @@ fn x_axis<L: Lane>(
     if !((step * o.freq).abs() <= MAX_CELLS_PER_SAMPLE) {
         return Plan::General;
     }
-    let curve = match form {
-        RowForm::Value(Value { interp }) | RowForm::Perlin(Perlin { interp, .. }) => Some(*interp),
-        _ => None,
-    };
     L::outline(XAxisJob {
         form,
         freq: o.freq,
-        curve,
         xs,
         grad,
     })
@@ -771,7 +766,6 @@ fn x_axis<L: Lane>(
 struct XAxisJob<'a> {
     form: RowForm<'a>,
     freq: f64,
-    curve: Option<crate::recipe::Interp>,
     xs: &'a [f64],
     grad: bool,
 }
@@ -783,10 +777,15 @@ impl<L: Lane> LaneJob<L> for XAxisJob<'_> {
         let XAxisJob {
             form,
             freq,
-            curve,
             xs,
             grad,
         } = self;
+        let curve = match form {
+            RowForm::Value(Value { interp }) | RowForm::Perlin(Perlin { interp, .. }) => {
+                Some(*interp)
+            }
+            _ => None,
+        };
         let n0 = xs.len();
         let nb = n0.div_ceil(L::N);
         // Per batch the fractions and the curve's weights (slopes for a gradient fill), and
