@@ -51,8 +51,8 @@ fn workloads(quick: bool) -> Vec<Workload> {
         recipe,
         shape,
     };
-    // One octave without a `fractal` object, as the untiled workloads (a one-octave fBm is a
-    // different recipe, with a slower path: docs/PERFORMANCE.md).
+    // One octave without a `fractal` object, as the untiled workloads: the tiled recipe is the
+    // untiled one with a period.
     let tiled = |kind: &str, dims: u32, period: u32, octaves: u32| {
         let fractal = if octaves == 1 {
             String::new()

@@ -2175,9 +2175,8 @@ trait RowKind {
     fn state(form: RowForm) -> Self::State;
     /// How a batch reaches the row tables, taken once per row octave: the tables themselves,
     /// or a copy of the slices it reads, a local the optimiser keeps in registers (the
-    /// tables' own headers it must reload after every store to the row). Cellular, with six
-    /// reads per outer neighbour, takes the copy (34.9 AVX2 instructions per sample against
-    /// 38.2); for value and perlin it made perlin 3D slower in time (docs/PERFORMANCE.md).
+    /// tables' own headers it must reload after every store to the row): cellular's six
+    /// tables per outer neighbour, value's `A`, perlin's `P` and `Q` cut to one length.
     type View<'t>;
     /// The view of this row's tables.
     fn view(t: &Tables) -> Self::View<'_>;
