@@ -417,3 +417,50 @@ fn assert_grid_is_points(f: &Field, g: &Grid, pts: &[f64], what: &str) {
         }
     }
 }
+
+/// A thread keeps its last fill's row tables for the next fill (`rows::FillTables`): a fill
+/// after fills of other fields and grids on the same thread — the same field over the same
+/// rows shifted along x (whose x-line corners' key and length would match), another seed,
+/// more and fewer octaves, other kinds — gives the bits of the same fill on a thread that has
+/// filled nothing.
+#[test]
+fn row_tables_kept_between_fills_carry_nothing_over() {
+    let recipes = [
+        json!({"kind": "perlin", "dims": 2, "seed": 1, "wavelength": 16,
+               "fractal": {"type": "fbm", "octaves": 8}}),
+        json!({"kind": "perlin", "dims": 2, "seed": 2, "wavelength": 16,
+               "fractal": {"type": "fbm", "octaves": 3}}),
+        json!({"kind": "value", "dims": 2, "seed": 2, "wavelength": 16,
+               "fractal": {"type": "fbm", "octaves": 8}}),
+        json!({"kind": "cellular", "dims": 2, "seed": 3, "wavelength": 16}),
+        json!({"kind": "value", "dims": 2, "seed": 4, "wavelength": 16, "hash": "table"}),
+        json!({"kind": "simplex", "dims": 2, "seed": 5, "wavelength": 16}),
+    ];
+    let fields: Vec<Field> = recipes
+        .iter()
+        .map(|r| Field::from_json(&r.to_string()).unwrap())
+        .collect();
+    // 8 rows within one cell of the coarsest octave, so that a fill's first row there has the
+    // outer cells of the last fill's last row.
+    let at = |x: f64| Grid::new(&[40, 8]).unwrap().with_origin(&[x, 0.0]).unwrap();
+    // (field, grid): each field over one grid, then over the grid 16 samples on, and back.
+    let fills: Vec<(usize, Grid)> = (0..fields.len())
+        .flat_map(|i| [(i, at(0.0)), (i, at(16.0)), (i, at(0.0))])
+        .chain([(0, at(16.0)), (3, at(0.0)), (0, at(0.0))])
+        .collect();
+    let fill = |b: Backend, f: &Field, g: &Grid| -> Vec<u32> {
+        let mut out = vec![0.0f32; g.len()];
+        f.fill_grid_with(b, g, &mut out).unwrap();
+        out.iter().map(|v| v.to_bits()).collect()
+    };
+    for b in Backend::available() {
+        for (n, (i, g)) in fills.iter().enumerate() {
+            let got = fill(b, &fields[*i], g);
+            let fresh = std::thread::scope(|s| s.spawn(|| fill(b, &fields[*i], g)).join()).unwrap();
+            assert!(
+                got == fresh,
+                "{b}: fill {n} (field {i}) after fills 0..{n} on one thread"
+            );
+        }
+    }
+}

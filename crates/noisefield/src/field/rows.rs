@@ -72,6 +72,7 @@ use crate::lanes::{Lane, LaneJob, Scalar};
 use crate::lattice::Gradients;
 use crate::lattice::{Axis, Words, blend_x, neighbour_words, split, words};
 use crate::recipe::{CellularReturn, FractalKind};
+use std::cell::RefCell;
 
 /// The x axis of one octave, split once for the whole fill. Per-lane vectors hold
 /// `batches * N` entries; lanes past the end of the row repeat its last sample.
@@ -417,6 +418,103 @@ struct Tables {
     key: Option<CellKey>,
 }
 
+impl Tables {
+    /// Make these tables a fresh octave's: every vector empty (its allocation kept) and no kept
+    /// corners, so that nothing of an earlier fill, of this field or another, is read again.
+    fn empty(&mut self) {
+        let vectors = [&mut self.a, &mut self.b, &mut self.corner]
+            .into_iter()
+            .chain(self.ga.iter_mut())
+            .chain(self.gb.iter_mut())
+            .chain(self.cellular.iter_mut());
+        for v in vectors {
+            v.clear();
+        }
+        self.stride = 0;
+        self.simplex = SimplexRow::default();
+        self.key = None;
+    }
+
+    /// The floats its vectors hold room for.
+    fn capacity(&self) -> usize {
+        [&self.a, &self.b, &self.corner]
+            .into_iter()
+            .chain(self.ga.iter())
+            .chain(self.gb.iter())
+            .chain(self.cellular.iter())
+            .map(Vec::capacity)
+            .sum()
+    }
+}
+
+/// The most floats the spare [`Tables`] of a thread may hold room for together (1 MiB: the
+/// tables of an 8-octave perlin fBm from frequency 0.01 over rows of about 16,000 samples); a
+/// fill of wider rows frees its tables, their allocation being small against such a fill.
+const SPARE_FLOATS: usize = 1 << 18;
+
+std::thread_local! {
+    /// The row tables of this thread's last fill, kept for the next. A small grid (a game's
+    /// 16 x 16 chunk, a tile server's tile) takes some ten thousand instructions per octave,
+    /// and allocating and growing its octaves' tables in every fill took 25 of an 8-octave
+    /// fill's 46 allocations and 6% of its instructions (callgrind, 16^2 fBm-8 perlin).
+    static SPARE: RefCell<Vec<Tables>> = const { RefCell::new(Vec::new()) };
+}
+
+/// One fill's row tables, one per octave: this thread's spare ones ([`SPARE`]) emptied, with
+/// new ones for any octave beyond them, given back to the spares when the fill ends (on any
+/// return). The tables are not moved: the vector of them is.
+struct FillTables {
+    tables: Vec<Tables>,
+    octaves: usize,
+}
+
+impl FillTables {
+    fn take(octaves: usize) -> FillTables {
+        // `try_`: a thread that is ending, or a fill inside a fill, takes new tables.
+        let mut tables = SPARE
+            .try_with(|spare| spare.try_borrow_mut().map(|mut s| std::mem::take(&mut *s)))
+            .ok()
+            .and_then(Result::ok)
+            .unwrap_or_default();
+        for t in tables.iter_mut().take(octaves) {
+            t.empty();
+        }
+        if tables.len() < octaves {
+            tables.resize_with(octaves, Tables::default);
+        }
+        FillTables { tables, octaves }
+    }
+}
+
+impl Drop for FillTables {
+    fn drop(&mut self) {
+        let tables = std::mem::take(&mut self.tables);
+        if tables.iter().map(Tables::capacity).sum::<usize>() > SPARE_FLOATS {
+            return;
+        }
+        let _ = SPARE.try_with(|spare| {
+            if let Ok(mut spare) = spare.try_borrow_mut()
+                && spare.len() <= tables.len()
+            {
+                *spare = tables;
+            }
+        });
+    }
+}
+
+impl std::ops::Deref for FillTables {
+    type Target = [Tables];
+    fn deref(&self) -> &[Tables] {
+        &self.tables[..self.octaves]
+    }
+}
+
+impl std::ops::DerefMut for FillTables {
+    fn deref_mut(&mut self) -> &mut [Tables] {
+        &mut self.tables[..self.octaves]
+    }
+}
+
 /// The most x cells per sample for which an octave uses row tables: beyond it the tables grow
 /// longer than the row and the per-point path is as fast. At 3, a batch of 8 samples spans at
 /// most 22 cells, within a 32-entry window (4 `vpermps`).
@@ -444,7 +542,8 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
     let Some((xs, plans, general)) = plan_fill::<L>(f, form, grid, false) else {
         return false;
     };
-    let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
+    let mut kept = FillTables::take(plans.len());
+    let tables: &mut [Tables] = &mut kept;
     let mut caches = row_caches::<L, D>(form, &plans);
     let rows = out.len() / n0;
     // One octave and no fractal: the octave's value is the layer's (`Acc` returns it as is);
@@ -525,7 +624,7 @@ pub(super) fn fill<L: Lane, const D: usize>(f: &Field, grid: &Grid, out: &mut [f
             nans.clear();
             nans.resize(batches, L::scratch(false));
         }
-        for (i, ((o, p), t)) in l.octaves.iter().zip(&plans).zip(&tables).enumerate() {
+        for (i, ((o, p), t)) in l.octaves.iter().zip(&plans).zip(tables.iter()).enumerate() {
             match p {
                 Plan::Fast(_) | Plan::Simplex(_) => {
                     let mut sink = RowSink::Acc(ToAcc::new(l, o.amp, &mut accs));
@@ -600,7 +699,8 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
     let Some((xs, plans, general)) = plan_fill::<L>(f, form, grid, true) else {
         return false;
     };
-    let mut tables: Vec<Tables> = plans.iter().map(|_| Tables::default()).collect();
+    let mut kept = FillTables::take(plans.len());
+    let tables: &mut [Tables] = &mut kept;
     let mut caches = row_caches::<L, D>(form, &plans);
     // The per-point path's `to_range` and `Field::eval_batch`'s clamp, read once per fill:
     // the value through `Finish` (the same bits), the gradient times the range map's scale
@@ -634,7 +734,7 @@ pub(super) fn fill_gradient<L: Lane, const D: usize>(
         accs.resize(batches, Acc::<L, D>::new());
         nans.clear();
         nans.resize(batches, L::scratch(false));
-        for (i, ((o, p), t)) in l.octaves.iter().zip(&plans).zip(&tables).enumerate() {
+        for (i, ((o, p), t)) in l.octaves.iter().zip(&plans).zip(tables.iter()).enumerate() {
             match p {
                 Plan::Fast(xa) => {
                     let (accs, freq, amp) = (&mut accs[..], o.freq32, o.amp);
