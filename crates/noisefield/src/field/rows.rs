@@ -422,28 +422,47 @@ impl Tables {
     /// Make these tables a fresh octave's: every vector empty (its allocation kept) and no kept
     /// corners, so that nothing of an earlier fill, of this field or another, is read again.
     fn empty(&mut self) {
-        let vectors = [&mut self.a, &mut self.b, &mut self.corner]
-            .into_iter()
-            .chain(self.ga.iter_mut())
-            .chain(self.gb.iter_mut())
-            .chain(self.cellular.iter_mut());
-        for v in vectors {
+        for v in self.vectors() {
             v.clear();
         }
-        self.stride = 0;
-        self.simplex = SimplexRow::default();
-        self.key = None;
+        // Every other field, by name: a new one fails to compile here until it is reset too.
+        let Tables {
+            stride,
+            simplex,
+            key,
+            a: _,
+            b: _,
+            ga: _,
+            gb: _,
+            cellular: _,
+            corner: _,
+        } = self;
+        (*stride, *simplex, *key) = (0, SimplexRow::default(), None);
     }
 
     /// The floats its vectors hold room for.
-    fn capacity(&self) -> usize {
-        [&self.a, &self.b, &self.corner]
+    fn capacity(&mut self) -> usize {
+        self.vectors().map(|v| v.capacity()).sum()
+    }
+
+    /// Its vectors, every one.
+    fn vectors(&mut self) -> impl Iterator<Item = &mut Vec<f32>> {
+        let Tables {
+            a,
+            b,
+            ga,
+            gb,
+            cellular,
+            corner,
+            stride: _,
+            simplex: _,
+            key: _,
+        } = self;
+        [a, b, corner]
             .into_iter()
-            .chain(self.ga.iter())
-            .chain(self.gb.iter())
-            .chain(self.cellular.iter())
-            .map(Vec::capacity)
-            .sum()
+            .chain(ga.iter_mut())
+            .chain(gb.iter_mut())
+            .chain(cellular.iter_mut())
     }
 }
 
@@ -454,8 +473,8 @@ const SPARE_FLOATS: usize = 1 << 18;
 
 std::thread_local! {
     /// The row tables of this thread's last fill, kept for the next. A small grid (a game's
-    /// 16 x 16 chunk, a tile server's tile) takes some ten thousand instructions per octave,
-    /// and allocating and growing its octaves' tables in every fill took 25 of an 8-octave
+    /// 16 x 16 chunk, a tile server's tile) takes some ten thousand instructions per octave;
+    /// allocating and growing its octaves' tables in every fill would be 25 of an 8-octave
     /// fill's 46 allocations and 6% of its instructions (callgrind, 16^2 fBm-8 perlin).
     static SPARE: RefCell<Vec<Tables>> = const { RefCell::new(Vec::new()) };
 }
@@ -488,11 +507,12 @@ impl FillTables {
 
 impl Drop for FillTables {
     fn drop(&mut self) {
-        let tables = std::mem::take(&mut self.tables);
-        if tables.iter().map(Tables::capacity).sum::<usize>() > SPARE_FLOATS {
+        let mut tables = std::mem::take(&mut self.tables);
+        if tables.iter_mut().map(Tables::capacity).sum::<usize>() > SPARE_FLOATS {
             return;
         }
         let _ = SPARE.try_with(|spare| {
+            // Where a fill inside this one left its tables, the longer set stays.
             if let Ok(mut spare) = spare.try_borrow_mut()
                 && spare.len() <= tables.len()
             {
